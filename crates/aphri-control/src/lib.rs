@@ -1,0 +1,17 @@
+//! The control framework of the paper (Section III, Fig. 2): interaction-region
+//! supervisor, admittance filter, Cartesian outer loop, acceleration-level
+//! redundancy resolution, and the inner-loop formulation handed to an
+//! [`aphri_qp::InputSolver`].
+//!
+//! Data flow of one step: supervisor -> admittance -> outer loop -> redundancy
+//! resolution -> formulation -> inner solver.
+
+pub mod admittance;
+pub mod error;
+pub mod region;
+pub mod stiffness;
+pub mod supervisor;
+pub mod trajectory;
+
+pub use error::ConfigError;
+pub use trajectory::TrajectorySample;

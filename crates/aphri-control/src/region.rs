@@ -1,0 +1,1 @@
+//! Interaction regions: signed distance, nearest boundary point, outward normal.

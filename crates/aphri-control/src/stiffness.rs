@@ -1,0 +1,1 @@
+//! Stiffness laws: translational stiffness as a function of the signed distance to a region.

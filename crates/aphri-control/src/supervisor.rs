@@ -1,0 +1,1 @@
+//! The interaction-region supervisor: stiffness and spring anchor from the EE position.

@@ -1,0 +1,68 @@
+//! Errors of problem construction and solver set-up.
+
+use thiserror::Error;
+
+/// Bad problem data or a solver used with a problem it was not set up for.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum QpError {
+    /// A matrix or vector has the wrong size.
+    #[error("{what}: expected {expected}, got {got}")]
+    Dimension {
+        /// Which argument.
+        what: &'static str,
+        /// Expected size, as text ("9", "9 x 9").
+        expected: String,
+        /// Given size.
+        got: String,
+    },
+    /// An entry is NaN or infinite where a finite number is required.
+    #[error("{what}[{index}] is not finite ({value})")]
+    NotFinite {
+        /// Which argument.
+        what: &'static str,
+        /// Flat index (column-major for matrices).
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A lower bound exceeds its upper bound, or a bound is NaN or excludes every value.
+    #[error("{what}: bound {index} is invalid (lower {lower}, upper {upper})")]
+    Bounds {
+        /// Which bounds ("box" or "rows").
+        what: &'static str,
+        /// Index of the bound.
+        index: usize,
+        /// Lower value.
+        lower: f64,
+        /// Upper value.
+        upper: f64,
+    },
+    /// `P` is not symmetric.
+    #[error("P is not symmetric: P[{row}][{col}] = {a} but P[{col}][{row}] = {b}")]
+    NotSymmetric {
+        /// Row of the first entry.
+        row: usize,
+        /// Column of the first entry.
+        col: usize,
+        /// `P[row][col]`.
+        a: f64,
+        /// `P[col][row]`.
+        b: f64,
+    },
+    /// More general rows than the problem was created for.
+    #[error("{m} rows exceed the row capacity {capacity}")]
+    RowCapacity {
+        /// Rows given.
+        m: usize,
+        /// Capacity.
+        capacity: usize,
+    },
+    /// A solver back end refused the problem at set-up.
+    #[error("{solver}: {reason}")]
+    Backend {
+        /// Solver name.
+        solver: &'static str,
+        /// What it said.
+        reason: String,
+    },
+}

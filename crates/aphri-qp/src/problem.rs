@@ -1,0 +1,255 @@
+//! The inner-loop problem of eq. (9), with optional general rows.
+
+use nalgebra::{DMatrix, DMatrixView, DVector};
+
+use crate::QpError;
+
+/// `min 1/2 u'Pu + f'u` subject to `lower <= u <= upper` and
+/// `lower_a <= A u <= upper_a` (eq. 9 plus general rows).
+///
+/// The problem owns its buffers: it is created once with a size and a row
+/// capacity, then refreshed in place at every control step by the `set_*`
+/// methods, which validate what they are given and never allocate. Box bounds
+/// and row bounds may be infinite on one side; everything else must be finite.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputQp {
+    p: DMatrix<f64>,
+    f: DVector<f64>,
+    lower: DVector<f64>,
+    upper: DVector<f64>,
+    a: DMatrix<f64>,
+    lower_a: DVector<f64>,
+    upper_a: DVector<f64>,
+    m: usize,
+}
+
+/// Relative tolerance of the symmetry check on `P`.
+const SYMMETRY_TOL: f64 = 1e-10;
+
+impl InputQp {
+    /// A box-only problem from its data; validated.
+    pub fn new(
+        p: DMatrix<f64>,
+        f: DVector<f64>,
+        lower: DVector<f64>,
+        upper: DVector<f64>,
+    ) -> Result<Self, QpError> {
+        let n = f.len();
+        let mut qp = Self::with_capacity(n, 0);
+        qp.set_objective(p.as_view(), f.as_slice())?;
+        qp.set_bounds(lower.as_slice(), upper.as_slice())?;
+        Ok(qp)
+    }
+
+    /// Adds general rows `lower_a <= A u <= upper_a` (row capacity = rows of `A`); validated.
+    pub fn with_rows(
+        self,
+        a: DMatrix<f64>,
+        lower_a: DVector<f64>,
+        upper_a: DVector<f64>,
+    ) -> Result<Self, QpError> {
+        let mut qp = Self {
+            a: DMatrix::zeros(a.nrows(), self.n()),
+            lower_a: DVector::zeros(a.nrows()),
+            upper_a: DVector::zeros(a.nrows()),
+            m: 0,
+            ..self
+        };
+        qp.set_rows(a.as_view(), lower_a.as_slice(), upper_a.as_slice())?;
+        Ok(qp)
+    }
+
+    /// A zero problem (`P = 0`, `f = 0`, unbounded box, no rows) with `n`
+    /// variables and room for `row_capacity` rows, to be filled by the setters.
+    pub fn with_capacity(n: usize, row_capacity: usize) -> Self {
+        Self {
+            p: DMatrix::zeros(n, n),
+            f: DVector::zeros(n),
+            lower: DVector::from_element(n, f64::NEG_INFINITY),
+            upper: DVector::from_element(n, f64::INFINITY),
+            a: DMatrix::zeros(row_capacity, n),
+            lower_a: DVector::zeros(row_capacity),
+            upper_a: DVector::zeros(row_capacity),
+            m: 0,
+        }
+    }
+
+    /// Number of variables `n`.
+    pub fn n(&self) -> usize {
+        self.f.len()
+    }
+
+    /// Number of general rows in use `m`.
+    pub fn m(&self) -> usize {
+        self.m
+    }
+
+    /// Maximum number of general rows.
+    pub fn row_capacity(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// The Hessian `P`, `n x n`.
+    pub fn p(&self) -> &DMatrix<f64> {
+        &self.p
+    }
+
+    /// The linear term `f`.
+    pub fn f(&self) -> &DVector<f64> {
+        &self.f
+    }
+
+    /// Lower box bound.
+    pub fn lower(&self) -> &DVector<f64> {
+        &self.lower
+    }
+
+    /// Upper box bound.
+    pub fn upper(&self) -> &DVector<f64> {
+        &self.upper
+    }
+
+    /// The rows in use, `m x n`.
+    pub fn a(&self) -> DMatrixView<'_, f64> {
+        self.a.rows(0, self.m)
+    }
+
+    /// Lower row bounds in use, length `m`.
+    pub fn lower_a(&self) -> &[f64] {
+        &self.lower_a.as_slice()[..self.m]
+    }
+
+    /// Upper row bounds in use, length `m`.
+    pub fn upper_a(&self) -> &[f64] {
+        &self.upper_a.as_slice()[..self.m]
+    }
+
+    /// Replaces `P` and `f`. `P` must be symmetric and finite, `f` finite.
+    pub fn set_objective(&mut self, p: DMatrixView<'_, f64>, f: &[f64]) -> Result<(), QpError> {
+        self.set_quadratic(p)?;
+        self.set_linear(f)
+    }
+
+    /// Replaces `P` only (symmetric, finite).
+    pub fn set_quadratic(&mut self, p: DMatrixView<'_, f64>) -> Result<(), QpError> {
+        let n = self.n();
+        if p.nrows() != n || p.ncols() != n {
+            return Err(QpError::Dimension {
+                what: "P",
+                expected: format!("{n} x {n}"),
+                got: format!("{} x {}", p.nrows(), p.ncols()),
+            });
+        }
+        check_finite("P", p.iter())?;
+        let scale = p.iter().fold(1.0_f64, |s, v| s.max(v.abs()));
+        for col in 0..n {
+            for row in (col + 1)..n {
+                let (a, b) = (p[(row, col)], p[(col, row)]);
+                if (a - b).abs() > SYMMETRY_TOL * scale {
+                    return Err(QpError::NotSymmetric { row, col, a, b });
+                }
+            }
+        }
+        self.p.copy_from(&p);
+        Ok(())
+    }
+
+    /// Replaces `f` only (finite).
+    pub fn set_linear(&mut self, f: &[f64]) -> Result<(), QpError> {
+        check_len("f", self.n(), f.len())?;
+        check_finite("f", f.iter())?;
+        self.f.as_mut_slice().copy_from_slice(f);
+        Ok(())
+    }
+
+    /// Replaces the box bounds; `lower <= upper`, not NaN, `lower < inf`, `upper > -inf`.
+    pub fn set_bounds(&mut self, lower: &[f64], upper: &[f64]) -> Result<(), QpError> {
+        check_len("lower", self.n(), lower.len())?;
+        check_len("upper", self.n(), upper.len())?;
+        check_bounds("box", lower, upper)?;
+        self.lower.as_mut_slice().copy_from_slice(lower);
+        self.upper.as_mut_slice().copy_from_slice(upper);
+        Ok(())
+    }
+
+    /// Replaces the general rows with `m <= row_capacity` rows of `a`.
+    pub fn set_rows(
+        &mut self,
+        a: DMatrixView<'_, f64>,
+        lower_a: &[f64],
+        upper_a: &[f64],
+    ) -> Result<(), QpError> {
+        let m = a.nrows();
+        if m > self.row_capacity() {
+            return Err(QpError::RowCapacity {
+                m,
+                capacity: self.row_capacity(),
+            });
+        }
+        if a.ncols() != self.n() {
+            return Err(QpError::Dimension {
+                what: "A",
+                expected: format!("{m} x {}", self.n()),
+                got: format!("{} x {}", a.nrows(), a.ncols()),
+            });
+        }
+        check_len("lower_a", m, lower_a.len())?;
+        check_len("upper_a", m, upper_a.len())?;
+        check_finite("A", a.iter())?;
+        check_bounds("rows", lower_a, upper_a)?;
+        self.a.rows_mut(0, m).copy_from(&a);
+        self.lower_a.as_mut_slice()[..m].copy_from_slice(lower_a);
+        self.upper_a.as_mut_slice()[..m].copy_from_slice(upper_a);
+        self.m = m;
+        Ok(())
+    }
+
+    /// Removes every general row (the capacity stays).
+    pub fn clear_rows(&mut self) {
+        self.m = 0;
+    }
+
+    /// Objective value `1/2 u'Pu + f'u` at `u`.
+    pub fn objective(&self, u: &DVector<f64>) -> f64 {
+        0.5 * u.dot(&(&self.p * u)) + self.f.dot(u)
+    }
+}
+
+fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), QpError> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(QpError::Dimension {
+            what,
+            expected: expected.to_string(),
+            got: got.to_string(),
+        })
+    }
+}
+
+fn check_finite<'a>(
+    what: &'static str,
+    values: impl Iterator<Item = &'a f64>,
+) -> Result<(), QpError> {
+    for (index, &value) in values.enumerate() {
+        if !value.is_finite() {
+            return Err(QpError::NotFinite { what, index, value });
+        }
+    }
+    Ok(())
+}
+
+fn check_bounds(what: &'static str, lower: &[f64], upper: &[f64]) -> Result<(), QpError> {
+    for (index, (&lower, &upper)) in lower.iter().zip(upper).enumerate() {
+        let valid = lower <= upper && lower < f64::INFINITY && upper > f64::NEG_INFINITY;
+        if !valid {
+            return Err(QpError::Bounds {
+                what,
+                index,
+                lower,
+                upper,
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,84 @@
+//! The result of a solve: inputs, status, multipliers and the active set.
+
+use nalgebra::DVector;
+
+/// How a solve ended. Outcomes are statuses, not errors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Status {
+    /// Not solved yet.
+    #[default]
+    Unsolved,
+    /// KKT conditions hold to the solver's tolerance.
+    Optimal,
+    /// The unconstrained minimizer clipped to the box (PSFL) where some bound
+    /// binds: feasible for the box but not the QP optimum.
+    Clipped,
+    /// The iteration cap was hit; `u` is the last iterate.
+    IterationLimit,
+    /// The constraints admit no point.
+    Infeasible,
+    /// The solver broke down numerically (singular factor, NaN).
+    NumericalFailure,
+}
+
+/// Which side of a bound or row is active.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Active {
+    /// Strictly between its bounds (or not in the working set).
+    #[default]
+    Inactive,
+    /// At its lower bound.
+    Lower,
+    /// At its upper bound.
+    Upper,
+    /// Lower equals upper: fixed.
+    Equal,
+}
+
+/// Output of [`crate::InputSolver::solve`], allocated once and reused.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// Inputs, length `n`.
+    pub u: DVector<f64>,
+    /// How the solve ended.
+    pub status: Status,
+    /// Iterations taken (working-set changes, interior-point or ADMM iterations).
+    pub iterations: usize,
+    /// Objective `1/2 u'Pu + f'u` at `u`.
+    pub objective: f64,
+    /// Signed box multipliers (`> 0` at an upper bound, `< 0` at a lower one), length `n`.
+    pub y_box: DVector<f64>,
+    /// Signed row multipliers, length = row capacity; entries past `m` are zero.
+    pub y_rows: DVector<f64>,
+    /// Active side of each box bound, length `n`.
+    pub box_active: Vec<Active>,
+    /// Active side of each row, length = row capacity.
+    pub rows_active: Vec<Active>,
+    /// The solver ignored the general rows (PSFL does, by definition).
+    pub rows_ignored: bool,
+}
+
+impl Solution {
+    /// A zeroed solution for `n` variables and up to `row_capacity` rows.
+    pub fn new(n: usize, row_capacity: usize) -> Self {
+        Self {
+            u: DVector::zeros(n),
+            status: Status::Unsolved,
+            iterations: 0,
+            objective: 0.0,
+            y_box: DVector::zeros(n),
+            y_rows: DVector::zeros(row_capacity),
+            box_active: vec![Active::Inactive; n],
+            rows_active: vec![Active::Inactive; row_capacity],
+            rows_ignored: false,
+        }
+    }
+
+    /// Number of active box bounds.
+    pub fn active_bounds(&self) -> usize {
+        self.box_active
+            .iter()
+            .filter(|a| **a != Active::Inactive)
+            .count()
+    }
+}

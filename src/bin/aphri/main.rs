@@ -1,0 +1,31 @@
+//! The `aphri` command line. Each subcommand lives in its own module.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod inspect;
+mod qp;
+
+/// aphri: aerial manipulators in physical contact with people.
+#[derive(Debug, Parser)]
+#[command(name = "aphri", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Evaluate the dynamics of a model at states read as JSON lines on stdin.
+    Inspect(inspect::InspectArgs),
+    /// Work with recorded inner-loop QP sequences.
+    Qp(qp::QpArgs),
+}
+
+fn main() -> ExitCode {
+    match Cli::parse().command {
+        Command::Inspect(args) => inspect::run(args),
+        Command::Qp(args) => qp::run(args),
+    }
+}
