@@ -99,3 +99,51 @@ pub fn check_each(
         .enumerate()
         .try_for_each(|(i, &v)| check(&format!("{path}[{i}]"), v))
 }
+
+/// Run-time failures of a control step. Solver outcomes such as an iteration
+/// limit are not errors: they are reported in the step's diagnostics.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ControlError {
+    /// The dynamics model refused the state.
+    #[error("dynamics: {0}")]
+    Model(#[from] aphri_model::ModelError),
+    /// A QP could not be built or the solver was not set up for it.
+    #[error("inner loop: {0}")]
+    Qp(#[from] aphri_qp::QpError),
+    /// An input of the step (state, wrench, desired sample) is NaN or infinite.
+    #[error("{what} is not finite")]
+    NotFinite {
+        /// Which input.
+        what: &'static str,
+    },
+    /// The time step is not a positive finite number.
+    #[error("time step {dt} must be positive and finite")]
+    TimeStep {
+        /// The time step.
+        dt: f64,
+    },
+    /// A matrix that must be positive definite (M, or a user weighting) is not.
+    #[error("{what} is not positive definite (pivot {index} = {pivot})")]
+    NotPositiveDefinite {
+        /// Which matrix.
+        what: &'static str,
+        /// Failing pivot.
+        index: usize,
+        /// Its value.
+        pivot: f64,
+    },
+    /// A quantity computed during the step came out NaN or infinite.
+    #[error("{what} became non-finite during the step")]
+    Diverged {
+        /// Which quantity.
+        what: &'static str,
+    },
+    /// A user-supplied part (weighting, objective, formulation) failed.
+    #[error("{part}: {reason}")]
+    Custom {
+        /// Which part.
+        part: &'static str,
+        /// What it said.
+        reason: String,
+    },
+}

@@ -8,10 +8,17 @@
 
 pub mod admittance;
 pub mod error;
+pub mod formulation;
+pub mod linalg;
+pub mod objectives;
+pub mod outer_loop;
+pub mod prediction;
+pub mod redundancy;
 pub mod region;
 pub mod stiffness;
 pub mod supervisor;
 pub mod trajectory;
+pub mod weighting;
 
 pub use error::ConfigError;
 pub use trajectory::TrajectorySample;

@@ -1,0 +1,785 @@
+//! Inner-loop formulations: how the QP handed to the solver is built from the
+//! predicted acceleration `qdd = B u + h` (eq. 6) and the outputs of the outer
+//! loop and of the redundancy resolution. The formulation decides what is given
+//! up when the inputs saturate.
+//!
+//! Every built-in is a sum of least-squares terms `1/2 |E u + r|^2`, which add
+//! `E'E` to `P` and `E'r` to `f`:
+//! - `joint-space` (eq. 9 as printed): `E = B`, `r = h - a_q`;
+//! - `weighted-joint-space`: `E = W_q B`, `r = W_q (h - a_q)`;
+//! - `task-space`: `E = J B`, `r = J h + Jdot nu - a_e`, plus `mu` times the joint-space term;
+//! - `prioritized`: a first stage on the base rows of `qdd` (what keeps the
+//!   platform flyable), then the task-space problem with rows that hold the
+//!   first stage's base accelerations.
+//!
+//! When no bound binds, each has the exact feedback-linearizing input as its
+//! unique minimizer: `B u + h = a_q` zeroes every term (`J a_q + Jdot nu = a_e`
+//! by eq. 14).
+
+use aphri_model::{Configuration, Dims, Limits, Terms};
+use aphri_qp::{InputQp, InputSolver, Solution, Status};
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ConfigError, ControlError, check_each, check_non_negative, check_positive};
+use crate::objectives::{roll_pitch, roll_pitch_rate_rows};
+use crate::prediction::Prediction;
+
+/// Everything a formulation may use at one step.
+#[derive(Debug, Clone, Copy)]
+pub struct FormulationInput<'a> {
+    /// Configuration.
+    pub q: &'a Configuration,
+    /// Velocity.
+    pub nu: &'a DVector<f64>,
+    /// Dynamics terms.
+    pub terms: &'a Terms,
+    /// `B`, `h` of `qdd = B u + h`.
+    pub prediction: &'a Prediction,
+    /// Desired joint-space acceleration from eq. (14).
+    pub a_q: &'a DVector<f64>,
+    /// Commanded EE acceleration from eqs. (11)-(12).
+    pub a_e: &'a Vector6<f64>,
+    /// Input bounds and joint limits.
+    pub limits: &'a Limits,
+}
+
+/// The inputs a formulation chose and how its solves went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InnerSolution {
+    /// Inputs `u = (rotor thrusts, joint efforts)`.
+    pub u: DVector<f64>,
+    /// Status of the last stage solved.
+    pub status: Status,
+    /// Status of each stage (unused stages stay `Unsolved`).
+    pub stage_status: [Status; 2],
+    /// Solver iterations summed over the stages.
+    pub iterations: usize,
+    /// Active box bounds in the final solution.
+    pub active_bounds: usize,
+    /// Tilt-guard rows added to the QP.
+    pub guard_rows: usize,
+    /// The tilt-guard rows made a stage infeasible and were dropped for it.
+    pub guard_dropped: bool,
+    /// A later stage failed and the previous stage's input was used.
+    pub fallback: bool,
+}
+
+impl InnerSolution {
+    /// Zeroed, for `n_u` inputs.
+    pub fn new(n_u: usize) -> Self {
+        Self {
+            u: DVector::zeros(n_u),
+            status: Status::Unsolved,
+            stage_status: [Status::Unsolved; 2],
+            iterations: 0,
+            active_bounds: 0,
+            guard_rows: 0,
+            guard_dropped: false,
+            fallback: false,
+        }
+    }
+}
+
+/// How the QP of the inner loop is built and solved; implement this to plug in your own.
+///
+/// A formulation with `stages() == k` receives `k` solvers, one per stage, so
+/// that each stage warm-starts from the same stage of the previous step.
+pub trait Formulation<S: InputSolver>: Send {
+    /// Name for diagnostics.
+    fn name(&self) -> &str;
+
+    /// Number of QPs solved per step.
+    fn stages(&self) -> usize;
+
+    /// General rows the QP of `stage` may carry.
+    fn row_capacity(&self, stage: usize) -> usize;
+
+    /// Builds and solves the QPs of one step. Must not allocate.
+    fn solve(
+        &mut self,
+        input: &FormulationInput<'_>,
+        solvers: &mut [S],
+        out: &mut InnerSolution,
+    ) -> Result<(), ControlError>;
+}
+
+/// The tilt guard: once roll or pitch passes `threshold`, a row on the
+/// predicted Euler acceleration forces the angle back, `sign(x) xdd <=
+/// -kp (|x| - threshold) - kd sign(x) xd` for `x` = roll, pitch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TiltGuardSettings {
+    /// Off by default.
+    pub enabled: bool,
+    /// Tilt above which the guard acts, rad. Default 0.35.
+    pub threshold: f64,
+    /// Stiffness of the return, 1/s^2. Default 20.
+    pub kp: f64,
+    /// Damping of the return, 1/s. Default 6.
+    pub kd: f64,
+}
+
+impl Default for TiltGuardSettings {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            threshold: 0.35,
+            kp: 20.0,
+            kd: 6.0,
+        }
+    }
+}
+
+/// Serde form of the built-in formulations.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum FormulationConfig {
+    /// `min |qdd - a_q|^2` (eq. 9 as printed).
+    JointSpace {
+        /// Tilt guard.
+        #[serde(default)]
+        tilt_guard: TiltGuardSettings,
+        /// `lambda` of `lambda/2 |u - u_prev|^2`; needed when `n_u > nv`. Default 0.
+        #[serde(default)]
+        regularization: f64,
+    },
+    /// `min |W_q (qdd - a_q)|^2` with a diagonal `W_q`.
+    WeightedJointSpace {
+        /// Diagonal of `W_q` on (base translation, base rotation, joints).
+        weights: WeightRows,
+        /// Tilt guard.
+        #[serde(default)]
+        tilt_guard: TiltGuardSettings,
+        /// See `joint-space`.
+        #[serde(default)]
+        regularization: f64,
+    },
+    /// `min |J qdd + Jdot nu - a_e|^2 + mu |qdd - a_q|^2`.
+    TaskSpace {
+        /// `mu`, positive. Default 1e-3.
+        #[serde(default = "default_mu")]
+        mu: f64,
+        /// Tilt guard.
+        #[serde(default)]
+        tilt_guard: TiltGuardSettings,
+        /// See `joint-space`.
+        #[serde(default)]
+        regularization: f64,
+    },
+    /// Stage 1: `min |S (qdd - a_q)_base|^2 + mu_1 |qdd - a_q|^2`; stage 2: the
+    /// task-space problem subject to `|(B u)_i - (B u_1)_i| <= hold_tolerance`
+    /// for every base row `i` of positive weight in `S`.
+    Prioritized {
+        /// Weights of the six base rows (linear, angular) in stage 1. Default: angular only.
+        #[serde(default = "default_stage1")]
+        stage1_weights: [f64; 6],
+        /// `mu_1`. Default 1e-3.
+        #[serde(default = "default_mu")]
+        mu1: f64,
+        /// `mu` of the second (task-space) stage. Default 1e-3.
+        #[serde(default = "default_mu")]
+        mu2: f64,
+        /// Half-width of the band that holds stage 1's base accelerations. Default 1e-6.
+        #[serde(default = "default_hold")]
+        hold_tolerance: f64,
+        /// Tilt guard (both stages).
+        #[serde(default)]
+        tilt_guard: TiltGuardSettings,
+        /// See `joint-space`.
+        #[serde(default)]
+        regularization: f64,
+    },
+}
+
+fn default_mu() -> f64 {
+    1e-3
+}
+
+fn default_stage1() -> [f64; 6] {
+    [0.0, 0.0, 0.0, 1.0, 1.0, 1.0]
+}
+
+fn default_hold() -> f64 {
+    1e-6
+}
+
+impl Default for FormulationConfig {
+    fn default() -> Self {
+        Self::JointSpace {
+            tilt_guard: TiltGuardSettings::default(),
+            regularization: 0.0,
+        }
+    }
+}
+
+/// Weights of `W_q` by block.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WeightRows {
+    /// Base translation rows.
+    pub base_translation: f64,
+    /// Base rotation rows.
+    pub base_rotation: f64,
+    /// Joint rows.
+    pub arm: f64,
+}
+
+/// Stage-independent parts shared by the built-ins: the QP buffers and the tilt guard.
+#[derive(Debug, Clone)]
+struct Common {
+    guard: TiltGuardSettings,
+    regularization: f64,
+    qp: InputQp,
+    solution: Solution,
+    p: DMatrix<f64>,
+    f: DVector<f64>,
+    /// Residual buffer of length `nv`.
+    r: DVector<f64>,
+    /// `E` buffer, `nv x n_u`.
+    e: DMatrix<f64>,
+    /// `J B`, `6 x n_u`.
+    jb: DMatrix<f64>,
+    /// General rows and their bounds, `capacity x n_u`.
+    rows: DMatrix<f64>,
+    rows_lower: DVector<f64>,
+    rows_upper: DVector<f64>,
+    u_prev: DVector<f64>,
+}
+
+impl Common {
+    fn new(
+        dims: Dims,
+        limits: &Limits,
+        guard: &TiltGuardSettings,
+        regularization: f64,
+        row_capacity: usize,
+        path: &str,
+    ) -> Result<Self, ConfigError> {
+        check_non_negative(&format!("{path}.regularization"), regularization)?;
+        if dims.n_u() > dims.nv() && regularization <= 0.0 {
+            return Err(ConfigError::Invalid {
+                path: format!("{path}.regularization"),
+                reason: format!(
+                    "{} inputs exceed {} velocities, so P is only semidefinite: set a positive regularization",
+                    dims.n_u(),
+                    dims.nv()
+                ),
+            });
+        }
+        if guard.enabled {
+            check_positive(&format!("{path}.tilt_guard.threshold"), guard.threshold)?;
+            check_non_negative(&format!("{path}.tilt_guard.kp"), guard.kp)?;
+            check_non_negative(&format!("{path}.tilt_guard.kd"), guard.kd)?;
+        }
+        let (n_u, nv) = (dims.n_u(), dims.nv());
+        let mut qp = InputQp::with_capacity(n_u, row_capacity);
+        qp.set_bounds(limits.input_lower.as_slice(), limits.input_upper.as_slice())
+            .map_err(|e| ConfigError::Invalid {
+                path: "model.limits".into(),
+                reason: e.to_string(),
+            })?;
+        // Start the input-smoothing reference at the middle of the box.
+        let u_prev = DVector::from_fn(n_u, |i, _| {
+            let (l, u) = (limits.input_lower[i], limits.input_upper[i]);
+            if l.is_finite() && u.is_finite() {
+                0.5 * (l + u)
+            } else {
+                0.0
+            }
+        });
+        Ok(Self {
+            guard: guard.clone(),
+            regularization,
+            qp,
+            solution: Solution::new(n_u, row_capacity),
+            p: DMatrix::zeros(n_u, n_u),
+            f: DVector::zeros(n_u),
+            r: DVector::zeros(nv),
+            e: DMatrix::zeros(nv, n_u),
+            jb: DMatrix::zeros(6, n_u),
+            rows: DMatrix::zeros(row_capacity, n_u),
+            rows_lower: DVector::zeros(row_capacity),
+            rows_upper: DVector::zeros(row_capacity),
+            u_prev,
+        })
+    }
+
+    fn clear_objective(&mut self) {
+        self.p.fill(0.0);
+        self.f.fill(0.0);
+    }
+
+    /// Adds `weight/2 |E u + r|^2` with `E` = the first `k` rows of `self.e`
+    /// and `r` = the first `k` entries of `self.r`.
+    fn add_least_squares(&mut self, k: usize, weight: f64) {
+        let e = self.e.rows(0, k);
+        let r = self.r.rows(0, k);
+        self.p.gemm_tr(weight, &e, &e, 1.0);
+        self.f.gemv_tr(weight, &e, &r, 1.0);
+    }
+
+    /// Adds the joint-space term `weight/2 |B u + h - a_q|^2`.
+    fn add_joint_space(&mut self, input: &FormulationInput<'_>, weight: f64) {
+        let nv = input.a_q.len();
+        self.e.copy_from(&input.prediction.b);
+        self.r.copy_from(&input.prediction.h);
+        self.r -= input.a_q;
+        self.add_least_squares(nv, weight);
+    }
+
+    /// Adds the task-space term `1/2 |J (B u + h) + Jdot nu - a_e|^2`.
+    fn add_task_space(&mut self, input: &FormulationInput<'_>) {
+        input
+            .terms
+            .jacobian
+            .mul_to(&input.prediction.b, &mut self.jb);
+        let mut r6 = Vector6::zeros();
+        input.terms.jacobian.mul_to(&input.prediction.h, &mut r6);
+        r6 += input.terms.jdot_nu - input.a_e;
+        self.p.gemm_tr(1.0, &self.jb, &self.jb, 1.0);
+        self.f.gemv_tr(1.0, &self.jb, &r6, 1.0);
+    }
+
+    /// Adds `lambda/2 |u - u_prev|^2`.
+    fn add_regularization(&mut self) {
+        if self.regularization > 0.0 {
+            let lambda = self.regularization;
+            for i in 0..self.p.nrows() {
+                self.p[(i, i)] += lambda;
+            }
+            self.f.axpy(-lambda, &self.u_prev, 1.0);
+        }
+    }
+
+    /// Writes the tilt-guard rows (from row `start`) and returns how many.
+    fn write_guard_rows(&mut self, input: &FormulationInput<'_>, start: usize) -> usize {
+        if !self.guard.enabled {
+            return 0;
+        }
+        let r_b = input.q.quat_b.to_rotation_matrix();
+        let (roll, pitch) = roll_pitch(r_b.matrix());
+        let omega = Vector3::new(input.nu[3], input.nu[4], input.nu[5]);
+        let (a, b) = roll_pitch_rate_rows(roll, pitch);
+        let (roll_rate, pitch_rate) = (a.dot(&omega), b.dot(&omega));
+        // Time derivatives of the rows a(roll, pitch), b(roll): the
+        // velocity-product part of the Euler accelerations.
+        let (sr, cr) = roll.sin_cos();
+        let cp = pitch.cos().max(1e-6);
+        let tp = pitch.sin() / cp;
+        let a_dot = Vector3::new(
+            0.0,
+            cr * roll_rate * tp + sr * pitch_rate / (cp * cp),
+            -sr * roll_rate * tp + cr * pitch_rate / (cp * cp),
+        );
+        let b_dot = Vector3::new(0.0, -sr * roll_rate, -cr * roll_rate);
+        let pred = input.prediction;
+        let mut count = 0;
+        for (angle, rate, row, row_dot) in
+            [(roll, roll_rate, a, a_dot), (pitch, pitch_rate, b, b_dot)]
+        {
+            if angle.abs() <= self.guard.threshold || start + count >= self.rows.nrows() {
+                continue;
+            }
+            let sign = angle.signum();
+            // sign * (row . (B_w u + h_w) + row_dot . omega) <= limit
+            let limit =
+                -self.guard.kp * (angle.abs() - self.guard.threshold) - self.guard.kd * sign * rate;
+            let mut constant = row_dot.dot(&omega);
+            for k in 0..3 {
+                constant += row[k] * pred.h[3 + k];
+            }
+            let i = start + count;
+            for c in 0..self.rows.ncols() {
+                let mut coeff = 0.0;
+                for k in 0..3 {
+                    coeff += row[k] * pred.b[(3 + k, c)];
+                }
+                self.rows[(i, c)] = sign * coeff;
+            }
+            self.rows_lower[i] = f64::NEG_INFINITY;
+            self.rows_upper[i] = limit - sign * constant;
+            count += 1;
+        }
+        count
+    }
+
+    /// Loads `P`, `f` and the first `m` rows into the QP and solves it with
+    /// `solver`; if the guard rows (the last `guard` of the `m`) make it
+    /// infeasible, solves again without them.
+    fn solve_stage<S: InputSolver>(
+        &mut self,
+        solver: &mut S,
+        m: usize,
+        guard: usize,
+    ) -> Result<(Status, bool), ControlError> {
+        // Exact symmetry for the QP's check: gemm_tr sums in one order per entry.
+        for c in 0..self.p.ncols() {
+            for r in (c + 1)..self.p.nrows() {
+                let v = 0.5 * (self.p[(r, c)] + self.p[(c, r)]);
+                self.p[(r, c)] = v;
+                self.p[(c, r)] = v;
+            }
+        }
+        self.qp.set_objective(self.p.as_view(), self.f.as_slice())?;
+        self.load_rows(m)?;
+        solver.solve(&self.qp, &mut self.solution)?;
+        let mut dropped = false;
+        if guard > 0 && self.solution.status == Status::Infeasible {
+            self.load_rows(m - guard)?;
+            solver.solve(&self.qp, &mut self.solution)?;
+            dropped = true;
+        }
+        Ok((self.solution.status, dropped))
+    }
+
+    fn load_rows(&mut self, m: usize) -> Result<(), ControlError> {
+        if m == 0 {
+            self.qp.clear_rows();
+        } else {
+            self.qp.set_rows(
+                self.rows.rows(0, m),
+                &self.rows_lower.as_slice()[..m],
+                &self.rows_upper.as_slice()[..m],
+            )?;
+        }
+        Ok(())
+    }
+
+    fn usable(status: Status) -> bool {
+        matches!(
+            status,
+            Status::Optimal | Status::Clipped | Status::IterationLimit
+        )
+    }
+
+    fn finish(&mut self, out: &mut InnerSolution) -> Result<(), ControlError> {
+        if !self.solution.u.iter().all(|v| v.is_finite()) {
+            return Err(ControlError::Diverged { what: "u" });
+        }
+        out.u.copy_from(&self.solution.u);
+        out.active_bounds = self.solution.active_bounds();
+        self.u_prev.copy_from(&self.solution.u);
+        Ok(())
+    }
+}
+
+/// Which single-stage objective a [`SingleStage`] formulation builds.
+#[derive(Debug, Clone, PartialEq)]
+enum SingleObjective {
+    Joint,
+    Weighted(DVector<f64>),
+    Task { mu: f64 },
+}
+
+/// `joint-space`, `weighted-joint-space` or `task-space`: one QP per step.
+#[derive(Debug, Clone)]
+pub struct SingleStage {
+    objective: SingleObjective,
+    common: Common,
+}
+
+impl SingleStage {
+    fn name(&self) -> &'static str {
+        match self.objective {
+            SingleObjective::Joint => "joint-space",
+            SingleObjective::Weighted(_) => "weighted-joint-space",
+            SingleObjective::Task { .. } => "task-space",
+        }
+    }
+
+    fn solve<S: InputSolver>(
+        &mut self,
+        input: &FormulationInput<'_>,
+        solver: &mut S,
+        out: &mut InnerSolution,
+    ) -> Result<(), ControlError> {
+        let c = &mut self.common;
+        c.clear_objective();
+        match &self.objective {
+            SingleObjective::Joint => c.add_joint_space(input, 1.0),
+            SingleObjective::Weighted(w) => {
+                c.e.copy_from(&input.prediction.b);
+                c.r.copy_from(&input.prediction.h);
+                c.r -= input.a_q;
+                for (i, wi) in w.iter().enumerate() {
+                    c.e.row_mut(i).scale_mut(*wi);
+                    c.r[i] *= wi;
+                }
+                let nv = input.a_q.len();
+                c.add_least_squares(nv, 1.0);
+            }
+            SingleObjective::Task { mu } => {
+                c.add_task_space(input);
+                c.add_joint_space(input, *mu);
+            }
+        }
+        c.add_regularization();
+        let guard = c.write_guard_rows(input, 0);
+        let (status, dropped) = c.solve_stage(solver, guard, guard)?;
+        out.status = status;
+        out.stage_status = [status, Status::Unsolved];
+        out.iterations = c.solution.iterations;
+        out.guard_rows = guard;
+        out.guard_dropped = dropped;
+        out.fallback = false;
+        c.finish(out)
+    }
+}
+
+/// `prioritized`: base rows first, then the EE task in what is left.
+#[derive(Debug, Clone)]
+pub struct Prioritized {
+    stage1_weights: [f64; 6],
+    mu1: f64,
+    mu2: f64,
+    hold_tolerance: f64,
+    common: Common,
+    /// Stage-1 input.
+    u1: DVector<f64>,
+}
+
+impl Prioritized {
+    fn hold_rows(&self) -> usize {
+        self.stage1_weights.iter().filter(|w| **w > 0.0).count()
+    }
+
+    fn solve<S: InputSolver>(
+        &mut self,
+        input: &FormulationInput<'_>,
+        solvers: &mut [S],
+        out: &mut InnerSolution,
+    ) -> Result<(), ControlError> {
+        let pred = input.prediction;
+        let (first, second) = solvers.split_at_mut(1);
+        let c = &mut self.common;
+
+        // Stage 1: sum_i w_i/2 ((B u + h - a_q)_i)^2 over the base rows, + mu_1 joint-space.
+        c.clear_objective();
+        c.e.copy_from(&pred.b);
+        c.r.copy_from(&pred.h);
+        c.r -= input.a_q;
+        for i in 0..6 {
+            let w = self.stage1_weights[i].sqrt();
+            c.e.row_mut(i).scale_mut(w);
+            c.r[i] *= w;
+        }
+        c.add_least_squares(6, 1.0);
+        c.add_joint_space(input, self.mu1);
+        c.add_regularization();
+        let guard = c.write_guard_rows(input, 0);
+        let (status1, dropped1) = c.solve_stage(&mut first[0], guard, guard)?;
+        out.stage_status = [status1, Status::Unsolved];
+        out.iterations = c.solution.iterations;
+        out.guard_rows = guard;
+        out.guard_dropped = dropped1;
+        out.fallback = false;
+        out.status = status1;
+        if !Common::usable(status1) {
+            return c.finish(out);
+        }
+        self.u1.copy_from(&c.solution.u);
+
+        // Stage 2: task space, holding (B u)_i within the band around (B u_1)_i.
+        c.clear_objective();
+        c.add_task_space(input);
+        c.add_joint_space(input, self.mu2);
+        c.add_regularization();
+        let mut m = 0;
+        for i in 0..6 {
+            if self.stage1_weights[i] > 0.0 {
+                let target = pred.b.row(i).transpose().dot(&self.u1);
+                c.rows.row_mut(m).copy_from(&pred.b.row(i));
+                c.rows_lower[m] = target - self.hold_tolerance;
+                c.rows_upper[m] = target + self.hold_tolerance;
+                m += 1;
+            }
+        }
+        let guard2 = if dropped1 {
+            0
+        } else {
+            c.write_guard_rows(input, m)
+        };
+        let (status2, dropped2) = c.solve_stage(&mut second[0], m + guard2, guard2)?;
+        out.stage_status[1] = status2;
+        out.iterations += c.solution.iterations;
+        out.guard_dropped |= dropped2;
+        if Common::usable(status2) {
+            out.status = status2;
+            c.finish(out)
+        } else {
+            // Stage 2 failed (it should not: u_1 is feasible); keep stage 1's input.
+            out.fallback = true;
+            c.solution.u.copy_from(&self.u1);
+            c.finish(out)
+        }
+    }
+}
+
+/// The built-in formulations, dispatched statically.
+#[derive(Debug, Clone)]
+pub enum BuiltinFormulation {
+    /// `joint-space`, `weighted-joint-space` or `task-space`.
+    Single(SingleStage),
+    /// `prioritized`.
+    Prioritized(Prioritized),
+}
+
+impl BuiltinFormulation {
+    /// Builds a built-in formulation for a model.
+    pub fn new(
+        config: &FormulationConfig,
+        dims: Dims,
+        limits: &Limits,
+    ) -> Result<Self, ConfigError> {
+        let path = "formulation";
+        let guard_capacity = 2;
+        Ok(match config {
+            FormulationConfig::JointSpace {
+                tilt_guard,
+                regularization,
+            } => Self::Single(SingleStage {
+                objective: SingleObjective::Joint,
+                common: Common::new(
+                    dims,
+                    limits,
+                    tilt_guard,
+                    *regularization,
+                    guard_capacity,
+                    path,
+                )?,
+            }),
+            FormulationConfig::WeightedJointSpace {
+                weights,
+                tilt_guard,
+                regularization,
+            } => {
+                check_positive(
+                    &format!("{path}.weights.base_translation"),
+                    weights.base_translation,
+                )?;
+                check_positive(
+                    &format!("{path}.weights.base_rotation"),
+                    weights.base_rotation,
+                )?;
+                check_positive(&format!("{path}.weights.arm"), weights.arm)?;
+                let w = DVector::from_fn(dims.nv(), |i, _| match i {
+                    0..3 => weights.base_translation,
+                    3..6 => weights.base_rotation,
+                    _ => weights.arm,
+                });
+                Self::Single(SingleStage {
+                    objective: SingleObjective::Weighted(w),
+                    common: Common::new(
+                        dims,
+                        limits,
+                        tilt_guard,
+                        *regularization,
+                        guard_capacity,
+                        path,
+                    )?,
+                })
+            }
+            FormulationConfig::TaskSpace {
+                mu,
+                tilt_guard,
+                regularization,
+            } => {
+                check_positive(&format!("{path}.mu"), *mu)?;
+                Self::Single(SingleStage {
+                    objective: SingleObjective::Task { mu: *mu },
+                    common: Common::new(
+                        dims,
+                        limits,
+                        tilt_guard,
+                        *regularization,
+                        guard_capacity,
+                        path,
+                    )?,
+                })
+            }
+            FormulationConfig::Prioritized {
+                stage1_weights,
+                mu1,
+                mu2,
+                hold_tolerance,
+                tilt_guard,
+                regularization,
+            } => {
+                check_each(
+                    &format!("{path}.stage1_weights"),
+                    stage1_weights,
+                    check_non_negative,
+                )?;
+                if stage1_weights.iter().all(|w| *w == 0.0) {
+                    return Err(ConfigError::Invalid {
+                        path: format!("{path}.stage1_weights"),
+                        reason: "at least one base row must have a positive weight".into(),
+                    });
+                }
+                check_positive(&format!("{path}.mu1"), *mu1)?;
+                check_positive(&format!("{path}.mu2"), *mu2)?;
+                check_positive(&format!("{path}.hold_tolerance"), *hold_tolerance)?;
+                let hold = stage1_weights.iter().filter(|w| **w > 0.0).count();
+                Self::Prioritized(Prioritized {
+                    stage1_weights: *stage1_weights,
+                    mu1: *mu1,
+                    mu2: *mu2,
+                    hold_tolerance: *hold_tolerance,
+                    common: Common::new(
+                        dims,
+                        limits,
+                        tilt_guard,
+                        *regularization,
+                        hold + guard_capacity,
+                        path,
+                    )?,
+                    u1: DVector::zeros(dims.n_u()),
+                })
+            }
+        })
+    }
+}
+
+impl<S: InputSolver> Formulation<S> for BuiltinFormulation {
+    fn name(&self) -> &str {
+        match self {
+            Self::Single(s) => s.name(),
+            Self::Prioritized(_) => "prioritized",
+        }
+    }
+
+    fn stages(&self) -> usize {
+        match self {
+            Self::Single(_) => 1,
+            Self::Prioritized(_) => 2,
+        }
+    }
+
+    fn row_capacity(&self, stage: usize) -> usize {
+        match self {
+            Self::Single(s) => s.common.rows.nrows(),
+            Self::Prioritized(_) if stage == 0 => 2,
+            Self::Prioritized(p) => p.hold_rows() + 2,
+        }
+    }
+
+    fn solve(
+        &mut self,
+        input: &FormulationInput<'_>,
+        solvers: &mut [S],
+        out: &mut InnerSolution,
+    ) -> Result<(), ControlError> {
+        let needed = <Self as Formulation<S>>::stages(self);
+        if solvers.len() < needed {
+            return Err(ControlError::Custom {
+                part: "formulation",
+                reason: format!("{needed} solvers needed, {} given", solvers.len()),
+            });
+        }
+        match self {
+            Self::Single(s) => s.solve(input, &mut solvers[0], out),
+            Self::Prioritized(p) => p.solve(input, solvers, out),
+        }
+    }
+}

@@ -1,0 +1,522 @@
+//! Null-space objectives of eqs. (15)-(16) and the null-space acceleration
+//! `a_z = s grad H - K_n nu`, with `grad H = -sum_i grad (k_i H_i)`.
+//!
+//! Gradients are taken in velocity coordinates: `grad H` is the vector with
+//! `dH/dt = grad H . nu` for the velocity `nu = (v_b, omega_b, dq_A)`, so that
+//! `a_z` is an acceleration of the same coordinates as `nu`. The scale `s`
+//! defaults to the paper's `1 / (2 + n_a)`.
+
+use aphri_model::{Configuration, Dims, Limits, Terms};
+use nalgebra::{DVector, Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ConfigError, check_each, check_non_negative, check_positive};
+
+/// What an objective may look at.
+#[derive(Debug, Clone, Copy)]
+pub struct ObjectiveContext<'a> {
+    /// Configuration.
+    pub q: &'a Configuration,
+    /// Velocity `nu`.
+    pub nu: &'a DVector<f64>,
+    /// Dynamics terms at `(q, nu)` (Jacobian, EE pose, ...).
+    pub terms: &'a Terms,
+    /// Joint limits and input bounds of the model.
+    pub limits: &'a Limits,
+}
+
+/// A scalar objective `H(q)` to minimize in the null space of the EE task;
+/// implement this to plug in your own. Gains are part of the objective.
+pub trait Objective: Send {
+    /// Short name for diagnostics.
+    fn name(&self) -> &str;
+
+    /// The weighted value `k H(q)`.
+    fn value(&self, ctx: &ObjectiveContext<'_>) -> f64;
+
+    /// Adds `scale * grad (k H)` in velocity coordinates to `grad` (length `nv`).
+    /// Must not allocate.
+    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>);
+}
+
+/// `H_r(x) = 1/2 ((x - xbar) / (x_u - x_l))^2` of eq. (15) and its derivative.
+pub fn mid_range(x: f64, lower: f64, upper: f64) -> (f64, f64) {
+    let span = upper - lower;
+    let offset = x - 0.5 * (upper + lower);
+    (
+        0.5 * (offset / span) * (offset / span),
+        offset / (span * span),
+    )
+}
+
+/// Scalar or per-joint gains.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Gains {
+    /// The same gain for every joint.
+    Scalar(f64),
+    /// One gain per joint, in model order.
+    PerJoint(Vec<f64>),
+}
+
+impl Gains {
+    fn expand(&self, path: &str, n: usize) -> Result<DVector<f64>, ConfigError> {
+        let values = match self {
+            Self::Scalar(k) => vec![*k; n],
+            Self::PerJoint(v) if v.len() == n => v.clone(),
+            Self::PerJoint(v) => {
+                return Err(ConfigError::Length {
+                    path: path.to_owned(),
+                    expected: n,
+                    got: v.len(),
+                });
+            }
+        };
+        check_each(path, &values, check_non_negative)?;
+        Ok(DVector::from_vec(values))
+    }
+}
+
+/// Serde form of the built-in objectives.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ObjectiveConfig {
+    /// Every joint near the middle of its range (eq. 15 on `q_A,i`), gains `k_i`.
+    JointMidRange {
+        /// `k_i`, scalar or per joint.
+        gain: Gains,
+    },
+    /// Roll and pitch of the base near the middle of `range` (eq. 15 on the
+    /// ZYX Euler angles `phi`, `theta` of `R_b`), gains `k_1`, `k_2`.
+    BaseTilt {
+        /// `k_1`.
+        gain_roll: f64,
+        /// `k_2`.
+        gain_pitch: f64,
+        /// Operating range `[x_l, x_u]` of both angles, rad.
+        range: [f64; 2],
+    },
+    /// Keeps the EE outside spheres around the rotors (the worked example of
+    /// the book): `H = k/2 sum_i max(0, radius - |r_E - c_i|)^2`, with `r_E`
+    /// and the centres `c_i` in the base frame.
+    RotorClearance {
+        /// `k`.
+        gain: f64,
+        /// Sphere centres in the base frame, m.
+        centres: Vec<[f64; 3]>,
+        /// Clearance radius, m.
+        radius: f64,
+    },
+}
+
+/// Null-space settings: the objectives, the scale of their gradient and the damping `K_n`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NullSpaceSettings {
+    /// Scale `s` of `grad H` in eq. (16). Default (`None`): `1 / (2 + n_a)`.
+    pub gradient_scale: Option<f64>,
+    /// Diagonal of `K_n` (length `nv`) or one value for all. Default 2.
+    pub damping: Gains,
+    /// The objectives. Default: joint mid-range (gain 1) and base tilt (gains 1, range +-0.5 rad).
+    pub objectives: Vec<ObjectiveConfig>,
+}
+
+impl Default for NullSpaceSettings {
+    fn default() -> Self {
+        Self {
+            gradient_scale: None,
+            damping: Gains::Scalar(2.0),
+            objectives: vec![
+                ObjectiveConfig::JointMidRange {
+                    gain: Gains::Scalar(1.0),
+                },
+                ObjectiveConfig::BaseTilt {
+                    gain_roll: 1.0,
+                    gain_pitch: 1.0,
+                    range: [-0.5, 0.5],
+                },
+            ],
+        }
+    }
+}
+
+/// Joint mid-range objective, eq. (15) on each joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointMidRange {
+    gains: DVector<f64>,
+}
+
+impl JointMidRange {
+    /// Gains `k_i` per joint; the ranges come from the model's limits, which must be finite.
+    pub fn new(gains: DVector<f64>, limits: &Limits, path: &str) -> Result<Self, ConfigError> {
+        for (i, (l, u)) in limits
+            .joint_lower
+            .iter()
+            .zip(limits.joint_upper.iter())
+            .enumerate()
+        {
+            if !(l.is_finite() && u.is_finite() && u > l) {
+                return Err(ConfigError::Invalid {
+                    path: path.to_owned(),
+                    reason: format!("joint {i} has no finite range ({l}, {u})"),
+                });
+            }
+        }
+        Ok(Self { gains })
+    }
+}
+
+impl Objective for JointMidRange {
+    fn name(&self) -> &str {
+        "joint-mid-range"
+    }
+
+    fn value(&self, ctx: &ObjectiveContext<'_>) -> f64 {
+        (0..self.gains.len())
+            .map(|i| {
+                let (h, _) = mid_range(
+                    ctx.q.q_a[i],
+                    ctx.limits.joint_lower[i],
+                    ctx.limits.joint_upper[i],
+                );
+                self.gains[i] * h
+            })
+            .sum()
+    }
+
+    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) {
+        for i in 0..self.gains.len() {
+            let (_, dh) = mid_range(
+                ctx.q.q_a[i],
+                ctx.limits.joint_lower[i],
+                ctx.limits.joint_upper[i],
+            );
+            grad[6 + i] += scale * self.gains[i] * dh;
+        }
+    }
+}
+
+/// Roll and pitch (ZYX Euler angles, `R_b = Rz(psi) Ry(theta) Rx(phi)`) of the base.
+pub fn roll_pitch(r: &Matrix3<f64>) -> (f64, f64) {
+    let roll = r[(2, 1)].atan2(r[(2, 2)]);
+    let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
+    (roll, pitch)
+}
+
+/// Rows of the map from body angular velocity to the ZYX Euler rates:
+/// `phi_dot = a . omega_b`, `theta_dot = b . omega_b` (the first two rows of `E^-1`).
+///
+/// Singular at `|theta| = pi/2`; `cos(theta)` is kept away from zero there.
+pub fn roll_pitch_rate_rows(roll: f64, pitch: f64) -> (Vector3<f64>, Vector3<f64>) {
+    let (sr, cr) = roll.sin_cos();
+    let cp = pitch.cos().max(1e-6);
+    let tp = pitch.sin() / cp;
+    (
+        Vector3::new(1.0, sr * tp, cr * tp),
+        Vector3::new(0.0, cr, -sr),
+    )
+}
+
+/// Base tilt objective: eq. (15) on roll and pitch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BaseTilt {
+    gain_roll: f64,
+    gain_pitch: f64,
+    lower: f64,
+    upper: f64,
+}
+
+impl BaseTilt {
+    /// Gains `k_1`, `k_2` and the range `[x_l, x_u]` of both angles.
+    pub fn new(gain_roll: f64, gain_pitch: f64, range: [f64; 2]) -> Self {
+        Self {
+            gain_roll,
+            gain_pitch,
+            lower: range[0],
+            upper: range[1],
+        }
+    }
+}
+
+impl Objective for BaseTilt {
+    fn name(&self) -> &str {
+        "base-tilt"
+    }
+
+    fn value(&self, ctx: &ObjectiveContext<'_>) -> f64 {
+        let (roll, pitch) = roll_pitch(ctx.q.quat_b.to_rotation_matrix().matrix());
+        self.gain_roll * mid_range(roll, self.lower, self.upper).0
+            + self.gain_pitch * mid_range(pitch, self.lower, self.upper).0
+    }
+
+    /// `dH/dt = dH/dphi phi_dot + dH/dtheta theta_dot`, and the Euler rates are
+    /// linear in `omega_b` ([`roll_pitch_rate_rows`]), so the gradient in the
+    /// body angular-velocity coordinates is `dH/dphi a + dH/dtheta b`.
+    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) {
+        let (roll, pitch) = roll_pitch(ctx.q.quat_b.to_rotation_matrix().matrix());
+        let (a, b) = roll_pitch_rate_rows(roll, pitch);
+        let dr = self.gain_roll * mid_range(roll, self.lower, self.upper).1;
+        let dp = self.gain_pitch * mid_range(pitch, self.lower, self.upper).1;
+        let g = (a * dr + b * dp) * scale;
+        for k in 0..3 {
+            grad[3 + k] += g[k];
+        }
+    }
+}
+
+/// Rotor clearance objective (the book's worked example).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RotorClearance {
+    gain: f64,
+    centres: Vec<Vector3<f64>>,
+    radius: f64,
+}
+
+impl RotorClearance {
+    /// Gain `k`, sphere centres in the base frame, clearance radius.
+    pub fn new(gain: f64, centres: Vec<Vector3<f64>>, radius: f64) -> Self {
+        Self {
+            gain,
+            centres,
+            radius,
+        }
+    }
+
+    /// EE position in the base frame, `r_E = R_b' (p_E - p_b)`.
+    fn ee_in_base(ctx: &ObjectiveContext<'_>) -> (Matrix3<f64>, Vector3<f64>) {
+        let r = *ctx.q.quat_b.to_rotation_matrix().matrix();
+        let rel = r.transpose() * (ctx.terms.ee_position - ctx.q.p_b);
+        (r, rel)
+    }
+}
+
+impl Objective for RotorClearance {
+    fn name(&self) -> &str {
+        "rotor-clearance"
+    }
+
+    fn value(&self, ctx: &ObjectiveContext<'_>) -> f64 {
+        let (_, rel) = Self::ee_in_base(ctx);
+        self.centres
+            .iter()
+            .map(|c| {
+                let gap = (self.radius - (rel - c).norm()).max(0.0);
+                0.5 * self.gain * gap * gap
+            })
+            .sum()
+    }
+
+    /// With `g = dH/dr_E`, `dr_E/dt = R_b' (J_v nu - v_b) + [r_E]x omega_b`, so
+    /// `grad H = J_v' R_b g - (R_b g, 0, 0) + (0, g x r_E, 0)`; the base terms
+    /// cancel exactly, leaving only joint components.
+    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) {
+        let (r, rel) = Self::ee_in_base(ctx);
+        let mut g = Vector3::zeros();
+        for c in &self.centres {
+            let d = rel - c;
+            let dist = d.norm();
+            if dist < self.radius && dist > 0.0 {
+                g -= d * (self.gain * (self.radius - dist) / dist);
+            }
+        }
+        if g == Vector3::zeros() {
+            return;
+        }
+        let world = r * g;
+        let j = &ctx.terms.jacobian;
+        for k in 0..grad.len() {
+            let col = j.fixed_view::<3, 1>(0, k);
+            grad[k] += scale * col.dot(&world);
+        }
+        let twist = g.cross(&rel);
+        for k in 0..3 {
+            grad[k] -= scale * world[k];
+            grad[3 + k] += scale * twist[k];
+        }
+    }
+}
+
+/// A null-space objective: a built-in (static dispatch) or your own.
+pub enum NullSpaceObjective {
+    /// Joint mid-range.
+    JointMidRange(JointMidRange),
+    /// Base roll and pitch.
+    BaseTilt(BaseTilt),
+    /// Rotor clearance.
+    RotorClearance(RotorClearance),
+    /// A user's objective.
+    Custom(Box<dyn Objective>),
+}
+
+impl std::fmt::Debug for NullSpaceObjective {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl NullSpaceObjective {
+    fn inner(&self) -> &dyn Objective {
+        match self {
+            Self::JointMidRange(o) => o,
+            Self::BaseTilt(o) => o,
+            Self::RotorClearance(o) => o,
+            Self::Custom(o) => o.as_ref(),
+        }
+    }
+
+    /// Builds a built-in objective; `path` names it in errors.
+    pub fn from_config(
+        config: &ObjectiveConfig,
+        dims: Dims,
+        limits: &Limits,
+        path: &str,
+    ) -> Result<Self, ConfigError> {
+        Ok(match config {
+            ObjectiveConfig::JointMidRange { gain } => {
+                let gains = gain.expand(&format!("{path}.gain"), dims.n_a)?;
+                Self::JointMidRange(JointMidRange::new(gains, limits, path)?)
+            }
+            ObjectiveConfig::BaseTilt {
+                gain_roll,
+                gain_pitch,
+                range,
+            } => {
+                check_non_negative(&format!("{path}.gain_roll"), *gain_roll)?;
+                check_non_negative(&format!("{path}.gain_pitch"), *gain_pitch)?;
+                check_each(&format!("{path}.range"), range, crate::error::check_finite)?;
+                if range[1] <= range[0] {
+                    return Err(ConfigError::Invalid {
+                        path: format!("{path}.range"),
+                        reason: format!("upper {} must exceed lower {}", range[1], range[0]),
+                    });
+                }
+                Self::BaseTilt(BaseTilt::new(*gain_roll, *gain_pitch, *range))
+            }
+            ObjectiveConfig::RotorClearance {
+                gain,
+                centres,
+                radius,
+            } => {
+                check_non_negative(&format!("{path}.gain"), *gain)?;
+                check_positive(&format!("{path}.radius"), *radius)?;
+                for (i, c) in centres.iter().enumerate() {
+                    check_each(
+                        &format!("{path}.centres[{i}]"),
+                        c,
+                        crate::error::check_finite,
+                    )?;
+                }
+                Self::RotorClearance(RotorClearance::new(
+                    *gain,
+                    centres.iter().map(|c| Vector3::from(*c)).collect(),
+                    *radius,
+                ))
+            }
+        })
+    }
+}
+
+impl Objective for NullSpaceObjective {
+    fn name(&self) -> &str {
+        self.inner().name()
+    }
+
+    fn value(&self, ctx: &ObjectiveContext<'_>) -> f64 {
+        match self {
+            Self::JointMidRange(o) => o.value(ctx),
+            Self::BaseTilt(o) => o.value(ctx),
+            Self::RotorClearance(o) => o.value(ctx),
+            Self::Custom(o) => o.value(ctx),
+        }
+    }
+
+    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) {
+        match self {
+            Self::JointMidRange(o) => o.add_gradient(ctx, scale, grad),
+            Self::BaseTilt(o) => o.add_gradient(ctx, scale, grad),
+            Self::RotorClearance(o) => o.add_gradient(ctx, scale, grad),
+            Self::Custom(o) => o.add_gradient(ctx, scale, grad),
+        }
+    }
+}
+
+/// The null-space acceleration of eq. (16).
+#[derive(Debug)]
+pub struct NullSpace {
+    objectives: Vec<NullSpaceObjective>,
+    scale: f64,
+    damping: DVector<f64>,
+}
+
+impl NullSpace {
+    /// Builds the objectives of `settings` for a model.
+    pub fn new(
+        settings: &NullSpaceSettings,
+        dims: Dims,
+        limits: &Limits,
+    ) -> Result<Self, ConfigError> {
+        let scale = match settings.gradient_scale {
+            Some(s) => {
+                check_non_negative("null_space.gradient_scale", s)?;
+                s
+            }
+            None => 1.0 / (2.0 + dims.n_a as f64),
+        };
+        let damping = match &settings.damping {
+            Gains::Scalar(k) => {
+                check_non_negative("null_space.damping", *k)?;
+                DVector::from_element(dims.nv(), *k)
+            }
+            gains => gains.expand("null_space.damping", dims.nv())?,
+        };
+        let objectives = settings
+            .objectives
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                NullSpaceObjective::from_config(
+                    o,
+                    dims,
+                    limits,
+                    &format!("null_space.objectives[{i}]"),
+                )
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Self {
+            objectives,
+            scale,
+            damping,
+        })
+    }
+
+    /// Adds a user objective.
+    pub fn push(&mut self, objective: Box<dyn Objective>) {
+        self.objectives.push(NullSpaceObjective::Custom(objective));
+    }
+
+    /// The objectives in evaluation order.
+    pub fn objectives(&self) -> &[NullSpaceObjective] {
+        &self.objectives
+    }
+
+    /// The gradient scale `s`.
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// Total weighted objective `sum_i k_i H_i`.
+    pub fn value(&self, ctx: &ObjectiveContext<'_>) -> f64 {
+        self.objectives.iter().map(|o| o.value(ctx)).sum()
+    }
+
+    /// `a_z = -s sum_i grad (k_i H_i) - K_n nu` (eq. 16), into `a_z`.
+    pub fn acceleration(&self, ctx: &ObjectiveContext<'_>, a_z: &mut DVector<f64>) {
+        a_z.fill(0.0);
+        for o in &self.objectives {
+            o.add_gradient(ctx, -self.scale, a_z);
+        }
+        for ((a, k), v) in a_z.iter_mut().zip(self.damping.iter()).zip(ctx.nu.iter()) {
+            *a -= k * v;
+        }
+    }
+}

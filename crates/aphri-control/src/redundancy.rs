@@ -1,0 +1,159 @@
+//! Acceleration-level redundancy resolution, eq. (14):
+//! `a_q = J_W^+ (a_e - Jdot nu) + (I - J_W^+ J) a_z`,
+//! with `J_W^+ = W^-1 J' (J W^-1 J')^-1`.
+//!
+//! Implemented without forming the projector:
+//! `a_q = a_z + J_W^+ (a_e - Jdot nu - J a_z)`, which is the same expression.
+//! Near a singular `J W^-1 J'` the inverse is damped (damped least squares,
+//! `(J W^-1 J' + lambda^2 I)^-1`) and the step reports it.
+
+use aphri_model::Dims;
+use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ConfigError, ControlError, check_non_negative, check_positive};
+use crate::weighting::{JointWeighting, Weighting, WeightingConfig, WeightingContext};
+
+/// Settings of the redundancy resolution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RedundancySettings {
+    /// The weighting `W` of eq. (14). Default: identity.
+    pub weighting: WeightingConfig,
+    /// Smallest singular value of `J W^-1/2` below which damping starts
+    /// (units of `J W^-1/2`). Default `1e-2`.
+    pub singular_threshold: f64,
+    /// Damping `lambda` reached when that singular value is zero. Default `0.1`.
+    pub max_damping: f64,
+}
+
+impl Default for RedundancySettings {
+    fn default() -> Self {
+        Self {
+            weighting: WeightingConfig::Identity,
+            singular_threshold: 1e-2,
+            max_damping: 0.1,
+        }
+    }
+}
+
+impl RedundancySettings {
+    /// Checks the settings; `path` prefixes key paths.
+    pub fn validate(&self, path: &str) -> Result<(), ConfigError> {
+        self.weighting.validate(&format!("{path}.weighting"))?;
+        check_positive(
+            &format!("{path}.singular_threshold"),
+            self.singular_threshold,
+        )?;
+        check_non_negative(&format!("{path}.max_damping"), self.max_damping)
+    }
+}
+
+/// What one resolution found about the conditioning of the task.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RedundancyReport {
+    /// Lower bound on the smallest eigenvalue of `J W^-1 J'`: `1 / trace((J W^-1 J')^-1)`,
+    /// which lies within a factor 6 below the true value.
+    pub min_eigenvalue_bound: f64,
+    /// Damping `lambda^2` added to `J W^-1 J'` (zero when not damped).
+    pub damping: f64,
+    /// True when damped least squares replaced the exact pseudoinverse.
+    pub damped: bool,
+}
+
+/// Workspace and settings of eq. (14).
+#[derive(Debug)]
+pub struct Redundancy {
+    weighting: JointWeighting,
+    threshold_sq: f64,
+    max_damping_sq: f64,
+    /// `W^-1 J'`, `nv x 6`.
+    wjt: DMatrix<f64>,
+    /// `J_W^+`, `nv x 6`.
+    pinv: DMatrix<f64>,
+}
+
+impl Redundancy {
+    /// Builds the resolution for a model of size `dims`.
+    pub fn new(settings: &RedundancySettings, dims: Dims) -> Result<Self, ConfigError> {
+        settings.validate("redundancy")?;
+        let weighting = JointWeighting::from_config(&settings.weighting, dims)?;
+        Ok(Self::with_weighting(settings, weighting, dims))
+    }
+
+    /// Builds the resolution with a given (possibly user-defined) weighting;
+    /// `settings.weighting` is ignored.
+    pub fn with_weighting(
+        settings: &RedundancySettings,
+        weighting: JointWeighting,
+        dims: Dims,
+    ) -> Self {
+        let nv = dims.nv();
+        Self {
+            weighting,
+            threshold_sq: settings.singular_threshold * settings.singular_threshold,
+            max_damping_sq: settings.max_damping * settings.max_damping,
+            wjt: DMatrix::zeros(nv, 6),
+            pinv: DMatrix::zeros(nv, 6),
+        }
+    }
+
+    /// The weighted pseudoinverse `J_W^+` of the last call to [`Self::resolve`].
+    pub fn pseudoinverse(&self) -> &DMatrix<f64> {
+        &self.pinv
+    }
+
+    /// Computes `a_q` of eq. (14) from the commanded EE acceleration `a_e` and
+    /// the null-space acceleration `a_z`.
+    pub fn resolve(
+        &mut self,
+        ctx: &WeightingContext<'_>,
+        a_e: &Vector6<f64>,
+        a_z: &DVector<f64>,
+        a_q: &mut DVector<f64>,
+    ) -> Result<RedundancyReport, ControlError> {
+        let j = &ctx.terms.jacobian;
+        j.transpose_to(&mut self.wjt);
+        self.weighting.apply_inverse(ctx, &mut self.wjt)?;
+        let mut a = Matrix6::zeros();
+        j.mul_to(&self.wjt, &mut a);
+        let a = 0.5 * (a + a.transpose());
+        let mut report = RedundancyReport::default();
+        let inverse = match a.cholesky() {
+            Some(chol) => {
+                let inverse = chol.inverse();
+                report.min_eigenvalue_bound = 1.0 / inverse.trace();
+                inverse
+            }
+            None => Matrix6::zeros(),
+        };
+        let inverse = if report.min_eigenvalue_bound < self.threshold_sq {
+            let ratio = (report.min_eigenvalue_bound / self.threshold_sq).max(0.0);
+            report.damping = self.max_damping_sq * (1.0 - ratio);
+            report.damped = true;
+            (a + Matrix6::identity() * report.damping)
+                .cholesky()
+                .map(|c| c.inverse())
+                .ok_or(ControlError::NotPositiveDefinite {
+                    what: "J W^-1 J' + lambda^2 I",
+                    index: 0,
+                    pivot: report.damping,
+                })?
+        } else {
+            inverse
+        };
+        self.wjt.mul_to(&inverse, &mut self.pinv);
+
+        // r = a_e - Jdot nu - J a_z; a_q = a_z + J_W^+ r.
+        let mut j_az = Vector6::zeros();
+        j.mul_to(a_z, &mut j_az);
+        let r = a_e - ctx.terms.jdot_nu - j_az;
+        a_q.copy_from(a_z);
+        a_q.gemv(1.0, &self.pinv, &r, 1.0);
+        if a_q.iter().all(|v| v.is_finite()) {
+            Ok(report)
+        } else {
+            Err(ControlError::Diverged { what: "a_q" })
+        }
+    }
+}

@@ -1,0 +1,138 @@
+//! Weightings `W` of the weighted pseudoinverse of eq. (14),
+//! `J_W^+ = W^-1 J' (J W^-1 J')^-1`.
+//!
+//! `J_W^+` minimizes `qdd' W qdd` among the accelerations that achieve the
+//! task, so a large weight on a coordinate makes it move less. A weighting is
+//! used only through `W^-1 X` for a matrix `X`: [`Weighting::apply_inverse`].
+
+use aphri_model::{Dims, Terms};
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ConfigError, ControlError, check_positive};
+use crate::linalg::cholesky_solve_matrix;
+use crate::prediction::Prediction;
+
+/// What a weighting may look at: the dynamics terms and the factor of `M`.
+#[derive(Debug, Clone, Copy)]
+pub struct WeightingContext<'a> {
+    /// Dynamics terms at the current state.
+    pub terms: &'a Terms,
+    /// `B`, `h` and the Cholesky factor of `M` at the current state.
+    pub prediction: &'a Prediction,
+}
+
+/// A symmetric positive-definite weighting `W(q)`; implement this to plug in your own.
+pub trait Weighting: Send {
+    /// Overwrites `x` (`nv x k`) with `W^-1 x`. Must not allocate.
+    fn apply_inverse(
+        &mut self,
+        ctx: &WeightingContext<'_>,
+        x: &mut DMatrix<f64>,
+    ) -> Result<(), ControlError>;
+}
+
+/// Serde form of the built-in weightings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum WeightingConfig {
+    /// `W = I`: the minimum-norm acceleration.
+    #[default]
+    Identity,
+    /// `W = diag(w_t I_3, w_r I_3, w_a I_{n_a})`: with `base_translation`
+    /// and `base_rotation` above `arm`, the arm does the manipulation and the
+    /// vehicle the navigation (ref. [18] of the paper).
+    Diagonal {
+        /// Weight of the base translation rows.
+        base_translation: f64,
+        /// Weight of the base rotation rows.
+        base_rotation: f64,
+        /// Weight of every joint.
+        arm: f64,
+    },
+    /// `W = M(q)`: the dynamically consistent pseudoinverse (kinetic-energy metric).
+    Inertia,
+}
+
+impl WeightingConfig {
+    /// Checks the weights (positive, finite); `path` prefixes key paths.
+    pub fn validate(&self, path: &str) -> Result<(), ConfigError> {
+        if let Self::Diagonal {
+            base_translation,
+            base_rotation,
+            arm,
+        } = self
+        {
+            check_positive(&format!("{path}.base_translation"), *base_translation)?;
+            check_positive(&format!("{path}.base_rotation"), *base_rotation)?;
+            check_positive(&format!("{path}.arm"), *arm)?;
+        }
+        Ok(())
+    }
+}
+
+/// The weighting used by the controller: a built-in (static dispatch) or your own.
+pub enum JointWeighting {
+    /// `W = I`.
+    Identity,
+    /// `W = diag(w)`; holds `1 / w`.
+    Diagonal(DVector<f64>),
+    /// `W = M(q)`.
+    Inertia,
+    /// A user's weighting.
+    Custom(Box<dyn Weighting>),
+}
+
+impl std::fmt::Debug for JointWeighting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Identity => write!(f, "Identity"),
+            Self::Diagonal(w) => write!(f, "Diagonal(inverse {:?})", w.as_slice()),
+            Self::Inertia => write!(f, "Inertia"),
+            Self::Custom(_) => write!(f, "Custom"),
+        }
+    }
+}
+
+impl JointWeighting {
+    /// Builds a built-in weighting for a model of size `dims`.
+    pub fn from_config(config: &WeightingConfig, dims: Dims) -> Result<Self, ConfigError> {
+        config.validate("redundancy.weighting")?;
+        Ok(match config {
+            WeightingConfig::Identity => Self::Identity,
+            WeightingConfig::Diagonal {
+                base_translation,
+                base_rotation,
+                arm,
+            } => Self::Diagonal(DVector::from_fn(dims.nv(), |i, _| match i {
+                0..3 => 1.0 / base_translation,
+                3..6 => 1.0 / base_rotation,
+                _ => 1.0 / arm,
+            })),
+            WeightingConfig::Inertia => Self::Inertia,
+        })
+    }
+}
+
+impl Weighting for JointWeighting {
+    fn apply_inverse(
+        &mut self,
+        ctx: &WeightingContext<'_>,
+        x: &mut DMatrix<f64>,
+    ) -> Result<(), ControlError> {
+        match self {
+            Self::Identity => Ok(()),
+            Self::Diagonal(inverse) => {
+                for mut col in x.column_iter_mut() {
+                    col.component_mul_assign(inverse);
+                }
+                Ok(())
+            }
+            Self::Inertia => {
+                cholesky_solve_matrix(&ctx.prediction.mass_factor, x);
+                Ok(())
+            }
+            Self::Custom(w) => w.apply_inverse(ctx, x),
+        }
+    }
+}

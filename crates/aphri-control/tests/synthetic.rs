@@ -1,0 +1,296 @@
+//! Identities of the redundancy resolution and of the formulations on
+//! synthetic dynamics terms (random SPD `M`, random invertible `G`, a
+//! floating-base-shaped `J`), independent of any robot model.
+#![allow(clippy::unwrap_used, missing_docs)]
+
+use aphri_control::formulation::{
+    BuiltinFormulation, Formulation, FormulationConfig, FormulationInput, InnerSolution,
+    TiltGuardSettings, WeightRows,
+};
+use aphri_control::prediction::Prediction;
+use aphri_control::redundancy::{Redundancy, RedundancySettings};
+use aphri_control::weighting::{WeightingConfig, WeightingContext};
+use aphri_model::{Configuration, Dims, Limits, Terms};
+use aphri_qp::{Active, InputQp, InputSolver, QpError, Solution, Status};
+use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
+use proptest::prelude::*;
+
+const DIMS: Dims = Dims { n_a: 3, n_p: 6 };
+
+fn vec_of(seed: &[f64], n: usize, offset: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| seed[(i * 7 + offset) % seed.len()])
+        .collect()
+}
+
+/// Synthetic terms: `M = A'A + I`, `G` diagonally dominant, `J` with the
+/// floating-base structure `[I, X, Ja; 0, Y, Jw]`.
+fn synthetic_terms(seed: &[f64]) -> Terms {
+    let nv = DIMS.nv();
+    let n_u = DIMS.n_u();
+    let mut t = Terms::new(DIMS);
+    let a = DMatrix::from_vec(nv, nv, vec_of(seed, nv * nv, 1));
+    t.mass = a.transpose() * &a + DMatrix::identity(nv, nv);
+    t.input_map = DMatrix::from_vec(nv, n_u, vec_of(seed, nv * n_u, 3)) * 0.3
+        + DMatrix::identity(nv, n_u) * 3.0;
+    let mut j = DMatrix::from_vec(6, nv, vec_of(seed, 6 * nv, 5));
+    for r in 0..3 {
+        for c in 0..3 {
+            j[(r, c)] = if r == c { 1.0 } else { 0.0 };
+            j[(r + 3, c)] = 0.0;
+        }
+    }
+    t.jacobian = j;
+    t.coriolis = DVector::from_vec(vec_of(seed, nv, 11));
+    t.gravity = DVector::from_vec(vec_of(seed, nv, 13)) * 5.0;
+    t.jdot_nu = Vector6::from_vec(vec_of(seed, 6, 17));
+    t
+}
+
+fn limits(lower: f64, upper: f64) -> Limits {
+    Limits {
+        input_lower: DVector::from_element(DIMS.n_u(), lower),
+        input_upper: DVector::from_element(DIMS.n_u(), upper),
+        joint_lower: DVector::from_element(DIMS.n_a, -1.0),
+        joint_upper: DVector::from_element(DIMS.n_a, 1.0),
+    }
+}
+
+fn weightings() -> Vec<WeightingConfig> {
+    vec![
+        WeightingConfig::Identity,
+        WeightingConfig::Diagonal {
+            base_translation: 10.0,
+            base_rotation: 3.0,
+            arm: 0.2,
+        },
+        WeightingConfig::Inertia,
+    ]
+}
+
+/// The weighted minimum-norm solution by an independent route: the KKT system
+/// `[W J'; J 0] [x; l] = [0; b]` solved by LU.
+fn kkt_min_norm(w: &DMatrix<f64>, j: &DMatrix<f64>, b: &Vector6<f64>) -> DVector<f64> {
+    let nv = w.nrows();
+    let mut k = DMatrix::zeros(nv + 6, nv + 6);
+    k.view_mut((0, 0), (nv, nv)).copy_from(w);
+    k.view_mut((0, nv), (nv, 6)).copy_from(&j.transpose());
+    k.view_mut((nv, 0), (6, nv)).copy_from(j);
+    let mut rhs = DVector::zeros(nv + 6);
+    rhs.rows_mut(nv, 6).copy_from(b);
+    let sol = k.lu().solve(&rhs).unwrap();
+    sol.rows(0, nv).into_owned()
+}
+
+fn weight_matrix(config: &WeightingConfig, terms: &Terms) -> DMatrix<f64> {
+    let nv = DIMS.nv();
+    match config {
+        WeightingConfig::Identity => DMatrix::identity(nv, nv),
+        WeightingConfig::Diagonal {
+            base_translation,
+            base_rotation,
+            arm,
+        } => DMatrix::from_diagonal(&DVector::from_fn(nv, |i, _| match i {
+            0..3 => *base_translation,
+            3..6 => *base_rotation,
+            _ => *arm,
+        })),
+        WeightingConfig::Inertia => terms.mass.clone(),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn pseudoinverse_identities_hold_for_every_weighting(
+        seed in proptest::collection::vec(-1.0f64..1.0, 97),
+        a_e in proptest::array::uniform6(-3.0f64..3.0),
+        a_z in proptest::collection::vec(-2.0f64..2.0, 9),
+    ) {
+        let terms = synthetic_terms(&seed);
+        let mut prediction = Prediction::new(DIMS);
+        prediction.update(&terms, &Vector6::zeros()).unwrap();
+        let a_e = Vector6::from(a_e);
+        let a_z = DVector::from_vec(a_z);
+        for config in weightings() {
+            let settings = RedundancySettings { weighting: config.clone(), ..Default::default() };
+            let mut red = Redundancy::new(&settings, DIMS).unwrap();
+            let ctx = WeightingContext { terms: &terms, prediction: &prediction };
+            let mut a_q = DVector::zeros(DIMS.nv());
+            let report = red.resolve(&ctx, &a_e, &a_z, &mut a_q).unwrap();
+            prop_assert!(!report.damped);
+            let j = &terms.jacobian;
+            let pinv = red.pseudoinverse();
+            // J J_W^+ = I.
+            let jj = j * pinv;
+            prop_assert!((jj - DMatrix::identity(6, 6)).norm() < 1e-9, "{:?}", config);
+            // J (I - J_W^+ J) = 0.
+            let proj = DMatrix::identity(9, 9) - pinv * j;
+            prop_assert!((j * proj).norm() < 1e-9);
+            // The task is achieved: J a_q + Jdot nu = a_e, whatever a_z is.
+            let achieved = j * &a_q + terms.jdot_nu;
+            prop_assert!((achieved - DVector::from_column_slice(a_e.as_slice())).norm() < 1e-9);
+            // With a_z = 0, a_q is the W-weighted minimum-norm solution (independent KKT solve).
+            let mut a_q0 = DVector::zeros(DIMS.nv());
+            red.resolve(&ctx, &a_e, &DVector::zeros(9), &mut a_q0).unwrap();
+            let w = weight_matrix(&config, &terms);
+            let reference = kkt_min_norm(&w, j, &(a_e - terms.jdot_nu));
+            prop_assert!((&a_q0 - &reference).norm() < 1e-8 * (1.0 + reference.norm()));
+        }
+    }
+}
+
+#[test]
+fn near_singular_task_is_damped_and_reported() {
+    let mut terms = synthetic_terms(&[0.3, -0.7, 0.2, 0.9, -0.1, 0.5, -0.4]);
+    let prediction = {
+        let mut p = Prediction::new(DIMS);
+        p.update(&terms, &Vector6::zeros()).unwrap();
+        p
+    };
+    // Make the angular rows nearly dependent on the linear ones and weight the base heavily.
+    let j0 = terms.jacobian.clone();
+    for c in 0..9 {
+        terms.jacobian[(5, c)] = j0[(0, c)] + 1e-7 * j0[(5, c)];
+    }
+    let settings = RedundancySettings {
+        weighting: WeightingConfig::Identity,
+        ..Default::default()
+    };
+    let mut red = Redundancy::new(&settings, DIMS).unwrap();
+    let ctx = WeightingContext {
+        terms: &terms,
+        prediction: &prediction,
+    };
+    let mut a_q = DVector::zeros(9);
+    let a_e = Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, -1.0);
+    let report = red
+        .resolve(&ctx, &a_e, &DVector::zeros(9), &mut a_q)
+        .unwrap();
+    assert!(report.damped);
+    assert!(report.damping > 0.0);
+    assert!(a_q.iter().all(|v| v.is_finite()));
+    assert!(
+        a_q.norm() < 1e3,
+        "damped solution stays bounded: {}",
+        a_q.norm()
+    );
+}
+
+/// A test solver: the unconstrained minimizer, ignoring bounds and rows, and
+/// reporting whether it lies in the box.
+struct Unconstrained;
+
+impl InputSolver for Unconstrained {
+    fn name(&self) -> &str {
+        "unconstrained"
+    }
+    fn setup(&mut self, _n: usize, _row_capacity: usize) -> Result<(), QpError> {
+        Ok(())
+    }
+    fn solve(&mut self, qp: &InputQp, solution: &mut Solution) -> Result<(), QpError> {
+        let u = qp.p().clone().cholesky().unwrap().solve(&(-qp.f()));
+        let inside = (0..qp.n()).all(|i| qp.lower()[i] <= u[i] && u[i] <= qp.upper()[i]);
+        solution.u.copy_from(&u);
+        solution.status = if inside {
+            Status::Optimal
+        } else {
+            Status::Clipped
+        };
+        solution.box_active.fill(Active::Inactive);
+        Ok(())
+    }
+}
+
+fn all_formulations() -> Vec<FormulationConfig> {
+    let guard = TiltGuardSettings::default();
+    vec![
+        FormulationConfig::JointSpace {
+            tilt_guard: guard.clone(),
+            regularization: 0.0,
+        },
+        FormulationConfig::WeightedJointSpace {
+            weights: WeightRows {
+                base_translation: 1.0,
+                base_rotation: 10.0,
+                arm: 0.3,
+            },
+            tilt_guard: guard.clone(),
+            regularization: 0.0,
+        },
+        FormulationConfig::TaskSpace {
+            mu: 1e-3,
+            tilt_guard: guard.clone(),
+            regularization: 0.0,
+        },
+        FormulationConfig::Prioritized {
+            stage1_weights: [0.0, 0.0, 0.0, 1.0, 1.0, 1.0],
+            mu1: 1e-3,
+            mu2: 1e-3,
+            hold_tolerance: 1e-6,
+            tilt_guard: guard,
+            regularization: 0.0,
+        },
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Without saturation every formulation returns `G^-1 (M a_q + c + g - J' w_h)`.
+    #[test]
+    fn unsaturated_formulations_return_feedback_linearization(
+        seed in proptest::collection::vec(-1.0f64..1.0, 97),
+        a_e in proptest::array::uniform6(-2.0f64..2.0),
+        w_h in proptest::array::uniform6(-5.0f64..5.0),
+    ) {
+        let terms = synthetic_terms(&seed);
+        let w_h = Vector6::from(w_h);
+        let a_e = Vector6::from(a_e);
+        let mut prediction = Prediction::new(DIMS);
+        prediction.update(&terms, &w_h).unwrap();
+        let ctx = WeightingContext { terms: &terms, prediction: &prediction };
+        let mut red = Redundancy::new(&RedundancySettings::default(), DIMS).unwrap();
+        let mut a_q = DVector::zeros(9);
+        red.resolve(&ctx, &a_e, &DVector::zeros(9), &mut a_q).unwrap();
+        let rhs = &terms.mass * &a_q + &terms.coriolis + &terms.gravity
+            - terms.jacobian.transpose() * w_h;
+        let u_fl = terms.input_map.clone().lu().solve(&rhs).unwrap();
+        let limits = limits(-1e6, 1e6);
+        let q = Configuration {
+            p_b: Vector3::zeros(),
+            quat_b: UnitQuaternion::identity(),
+            q_a: DVector::zeros(3),
+        };
+        let nu = DVector::zeros(9);
+        let input = FormulationInput {
+            q: &q, nu: &nu, terms: &terms, prediction: &prediction,
+            a_q: &a_q, a_e: &a_e, limits: &limits,
+        };
+        for config in all_formulations() {
+            let mut f = BuiltinFormulation::new(&config, DIMS, &limits).unwrap();
+            let mut solvers = [Unconstrained, Unconstrained];
+            let mut out = InnerSolution::new(DIMS.n_u());
+            f.solve(&input, &mut solvers, &mut out).unwrap();
+            let err = (&out.u - &u_fl).norm() / (1.0 + u_fl.norm());
+            let name = <BuiltinFormulation as Formulation<Unconstrained>>::name(&f);
+            prop_assert!(err < 1e-7, "{}: relative error {}", name, err);
+        }
+    }
+}
+
+#[test]
+fn semidefinite_inputs_need_regularization() {
+    let dims = Dims { n_a: 3, n_p: 8 };
+    let limits = Limits {
+        input_lower: DVector::from_element(dims.n_u(), -1.0),
+        input_upper: DVector::from_element(dims.n_u(), 1.0),
+        joint_lower: DVector::from_element(3, -1.0),
+        joint_upper: DVector::from_element(3, 1.0),
+    };
+    let err = BuiltinFormulation::new(&FormulationConfig::default(), dims, &limits).unwrap_err();
+    assert!(
+        matches!(err, aphri_control::ConfigError::Invalid { ref path, .. } if path == "formulation.regularization")
+    );
+}
