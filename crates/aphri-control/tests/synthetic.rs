@@ -11,50 +11,11 @@ use aphri_control::prediction::Prediction;
 use aphri_control::redundancy::{Redundancy, RedundancySettings};
 use aphri_control::weighting::{WeightingConfig, WeightingContext};
 use aphri_model::{Configuration, Dims, Limits, Terms};
-use aphri_qp::{Active, InputQp, InputSolver, QpError, Solution, Status};
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
 use proptest::prelude::*;
 
-const DIMS: Dims = Dims { n_a: 3, n_p: 6 };
-
-fn vec_of(seed: &[f64], n: usize, offset: usize) -> Vec<f64> {
-    (0..n)
-        .map(|i| seed[(i * 7 + offset) % seed.len()])
-        .collect()
-}
-
-/// Synthetic terms: `M = A'A + I`, `G` diagonally dominant, `J` with the
-/// floating-base structure `[I, X, Ja; 0, Y, Jw]`.
-fn synthetic_terms(seed: &[f64]) -> Terms {
-    let nv = DIMS.nv();
-    let n_u = DIMS.n_u();
-    let mut t = Terms::new(DIMS);
-    let a = DMatrix::from_vec(nv, nv, vec_of(seed, nv * nv, 1));
-    t.mass = a.transpose() * &a + DMatrix::identity(nv, nv);
-    t.input_map = DMatrix::from_vec(nv, n_u, vec_of(seed, nv * n_u, 3)) * 0.3
-        + DMatrix::identity(nv, n_u) * 3.0;
-    let mut j = DMatrix::from_vec(6, nv, vec_of(seed, 6 * nv, 5));
-    for r in 0..3 {
-        for c in 0..3 {
-            j[(r, c)] = if r == c { 1.0 } else { 0.0 };
-            j[(r + 3, c)] = 0.0;
-        }
-    }
-    t.jacobian = j;
-    t.coriolis = DVector::from_vec(vec_of(seed, nv, 11));
-    t.gravity = DVector::from_vec(vec_of(seed, nv, 13)) * 5.0;
-    t.jdot_nu = Vector6::from_vec(vec_of(seed, 6, 17));
-    t
-}
-
-fn limits(lower: f64, upper: f64) -> Limits {
-    Limits {
-        input_lower: DVector::from_element(DIMS.n_u(), lower),
-        input_upper: DVector::from_element(DIMS.n_u(), upper),
-        joint_lower: DVector::from_element(DIMS.n_a, -1.0),
-        joint_upper: DVector::from_element(DIMS.n_a, 1.0),
-    }
-}
+mod common;
+use common::{DIMS, Unconstrained, limits, seeded, synthetic_terms};
 
 fn weightings() -> Vec<WeightingConfig> {
     vec![
@@ -143,7 +104,7 @@ proptest! {
 
 #[test]
 fn near_singular_task_is_damped_and_reported() {
-    let mut terms = synthetic_terms(&[0.3, -0.7, 0.2, 0.9, -0.1, 0.5, -0.4]);
+    let mut terms = synthetic_terms(&seeded(4));
     let prediction = {
         let mut p = Prediction::new(DIMS);
         p.update(&terms, &Vector6::zeros()).unwrap();
@@ -176,31 +137,6 @@ fn near_singular_task_is_damped_and_reported() {
         "damped solution stays bounded: {}",
         a_q.norm()
     );
-}
-
-/// A test solver: the unconstrained minimizer, ignoring bounds and rows, and
-/// reporting whether it lies in the box.
-struct Unconstrained;
-
-impl InputSolver for Unconstrained {
-    fn name(&self) -> &str {
-        "unconstrained"
-    }
-    fn setup(&mut self, _n: usize, _row_capacity: usize) -> Result<(), QpError> {
-        Ok(())
-    }
-    fn solve(&mut self, qp: &InputQp, solution: &mut Solution) -> Result<(), QpError> {
-        let u = qp.p().clone().cholesky().unwrap().solve(&(-qp.f()));
-        let inside = (0..qp.n()).all(|i| qp.lower()[i] <= u[i] && u[i] <= qp.upper()[i]);
-        solution.u.copy_from(&u);
-        solution.status = if inside {
-            Status::Optimal
-        } else {
-            Status::Clipped
-        };
-        solution.box_active.fill(Active::Inactive);
-        Ok(())
-    }
 }
 
 fn all_formulations() -> Vec<FormulationConfig> {

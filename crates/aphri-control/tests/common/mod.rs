@@ -1,0 +1,88 @@
+//! Shared fixtures of the aphri-control integration tests: synthetic dynamics
+//! terms and a reference solver.
+#![allow(dead_code, clippy::unwrap_used)]
+
+use aphri_model::{Dims, Limits, Terms};
+use aphri_qp::{Active, InputQp, InputSolver, QpError, Solution, Status};
+use nalgebra::{DMatrix, DVector, Vector6};
+
+pub const DIMS: Dims = Dims { n_a: 3, n_p: 6 };
+
+pub fn vec_of(seed: &[f64], n: usize, offset: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| seed[(i * 7 + offset) % seed.len()])
+        .collect()
+}
+
+/// Synthetic terms: `M = A'A + I`, `G` diagonally dominant, `J` with the
+/// floating-base structure `[I, X, Ja; 0, Y, Jw]`.
+pub fn synthetic_terms(seed: &[f64]) -> Terms {
+    let nv = DIMS.nv();
+    let n_u = DIMS.n_u();
+    let mut t = Terms::new(DIMS);
+    let a = DMatrix::from_vec(nv, nv, vec_of(seed, nv * nv, 1));
+    t.mass = a.transpose() * &a + DMatrix::identity(nv, nv);
+    t.input_map = DMatrix::from_vec(nv, n_u, vec_of(seed, nv * n_u, 3)) * 0.3
+        + DMatrix::identity(nv, n_u) * 3.0;
+    let mut j = DMatrix::from_vec(6, nv, vec_of(seed, 6 * nv, 5));
+    for r in 0..3 {
+        for c in 0..3 {
+            j[(r, c)] = if r == c { 1.0 } else { 0.0 };
+            j[(r + 3, c)] = 0.0;
+        }
+    }
+    t.jacobian = j;
+    t.coriolis = DVector::from_vec(vec_of(seed, nv, 11));
+    t.gravity = DVector::from_vec(vec_of(seed, nv, 13)) * 5.0;
+    t.jdot_nu = Vector6::from_vec(vec_of(seed, 6, 17));
+    t
+}
+
+pub fn limits(lower: f64, upper: f64) -> Limits {
+    Limits {
+        input_lower: DVector::from_element(DIMS.n_u(), lower),
+        input_upper: DVector::from_element(DIMS.n_u(), upper),
+        joint_lower: DVector::from_element(DIMS.n_a, -1.0),
+        joint_upper: DVector::from_element(DIMS.n_a, 1.0),
+    }
+}
+
+/// A test solver: the unconstrained minimizer, ignoring bounds and rows, and
+/// reporting whether it lies in the box.
+pub struct Unconstrained;
+
+impl InputSolver for Unconstrained {
+    fn name(&self) -> &str {
+        "unconstrained"
+    }
+    fn setup(&mut self, _n: usize, _row_capacity: usize) -> Result<(), QpError> {
+        Ok(())
+    }
+    fn solve(&mut self, qp: &InputQp, solution: &mut Solution) -> Result<(), QpError> {
+        let u = qp.p().clone().cholesky().unwrap().solve(&(-qp.f()));
+        let inside = (0..qp.n()).all(|i| qp.lower()[i] <= u[i] && u[i] <= qp.upper()[i]);
+        solution.u.copy_from(&u);
+        solution.status = if inside {
+            Status::Optimal
+        } else {
+            Status::Clipped
+        };
+        solution.box_active.fill(Active::Inactive);
+        Ok(())
+    }
+}
+
+/// 97 deterministic pseudo-random numbers in [-1, 1) from `seed` (an LCG).
+pub fn seeded(seed: u64) -> Vec<f64> {
+    let mut state = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    (0..97)
+        .map(|_| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        })
+        .collect()
+}
