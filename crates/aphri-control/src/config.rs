@@ -1,0 +1,57 @@
+//! The controller's configuration: one serde struct per part, each with
+//! documented defaults and validation; read from TOML.
+
+use serde::{Deserialize, Serialize};
+
+use crate::admittance::AdmittanceSettings;
+use crate::error::ConfigError;
+use crate::formulation::FormulationConfig;
+use crate::objectives::NullSpaceSettings;
+use crate::outer_loop::OuterLoopSettings;
+use crate::redundancy::RedundancySettings;
+use crate::supervisor::SupervisorSettings;
+
+/// Every gain and choice of the controller. Absent sections take their defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerConfig {
+    /// Eqs. (11)-(13).
+    pub outer_loop: OuterLoopSettings,
+    /// Eq. (14).
+    pub redundancy: RedundancySettings,
+    /// Eqs. (15)-(16).
+    pub null_space: NullSpaceSettings,
+    /// Eqs. (17)-(18).
+    pub admittance: AdmittanceSettings,
+    /// The interaction-region supervisor.
+    pub supervisor: SupervisorSettings,
+    /// How the inner-loop QP is built.
+    pub formulation: FormulationConfig,
+    /// Which solver solves it.
+    pub solver: aphri_qp::SolverConfig,
+}
+
+impl ControllerConfig {
+    /// Parses TOML; syntax and type errors name the line and the key.
+    pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
+        let config: Self = toml::from_str(text).map_err(|e| ConfigError::Invalid {
+            path: "<toml>".into(),
+            reason: e.to_string(),
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Checks every section that can be checked without a model (sizes that
+    /// depend on the model are checked when the controller is built).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.outer_loop.validate("outer_loop")?;
+        self.redundancy.validate("redundancy")?;
+        self.admittance.validate()?;
+        self.supervisor.validate()?;
+        self.solver.validate().map_err(|e| ConfigError::Invalid {
+            path: "solver".into(),
+            reason: e.to_string(),
+        })
+    }
+}

@@ -1,0 +1,374 @@
+//! The controller of Fig. 2: supervisor -> admittance -> outer loop ->
+//! redundancy resolution -> formulation -> inner solver, one call per step.
+
+use std::time::Instant;
+
+use aphri_model::{Dims, Dynamics, Limits, State, Terms};
+use aphri_qp::{InputSolver, Status};
+use nalgebra::{DVector, Matrix3, Vector3, Vector6};
+
+use crate::TrajectorySample;
+use crate::admittance::Admittance;
+use crate::config::ControllerConfig;
+use crate::error::{ConfigError, ControlError};
+use crate::formulation::{BuiltinFormulation, Formulation, FormulationInput, InnerSolution};
+use crate::objectives::{NullSpace, Objective, ObjectiveContext};
+use crate::outer_loop::{EeMeasurement, OuterLoop};
+use crate::prediction::Prediction;
+use crate::redundancy::{Redundancy, RedundancyReport};
+use crate::supervisor::{Supervisor, SupervisorOutput};
+use crate::weighting::{JointWeighting, WeightingContext};
+
+/// The inner-loop formulation: a built-in or a user's own.
+pub enum FormulationChoice<S: InputSolver> {
+    /// A built-in, dispatched statically.
+    Builtin(BuiltinFormulation),
+    /// A user's formulation.
+    Custom(Box<dyn Formulation<S>>),
+}
+
+impl<S: InputSolver> FormulationChoice<S> {
+    fn get(&mut self) -> &mut dyn Formulation<S> {
+        match self {
+            Self::Builtin(f) => f,
+            Self::Custom(f) => f.as_mut(),
+        }
+    }
+
+    fn stages(&self) -> usize {
+        match self {
+            Self::Builtin(f) => Formulation::<S>::stages(f),
+            Self::Custom(f) => f.stages(),
+        }
+    }
+
+    fn row_capacity(&self, stage: usize) -> usize {
+        match self {
+            Self::Builtin(f) => Formulation::<S>::row_capacity(f, stage),
+            Self::Custom(f) => f.row_capacity(stage),
+        }
+    }
+}
+
+/// Everything one step computed, for logging and plots.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepReport {
+    /// Inputs `u = (rotor thrusts, joint efforts)`.
+    pub u: DVector<f64>,
+    /// Commanded EE acceleration `a_e` (eqs. 11-12), world frame.
+    pub a_e: Vector6<f64>,
+    /// Null-space acceleration `a_z` (eq. 16).
+    pub a_z: DVector<f64>,
+    /// Desired joint-space acceleration `a_q` (eq. 14).
+    pub a_q: DVector<f64>,
+    /// The desired sample the step received.
+    pub desired: TrajectorySample,
+    /// The reference the admittance filter produced.
+    pub reference: TrajectorySample,
+    /// Measured EE position.
+    pub ee_position: Vector3<f64>,
+    /// Measured EE orientation.
+    pub ee_rotation: Matrix3<f64>,
+    /// `(p_r - p_e, e_R)` (eq. 13 in the world frame).
+    pub pose_error: Vector6<f64>,
+    /// `(v_r - v_e, omega_r - omega_e)`.
+    pub twist_error: Vector6<f64>,
+    /// Supervisor output: stiffness, anchor, signed distance, injected power.
+    pub supervisor: SupervisorOutput,
+    /// Conditioning of the task and whether damping was used.
+    pub redundancy: RedundancyReport,
+    /// Total weighted null-space objective `sum k_i H_i`.
+    pub objective: f64,
+    /// Status of the final inner-loop solve.
+    pub qp_status: Status,
+    /// Status of each stage.
+    pub stage_status: [Status; 2],
+    /// Solver iterations summed over stages.
+    pub iterations: usize,
+    /// Active input bounds.
+    pub active_bounds: usize,
+    /// Tilt-guard rows used.
+    pub guard_rows: usize,
+    /// The tilt guard was dropped because it made a stage infeasible.
+    pub guard_dropped: bool,
+    /// A later stage failed and an earlier stage's input was used.
+    pub fallback: bool,
+    /// Wall time of the formulation and its solves, ns.
+    pub solve_time_ns: u64,
+}
+
+/// The whole controller on a dynamics model `D` with solvers of type `S`.
+pub struct Controller<D: Dynamics, S: InputSolver> {
+    dynamics: D,
+    dims: Dims,
+    limits: Limits,
+    supervisor: Supervisor,
+    admittance: Admittance,
+    outer: OuterLoop,
+    null_space: NullSpace,
+    redundancy: Redundancy,
+    formulation: FormulationChoice<S>,
+    solvers: Vec<S>,
+    terms: Terms,
+    prediction: Prediction,
+    inner: InnerSolution,
+    report: StepReport,
+    started: bool,
+}
+
+impl<D: Dynamics, S: InputSolver> Controller<D, S> {
+    /// Builds a controller from a validated configuration and one solver per
+    /// stage of the configured formulation (each solver is set up here).
+    ///
+    /// The `solver` section of `config` is not used: the solvers are given.
+    pub fn with_solvers(
+        dynamics: D,
+        config: &ControllerConfig,
+        solvers: Vec<S>,
+    ) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let dims = dynamics.dims();
+        let limits = dynamics.limits().clone();
+        let formulation = FormulationChoice::Builtin(BuiltinFormulation::new(
+            &config.formulation,
+            dims,
+            &limits,
+        )?);
+        let mut controller = Self {
+            supervisor: Supervisor::new(&config.supervisor)?,
+            admittance: Admittance::new(&config.admittance)?,
+            outer: OuterLoop::new(&config.outer_loop)?,
+            null_space: NullSpace::new(&config.null_space, dims, &limits)?,
+            redundancy: Redundancy::new(&config.redundancy, dims)?,
+            formulation,
+            solvers,
+            terms: Terms::new(dims),
+            prediction: Prediction::new(dims),
+            inner: InnerSolution::new(dims.n_u()),
+            report: empty_report(dims),
+            started: false,
+            dims,
+            limits,
+            dynamics,
+        };
+        controller.setup_solvers()?;
+        Ok(controller)
+    }
+
+    fn setup_solvers(&mut self) -> Result<(), ConfigError> {
+        let stages = self.formulation.stages();
+        if self.solvers.len() < stages {
+            return Err(ConfigError::Invalid {
+                path: "solver".into(),
+                reason: format!(
+                    "the formulation solves {stages} QPs per step but {} solvers were given",
+                    self.solvers.len()
+                ),
+            });
+        }
+        for (stage, solver) in self.solvers.iter_mut().enumerate() {
+            let capacity = self.formulation.row_capacity(stage.min(stages - 1));
+            solver
+                .setup(self.dims.n_u(), capacity)
+                .map_err(|e| ConfigError::Invalid {
+                    path: "solver".into(),
+                    reason: e.to_string(),
+                })?;
+        }
+        Ok(())
+    }
+
+    /// Replaces the weighting of eq. (14) by a user's own.
+    pub fn with_weighting(mut self, weighting: JointWeighting, settings: &crate::redundancy::RedundancySettings) -> Self {
+        self.redundancy = Redundancy::with_weighting(settings, weighting, self.dims);
+        self
+    }
+
+    /// Adds a user's null-space objective.
+    pub fn with_objective(mut self, objective: Box<dyn Objective>) -> Self {
+        self.null_space.push(objective);
+        self
+    }
+
+    /// Replaces the inner-loop formulation by a user's own; `solvers` holds
+    /// one solver per stage of it.
+    pub fn with_formulation(
+        mut self,
+        formulation: Box<dyn Formulation<S>>,
+        solvers: Vec<S>,
+    ) -> Result<Self, ConfigError> {
+        self.formulation = FormulationChoice::Custom(formulation);
+        self.solvers = solvers;
+        self.setup_solvers()?;
+        Ok(self)
+    }
+
+    /// The dynamics model.
+    pub fn dynamics(&self) -> &D {
+        &self.dynamics
+    }
+
+    /// Input bounds and joint limits the controller respects.
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
+    /// The dynamics terms of the last step.
+    pub fn terms(&self) -> &Terms {
+        &self.terms
+    }
+
+    /// The last step's report.
+    pub fn report(&self) -> &StepReport {
+        &self.report
+    }
+
+    /// The null-space objectives.
+    pub fn null_space(&self) -> &NullSpace {
+        &self.null_space
+    }
+
+    /// Forgets the admittance state and the solvers' warm starts; the next
+    /// step starts the reference at the desired sample.
+    pub fn reset(&mut self) {
+        self.started = false;
+        for s in &mut self.solvers {
+            s.reset();
+        }
+    }
+
+    /// One control step: from the measured state, the measured human wrench
+    /// `w_h` (force, torque at the EE, world frame) and the planner's desired
+    /// sample, to the inputs `u` (in the returned report). Allocation-free.
+    pub fn step(
+        &mut self,
+        state: &State,
+        w_h: &Vector6<f64>,
+        desired: &TrajectorySample,
+        dt: f64,
+    ) -> Result<&StepReport, ControlError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(ControlError::TimeStep { dt });
+        }
+        if !w_h.iter().all(|v| v.is_finite()) {
+            return Err(ControlError::NotFinite { what: "human wrench" });
+        }
+        if !desired.is_finite() {
+            return Err(ControlError::NotFinite {
+                what: "desired sample",
+            });
+        }
+        state.validate(self.dims.n_a)?;
+
+        // Dynamics terms and the input-to-acceleration map of eq. (6).
+        self.dynamics.terms(&state.q, &state.nu, &mut self.terms)?;
+        self.prediction.update(&self.terms, w_h)?;
+
+        // Supervisor and admittance (eqs. 17-18).
+        if !self.started {
+            self.admittance.reset(desired);
+            self.supervisor.reset();
+            self.started = true;
+        }
+        let supervisor = self
+            .supervisor
+            .evaluate(&self.terms.ee_position, desired, dt)?;
+        let reference = self.admittance.step(desired, w_h, &supervisor.spring, dt)?;
+
+        // Outer loop (eqs. 11-13).
+        let outer = self.outer.evaluate(
+            reference,
+            &EeMeasurement {
+                position: &self.terms.ee_position,
+                rotation: &self.terms.ee_rotation,
+                twist: &self.terms.ee_twist,
+            },
+        );
+
+        // Null space (eq. 16) and redundancy resolution (eq. 14).
+        let objective_ctx = ObjectiveContext {
+            q: &state.q,
+            nu: &state.nu,
+            terms: &self.terms,
+            limits: &self.limits,
+        };
+        self.null_space
+            .acceleration(&objective_ctx, &mut self.report.a_z);
+        let objective = self.null_space.value(&objective_ctx);
+        let weighting_ctx = WeightingContext {
+            terms: &self.terms,
+            prediction: &self.prediction,
+        };
+        let redundancy = self.redundancy.resolve(
+            &weighting_ctx,
+            &outer.a_e,
+            &self.report.a_z,
+            &mut self.report.a_q,
+        )?;
+
+        // Inner loop.
+        let input = FormulationInput {
+            q: &state.q,
+            nu: &state.nu,
+            terms: &self.terms,
+            prediction: &self.prediction,
+            a_q: &self.report.a_q,
+            a_e: &outer.a_e,
+            limits: &self.limits,
+        };
+        let start = Instant::now();
+        self.formulation
+            .get()
+            .solve(&input, &mut self.solvers, &mut self.inner)?;
+        let solve_time_ns = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+
+        let r = &mut self.report;
+        r.u.copy_from(&self.inner.u);
+        r.a_e = outer.a_e;
+        r.desired.clone_from(desired);
+        r.reference.clone_from(reference);
+        r.ee_position = self.terms.ee_position;
+        r.ee_rotation = self.terms.ee_rotation;
+        r.pose_error = outer.pose_error;
+        r.twist_error = outer.twist_error;
+        r.supervisor = supervisor;
+        r.redundancy = redundancy;
+        r.objective = objective;
+        r.qp_status = self.inner.status;
+        r.stage_status = self.inner.stage_status;
+        r.iterations = self.inner.iterations;
+        r.active_bounds = self.inner.active_bounds;
+        r.guard_rows = self.inner.guard_rows;
+        r.guard_dropped = self.inner.guard_dropped;
+        r.fallback = self.inner.fallback;
+        r.solve_time_ns = solve_time_ns;
+        Ok(&self.report)
+    }
+}
+
+fn empty_report(dims: Dims) -> StepReport {
+    let rest = TrajectorySample::at_rest(Vector3::zeros(), nalgebra::Rotation3::identity());
+    StepReport {
+        u: DVector::zeros(dims.n_u()),
+        a_e: Vector6::zeros(),
+        a_z: DVector::zeros(dims.nv()),
+        a_q: DVector::zeros(dims.nv()),
+        desired: rest.clone(),
+        reference: rest,
+        ee_position: Vector3::zeros(),
+        ee_rotation: Matrix3::identity(),
+        pose_error: Vector6::zeros(),
+        twist_error: Vector6::zeros(),
+        supervisor: SupervisorOutput::default(),
+        redundancy: RedundancyReport::default(),
+        objective: 0.0,
+        qp_status: Status::Unsolved,
+        stage_status: [Status::Unsolved; 2],
+        iterations: 0,
+        active_bounds: 0,
+        guard_rows: 0,
+        guard_dropped: false,
+        fallback: false,
+        solve_time_ns: 0,
+    }
+}
