@@ -7,11 +7,39 @@
 //! `nu = (v_b in the world frame, omega_b in the body frame, dq_A)`;
 //! gravity `-9.81 m/s^2` along `z_W`; twists and wrenches are ordered
 //! (linear, angular).
+//!
+//! The algorithms are free functions on a constant [`Model`] and a
+//! reusable [`Data`] workspace; none allocates after [`Data::new`].
+//! [`RigidBodyDynamics`] bundles both behind [`Dynamics`].
 
+mod aba;
+mod actuation;
+mod builder;
+mod crba;
+mod data;
 mod dynamics;
 mod error;
+mod kinematics;
+mod manifest;
+mod model;
+mod rigid_body;
+mod rnea;
+pub mod spatial;
 mod state;
+mod urdf;
 
+pub use aba::aba;
+pub use actuation::input_map;
+pub use builder::{JointSpec, ModelBuilder};
+pub use crba::crba;
+pub use data::Data;
 pub use dynamics::{Dims, Dynamics, Limits, Terms};
 pub use error::ModelError;
-pub use state::{Configuration, State};
+pub use kinematics::{
+    ee_pose, forward_kinematics, jacobian, jacobian_and_bias, kinetic_energy, momentum,
+};
+pub use manifest::Manifest;
+pub use model::{Body, Frame, GRAVITY, JointKind, Model, Rotor, RotorParams, Spin};
+pub use rigid_body::RigidBodyDynamics;
+pub use rnea::{bias, rnea};
+pub use state::{Configuration, QUATERNION_TOLERANCE, State, check_vector};

@@ -1,0 +1,315 @@
+//! Forward kinematics, the end-effector Jacobian `J` of eq. (1), the classical
+//! bias `Jdot nu` of eq. (2), and momentum and kinetic energy.
+
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
+
+use crate::data::Data;
+use crate::model::{Body, JointKind, Model};
+use crate::spatial::{Force, Motion, Transform, axis_angle, skew};
+use crate::state::check_vector;
+use crate::{Configuration, ModelError};
+
+/// Placement of a body in its parent at joint position `q`.
+#[inline]
+pub(crate) fn joint_placement(body: &Body, q: f64) -> Transform {
+    match body.kind {
+        JointKind::Revolute => Transform {
+            rot: body.placement.rot * axis_angle(&body.axis, q),
+            trans: body.placement.trans,
+        },
+        JointKind::Prismatic => Transform {
+            rot: body.placement.rot,
+            trans: body.placement.trans + body.placement.rot * (body.axis * q),
+        },
+    }
+}
+
+/// Motion subspace `S` of a one-DoF joint, in the body frame.
+#[inline]
+pub(crate) fn motion_subspace(body: &Body) -> Motion {
+    match body.kind {
+        JointKind::Revolute => Motion::new(Vector3::zeros(), body.axis),
+        JointKind::Prismatic => Motion::new(body.axis, Vector3::zeros()),
+    }
+}
+
+/// `S^T f` for a one-DoF joint.
+#[inline]
+pub(crate) fn project_force(body: &Body, f: &Force) -> f64 {
+    match body.kind {
+        JointKind::Revolute => body.axis.dot(&f.ang),
+        JointKind::Prismatic => body.axis.dot(&f.lin),
+    }
+}
+
+/// Checks `q` and `nu` against the model without allocating.
+pub(crate) fn check_state(
+    model: &Model,
+    q: &Configuration,
+    nu: Option<&DVector<f64>>,
+) -> Result<(), ModelError> {
+    q.validate(model.n_a())?;
+    if let Some(nu) = nu {
+        check_vector(nu, model.nv(), "nu")?;
+    }
+    Ok(())
+}
+
+pub(crate) fn check_matrix(
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+    what: &'static str,
+) -> Result<(), ModelError> {
+    if m.nrows() != rows {
+        return Err(ModelError::Dimension {
+            what,
+            expected: rows,
+            got: m.nrows(),
+        });
+    }
+    if m.ncols() != cols {
+        return Err(ModelError::Dimension {
+            what,
+            expected: cols,
+            got: m.ncols(),
+        });
+    }
+    Ok(())
+}
+
+pub(crate) fn check_len(v: &DVector<f64>, n: usize, what: &'static str) -> Result<(), ModelError> {
+    if v.len() != n {
+        return Err(ModelError::Dimension {
+            what,
+            expected: n,
+            got: v.len(),
+        });
+    }
+    Ok(())
+}
+
+/// Body placements (local and world) at `q`; no checks.
+pub(crate) fn body_placements(model: &Model, data: &mut Data, q: &Configuration) {
+    let rot_b = q.quat_b.to_rotation_matrix().into_inner();
+    data.rot_b = rot_b;
+    data.world[0] = Transform::new(rot_b, q.p_b);
+    data.local[0] = data.world[0];
+    for (i, body) in model.bodies.iter().enumerate().skip(1) {
+        let local = joint_placement(body, q.q_a[i - 1]);
+        data.world[i] = data.world[body.parent].compose(&local);
+        data.local[i] = local;
+    }
+}
+
+/// Forward kinematics of every body and every frame (eq. 1's pose level).
+/// Results: [`Data::body_placement`] and [`Data::frame_placement`].
+pub fn forward_kinematics(
+    model: &Model,
+    data: &mut Data,
+    q: &Configuration,
+) -> Result<(), ModelError> {
+    check_state(model, q, None)?;
+    body_placements(model, data, q);
+    for (k, frame) in model.frames.iter().enumerate() {
+        data.frames[k] = data.world[frame.body].compose(&frame.placement);
+    }
+    Ok(())
+}
+
+/// World placement of the end effector at `q` (position and rotation EE to world).
+pub fn ee_pose(model: &Model, data: &mut Data, q: &Configuration) -> Result<Transform, ModelError> {
+    check_state(model, q, None)?;
+    body_placements(model, data, q);
+    let frame = &model.frames[model.ee_frame];
+    let pose = data.world[frame.body].compose(&frame.placement);
+    data.frames[model.ee_frame] = pose;
+    Ok(pose)
+}
+
+/// Body twists in body coordinates: the base twist is `(R_b^T v_b, omega_b)`.
+pub(crate) fn velocity_pass(model: &Model, data: &mut Data, nu: &DVector<f64>) {
+    let v_lin = Vector3::new(nu[0], nu[1], nu[2]);
+    let w = Vector3::new(nu[3], nu[4], nu[5]);
+    data.v[0] = Motion::new(data.rot_b.tr_mul(&v_lin), w);
+    for (i, body) in model.bodies.iter().enumerate().skip(1) {
+        let s = motion_subspace(body);
+        let dq = nu[5 + i];
+        let vj = Motion::new(s.lin * dq, s.ang * dq);
+        let vp = data.local[i].inv_act_motion(&data.v[body.parent]);
+        data.v[i] = vp + vj;
+        data.c[i] = data.v[i].cross_motion(&vj);
+    }
+}
+
+/// World Jacobian of `frame` at the placements in `data` (see [`jacobian`]).
+pub(crate) fn jacobian_from_placements(
+    model: &Model,
+    data: &Data,
+    frame: usize,
+    jac: &mut DMatrix<f64>,
+) {
+    jac.fill(0.0);
+    let f = &model.frames[frame];
+    let pose = data.world[f.body].compose(&f.placement);
+    let p_e = pose.trans;
+    let rot_b = &data.world[0].rot;
+    let d = p_e - data.world[0].trans;
+    let lin_w: Matrix3<f64> = -skew(&d) * rot_b;
+    for r in 0..3 {
+        jac[(r, r)] = 1.0;
+        for c in 0..3 {
+            jac[(r, 3 + c)] = lin_w[(r, c)];
+            jac[(3 + r, 3 + c)] = rot_b[(r, c)];
+        }
+    }
+    let mut j = f.body;
+    while j != 0 {
+        let body = &model.bodies[j];
+        let w = &data.world[j];
+        let axis = w.rot * body.axis;
+        let col = 5 + j;
+        match body.kind {
+            JointKind::Revolute => {
+                let lin = axis.cross(&(p_e - w.trans));
+                for r in 0..3 {
+                    jac[(r, col)] = lin[r];
+                    jac[(3 + r, col)] = axis[r];
+                }
+            }
+            JointKind::Prismatic => {
+                for r in 0..3 {
+                    jac[(r, col)] = axis[r];
+                }
+            }
+        }
+        j = body.parent;
+    }
+}
+
+/// Geometric Jacobian `J(q)` of eq. (1) for `frame`, `6 x nv`: rows are the
+/// world-frame linear velocity of the frame origin and the world-frame angular
+/// velocity, for `nu = (v_b world, omega_b body, dq_A)`.
+pub fn jacobian(
+    model: &Model,
+    data: &mut Data,
+    q: &Configuration,
+    frame: usize,
+    jac: &mut DMatrix<f64>,
+) -> Result<(), ModelError> {
+    check_state(model, q, None)?;
+    check_frame(model, frame)?;
+    check_matrix(jac, 6, model.nv(), "jacobian")?;
+    body_placements(model, data, q);
+    jacobian_from_placements(model, data, frame, jac);
+    Ok(())
+}
+
+fn check_frame(model: &Model, frame: usize) -> Result<(), ModelError> {
+    if frame >= model.frames.len() {
+        return Err(ModelError::BadIndex {
+            what: "frame",
+            index: frame,
+        });
+    }
+    Ok(())
+}
+
+/// Bias accelerations (`qdd = 0`, no gravity) of all bodies into `data.a`,
+/// after [`velocity_pass`]. The base entry is the body-frame spatial
+/// acceleration of a base whose world linear acceleration and body angular
+/// acceleration vanish: `(-omega x R^T v_b, 0)`.
+pub(crate) fn bias_acceleration_pass(model: &Model, data: &mut Data) {
+    let v0 = data.v[0];
+    data.a[0] = Motion::new(-v0.ang.cross(&v0.lin), Vector3::zeros());
+    for (i, body) in model.bodies.iter().enumerate().skip(1) {
+        data.a[i] = data.local[i].inv_act_motion(&data.a[body.parent]) + data.c[i];
+    }
+}
+
+/// Classical EE bias `Jdot nu` of `frame` from `data.v`, `data.a` and placements.
+pub(crate) fn frame_bias_from_passes(
+    model: &Model,
+    data: &Data,
+    frame: usize,
+) -> (Vector6<f64>, Vector6<f64>) {
+    let f = &model.frames[frame];
+    let vb = f.placement.inv_act_motion(&data.v[f.body]);
+    let ab = f.placement.inv_act_motion(&data.a[f.body]);
+    let rot = data.world[f.body].rot * f.placement.rot;
+    let lin = rot * (ab.lin + vb.ang.cross(&vb.lin));
+    let ang = rot * ab.ang;
+    let twist_lin = rot * vb.lin;
+    let twist_ang = rot * vb.ang;
+    (
+        Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z),
+        Vector6::new(
+            twist_lin.x,
+            twist_lin.y,
+            twist_lin.z,
+            twist_ang.x,
+            twist_ang.y,
+            twist_ang.z,
+        ),
+    )
+}
+
+/// `J(q)` and the classical bias `Jdot(q, nu) nu` of eq. (2) for `frame`
+/// (linear part: acceleration of the frame origin at `qdd = 0`, i.e. spatial
+/// acceleration plus `omega x v`), world frame. Returns the frame twist `J nu`.
+pub fn jacobian_and_bias(
+    model: &Model,
+    data: &mut Data,
+    q: &Configuration,
+    nu: &DVector<f64>,
+    frame: usize,
+    jac: &mut DMatrix<f64>,
+    jdot_nu: &mut Vector6<f64>,
+) -> Result<Vector6<f64>, ModelError> {
+    check_state(model, q, Some(nu))?;
+    check_frame(model, frame)?;
+    check_matrix(jac, 6, model.nv(), "jacobian")?;
+    body_placements(model, data, q);
+    jacobian_from_placements(model, data, frame, jac);
+    velocity_pass(model, data, nu);
+    bias_acceleration_pass(model, data);
+    let (bias, twist) = frame_bias_from_passes(model, data, frame);
+    *jdot_nu = bias;
+    Ok(twist)
+}
+
+/// Total momentum in the world frame: linear momentum and angular momentum
+/// about the world origin, ordered (linear, angular).
+pub fn momentum(
+    model: &Model,
+    data: &mut Data,
+    q: &Configuration,
+    nu: &DVector<f64>,
+) -> Result<Vector6<f64>, ModelError> {
+    check_state(model, q, Some(nu))?;
+    body_placements(model, data, q);
+    velocity_pass(model, data, nu);
+    let mut h = Force::zero();
+    for (i, body) in model.bodies.iter().enumerate() {
+        let hi = body.inertia.mul_motion(&data.v[i]);
+        h += data.world[i].act_force(&hi);
+    }
+    Ok(h.to_vector())
+}
+
+/// Kinetic energy `1/2 sum v_i^T I_i v_i`, computed body by body (not from `M`).
+pub fn kinetic_energy(
+    model: &Model,
+    data: &mut Data,
+    q: &Configuration,
+    nu: &DVector<f64>,
+) -> Result<f64, ModelError> {
+    check_state(model, q, Some(nu))?;
+    body_placements(model, data, q);
+    velocity_pass(model, data, nu);
+    let mut e = 0.0;
+    for (i, body) in model.bodies.iter().enumerate() {
+        e += 0.5 * data.v[i].dot(&body.inertia.mul_motion(&data.v[i]));
+    }
+    Ok(e)
+}
