@@ -11,8 +11,8 @@ use std::cell::Cell;
 use std::sync::Arc;
 
 use aphri::model::{
-    Configuration, Data, Dynamics, RigidBodyDynamics, Terms, aba, bias, crba, ee_pose,
-    forward_kinematics, input_map, jacobian, jacobian_and_bias, kinetic_energy, momentum, rnea,
+    Data, Dynamics, RigidBodyDynamics, Terms, aba, bias, crba, ee_pose, forward_kinematics,
+    input_map, jacobian, jacobian_and_bias, kinetic_energy, momentum, rnea,
 };
 use nalgebra::{DMatrix, DVector, Vector6};
 
@@ -45,10 +45,12 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn allocations_in(f: impl FnOnce()) -> usize {
+fn allocations_in<T>(f: impl FnOnce() -> T) -> usize {
     let before = ALLOCATIONS.with(Cell::get);
-    f();
-    ALLOCATIONS.with(Cell::get) - before
+    let result = std::hint::black_box(f());
+    let n = ALLOCATIONS.with(Cell::get) - before;
+    drop(result);
+    n
 }
 
 #[test]
@@ -70,7 +72,7 @@ fn dynamics_calls_do_not_allocate() {
         let mut jdn = Vector6::zeros();
         let ee = model.ee_frame();
         // The sanity check that the counter works at all.
-        assert!(allocations_in(|| drop(vec![1u8; 16])) >= 1);
+        assert!(allocations_in(|| vec![1u8; 16]) >= 1);
         let checks: [(&str, usize); 14] = [
             (
                 "terms",
@@ -86,7 +88,7 @@ fn dynamics_calls_do_not_allocate() {
             ),
             (
                 "ee_pose",
-                allocations_in(|| drop(ee_pose(&model, &mut data, &q).unwrap())),
+                allocations_in(|| ee_pose(&model, &mut data, &q).unwrap()),
             ),
             (
                 "jacobian",
@@ -95,10 +97,7 @@ fn dynamics_calls_do_not_allocate() {
             (
                 "jacobian_and_bias",
                 allocations_in(|| {
-                    drop(
-                        jacobian_and_bias(&model, &mut data, &q, &nu, ee, &mut jac, &mut jdn)
-                            .unwrap(),
-                    )
+                    jacobian_and_bias(&model, &mut data, &q, &nu, ee, &mut jac, &mut jdn).unwrap()
                 }),
             ),
             (
@@ -123,11 +122,11 @@ fn dynamics_calls_do_not_allocate() {
             ),
             (
                 "momentum",
-                allocations_in(|| drop(momentum(&model, &mut data, &q, &nu).unwrap())),
+                allocations_in(|| momentum(&model, &mut data, &q, &nu).unwrap()),
             ),
             (
                 "kinetic_energy",
-                allocations_in(|| drop(kinetic_energy(&model, &mut data, &q, &nu).unwrap())),
+                allocations_in(|| kinetic_energy(&model, &mut data, &q, &nu).unwrap()),
             ),
             (
                 "integrate_in_place",
