@@ -1,9 +1,108 @@
-//! Placeholder until the bench lands.
-#![allow(missing_docs)]
+//! Dynamics benches on the bundled 9-DoF model (`models/hexarotor_arm.toml`):
+//! FK of every body and frame, J + Jdot nu of the EE, CRBA, c + g, ABA.
+#![allow(missing_docs, clippy::unwrap_used)]
 
+use std::hint::black_box;
+
+use aphri::model::{
+    Configuration, Data, Model, aba, bias, crba, forward_kinematics, jacobian_and_bias,
+};
 use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
 
-fn placeholder(_c: &mut Criterion) {}
+fn setup() -> (Model, Data, Configuration, DVector<f64>) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/hexarotor_arm.toml");
+    let model = Model::from_manifest(path).unwrap();
+    let data = Data::new(&model);
+    let q = Configuration {
+        p_b: Vector3::new(0.3, -0.2, 1.5),
+        quat_b: UnitQuaternion::from_euler_angles(0.1, -0.2, 0.7),
+        q_a: DVector::from_vec(vec![0.3, -0.6, -0.9]),
+    };
+    let nu = DVector::from_vec(vec![0.5, -0.3, 0.2, 0.4, -0.2, 0.3, 0.8, -0.5, 0.6]);
+    (model, data, q, nu)
+}
 
-criterion_group!(benches, placeholder);
+fn bench_fk(c: &mut Criterion) {
+    let (model, mut data, q, _) = setup();
+    c.bench_function("fk", |b| {
+        b.iter(|| forward_kinematics(&model, &mut data, black_box(&q)).unwrap())
+    });
+}
+
+fn bench_jacobian(c: &mut Criterion) {
+    let (model, mut data, q, nu) = setup();
+    let mut jac = DMatrix::zeros(6, model.nv());
+    let mut jdn = Vector6::zeros();
+    let ee = model.ee_frame();
+    c.bench_function("jacobian", |b| {
+        b.iter(|| {
+            jacobian_and_bias(
+                &model,
+                &mut data,
+                black_box(&q),
+                black_box(&nu),
+                ee,
+                &mut jac,
+                &mut jdn,
+            )
+            .unwrap()
+        })
+    });
+}
+
+fn bench_crba(c: &mut Criterion) {
+    let (model, mut data, q, _) = setup();
+    let mut mass = DMatrix::zeros(model.nv(), model.nv());
+    c.bench_function("crba", |b| {
+        b.iter(|| crba(&model, &mut data, black_box(&q), &mut mass).unwrap())
+    });
+}
+
+fn bench_bias(c: &mut Criterion) {
+    let (model, mut data, q, nu) = setup();
+    let mut cor = DVector::zeros(model.nv());
+    let mut grav = DVector::zeros(model.nv());
+    c.bench_function("bias", |b| {
+        b.iter(|| {
+            bias(
+                &model,
+                &mut data,
+                black_box(&q),
+                black_box(&nu),
+                &mut cor,
+                &mut grav,
+            )
+            .unwrap()
+        })
+    });
+}
+
+fn bench_aba(c: &mut Criterion) {
+    let (model, mut data, q, nu) = setup();
+    let tau = DVector::from_fn(model.nv(), |i, _| 0.1 * i as f64);
+    let mut qdd = DVector::zeros(model.nv());
+    c.bench_function("aba", |b| {
+        b.iter(|| {
+            aba(
+                &model,
+                &mut data,
+                black_box(&q),
+                black_box(&nu),
+                black_box(&tau),
+                &mut qdd,
+            )
+            .unwrap()
+        })
+    });
+}
+
+criterion_group!(
+    benches,
+    bench_fk,
+    bench_jacobian,
+    bench_crba,
+    bench_bias,
+    bench_aba
+);
 criterion_main!(benches);

@@ -174,11 +174,13 @@ impl ModelBuilder {
                 upper: f64::INFINITY,
                 effort: 0.0,
                 velocity: 0.0,
+                placement_rot_identity: true,
             }],
             frames: vec![Frame {
                 name: base_link.to_owned(),
                 body: 0,
                 placement: Transform::identity(),
+                identity: true,
             }],
             rotors: Vec::new(),
             ee: None,
@@ -264,6 +266,7 @@ impl ModelBuilder {
             name: spec.link.clone(),
             body: index,
             placement: Transform::identity(),
+            identity: true,
         });
         self.bodies.push(Body {
             link: spec.link,
@@ -277,6 +280,7 @@ impl ModelBuilder {
             upper: spec.upper,
             effort: spec.effort,
             velocity: spec.velocity,
+            placement_rot_identity: spec.placement.rot == nalgebra::Matrix3::identity(),
         });
         Ok(index)
     }
@@ -315,6 +319,7 @@ impl ModelBuilder {
             name: name.to_owned(),
             body,
             placement,
+            identity: placement == Transform::identity(),
         });
         Ok(self.frames.len() - 1)
     }

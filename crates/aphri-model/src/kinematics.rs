@@ -14,7 +14,11 @@ use crate::{Configuration, ModelError};
 pub(crate) fn joint_placement(body: &Body, q: f64) -> Transform {
     match body.kind {
         JointKind::Revolute => Transform {
-            rot: body.placement.rot * axis_angle(&body.axis, q),
+            rot: if body.placement_rot_identity {
+                axis_angle(&body.axis, q)
+            } else {
+                body.placement.rot * axis_angle(&body.axis, q)
+            },
             trans: body.placement.trans,
         },
         JointKind::Prismatic => Transform {
@@ -112,7 +116,11 @@ pub fn forward_kinematics(
     check_state(model, q, None)?;
     body_placements(model, data, q);
     for (k, frame) in model.frames.iter().enumerate() {
-        data.frames[k] = data.world[frame.body].compose(&frame.placement);
+        data.frames[k] = if frame.identity {
+            data.world[frame.body]
+        } else {
+            data.world[frame.body].compose(&frame.placement)
+        };
     }
     Ok(())
 }
@@ -215,18 +223,6 @@ fn check_frame(model: &Model, frame: usize) -> Result<(), ModelError> {
     Ok(())
 }
 
-/// Bias accelerations (`qdd = 0`, no gravity) of all bodies into `data.a`,
-/// after [`velocity_pass`]. The base entry is the body-frame spatial
-/// acceleration of a base whose world linear acceleration and body angular
-/// acceleration vanish: `(-omega x R^T v_b, 0)`.
-pub(crate) fn bias_acceleration_pass(model: &Model, data: &mut Data) {
-    let v0 = data.v[0];
-    data.a[0] = Motion::new(-v0.ang.cross(&v0.lin), Vector3::zeros());
-    for (i, body) in model.bodies.iter().enumerate().skip(1) {
-        data.a[i] = data.local[i].inv_act_motion(&data.a[body.parent]) + data.c[i];
-    }
-}
-
 /// Classical EE bias `Jdot nu` of `frame` from `data.v`, `data.a` and placements.
 pub(crate) fn frame_bias_from_passes(
     model: &Model,
@@ -254,6 +250,73 @@ pub(crate) fn frame_bias_from_passes(
     )
 }
 
+/// `J` and the classical `Jdot nu` of `frame` in one world-frame sweep,
+/// from the placements in `data` (a second, independent route to the bias:
+/// [`Dynamics::terms`](crate::Dynamics::terms) uses the spatial RNEA
+/// accelerations instead). Returns `(Jdot nu, J nu)`.
+///
+/// With world angular velocities `w_i` and origin velocities `pd_i` of the
+/// bodies, the time derivative of each column of `J` at constant `nu`
+/// gives: base angular columns `w_0 x (pd_E - v_b)`; a revolute joint `j`
+/// with world axis `a_j`: `((w_p x a_j) x (p_E - p_j) + a_j x (pd_E - pd_j)) dq_j`
+/// (linear) and `(w_p x a_j) dq_j` (angular), `w_p` the parent's angular
+/// velocity; a prismatic joint: `(w_p x a_j) dq_j` (linear).
+pub(crate) fn jacobian_and_bias_from_placements(
+    model: &Model,
+    data: &mut Data,
+    nu: &DVector<f64>,
+    frame: usize,
+    jac: &mut DMatrix<f64>,
+) -> (Vector6<f64>, Vector6<f64>) {
+    jacobian_from_placements(model, data, frame, jac);
+    let f = &model.frames[frame];
+    let p_e = data.world[f.body].act_point(&f.placement.trans);
+    // World-frame (origin velocity, angular velocity) of each body in data.v,
+    // world joint axes in data.up.
+    let v_b = Vector3::new(nu[0], nu[1], nu[2]);
+    let w0 = data.rot_b * Vector3::new(nu[3], nu[4], nu[5]);
+    data.v[0] = Motion::new(v_b, w0);
+    for (i, body) in model.bodies.iter().enumerate().skip(1) {
+        let parent = data.v[body.parent];
+        let w = &data.world[i];
+        let axis = w.rot * body.axis;
+        let dq = nu[5 + i];
+        let mut lin = parent.lin + parent.ang.cross(&(w.trans - data.world[body.parent].trans));
+        let mut ang = parent.ang;
+        match body.kind {
+            JointKind::Revolute => ang += axis * dq,
+            JointKind::Prismatic => lin += axis * dq,
+        }
+        data.v[i] = Motion::new(lin, ang);
+        data.up[i] = axis;
+    }
+    let vk = data.v[f.body];
+    let pk = data.world[f.body].trans;
+    let pd_e = vk.lin + vk.ang.cross(&(p_e - pk));
+    let mut lin = w0.cross(&(pd_e - v_b));
+    let mut ang = Vector3::zeros();
+    let mut j = f.body;
+    while j != 0 {
+        let body = &model.bodies[j];
+        let axis = data.up[j];
+        let dq = nu[5 + j];
+        let da = data.v[body.parent].ang.cross(&axis) * dq;
+        match body.kind {
+            JointKind::Revolute => {
+                let pj = data.world[j].trans;
+                lin += da.cross(&(p_e - pj)) + axis.cross(&(pd_e - data.v[j].lin)) * dq;
+                ang += da;
+            }
+            JointKind::Prismatic => lin += da,
+        }
+        j = body.parent;
+    }
+    (
+        Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z),
+        Vector6::new(pd_e.x, pd_e.y, pd_e.z, vk.ang.x, vk.ang.y, vk.ang.z),
+    )
+}
+
 /// `J(q)` and the classical bias `Jdot(q, nu) nu` of eq. (2) for `frame`
 /// (linear part: acceleration of the frame origin at `qdd = 0`, i.e. spatial
 /// acceleration plus `omega x v`), world frame. Returns the frame twist `J nu`.
@@ -270,10 +333,7 @@ pub fn jacobian_and_bias(
     check_frame(model, frame)?;
     check_matrix(jac, 6, model.nv(), "jacobian")?;
     body_placements(model, data, q);
-    jacobian_from_placements(model, data, frame, jac);
-    velocity_pass(model, data, nu);
-    bias_acceleration_pass(model, data);
-    let (bias, twist) = frame_bias_from_passes(model, data, frame);
+    let (bias, twist) = jacobian_and_bias_from_placements(model, data, nu, frame, jac);
     *jdot_nu = bias;
     Ok(twist)
 }

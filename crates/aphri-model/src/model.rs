@@ -46,6 +46,8 @@ pub struct Body {
     pub effort: f64,
     /// Velocity bound (rad/s or m/s), informative.
     pub velocity: f64,
+    /// Whether `placement.rot` is exactly the identity (skips a product in FK).
+    pub(crate) placement_rot_identity: bool,
 }
 
 /// A named frame rigidly attached to a body (every URDF link is one).
@@ -57,6 +59,8 @@ pub struct Frame {
     pub body: usize,
     /// Placement of the frame in the body frame.
     pub placement: Transform,
+    /// Whether `placement` is exactly the identity (the body's own frame).
+    pub(crate) identity: bool,
 }
 
 /// Spin direction of a propeller about its thrust axis `z_i`.

@@ -15,12 +15,26 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
-/// Rotation by `angle` about the unit `axis` (Rodrigues' formula).
+/// Rotation by `angle` about the unit `axis` (Rodrigues' formula,
+/// `c I + s [a]x + (1 - c) a a^T`, written out entry by entry).
 #[inline]
 pub fn axis_angle(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
     let (s, c) = angle.sin_cos();
-    let k = skew(axis);
-    Matrix3::identity() + k * s + k * k * (1.0 - c)
+    let t = 1.0 - c;
+    let (x, y, z) = (axis.x, axis.y, axis.z);
+    let (tx, ty, tz) = (t * x, t * y, t * z);
+    let (sx, sy, sz) = (s * x, s * y, s * z);
+    Matrix3::new(
+        tx * x + c,
+        tx * y - sz,
+        tx * z + sy,
+        tx * y + sz,
+        ty * y + c,
+        ty * z - sx,
+        tx * z - sy,
+        ty * z + sx,
+        tz * z + c,
+    )
 }
 
 /// A spatial motion vector (twist or spatial acceleration).
