@@ -5,7 +5,8 @@
 use std::hint::black_box;
 
 use aphri::model::{
-    Configuration, Data, Model, aba, bias, crba, forward_kinematics, jacobian_and_bias,
+    Configuration, Data, Dynamics, Model, RigidBodyDynamics, Terms, aba, bias, crba,
+    forward_kinematics, jacobian_and_bias,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
@@ -97,12 +98,27 @@ fn bench_aba(c: &mut Criterion) {
     });
 }
 
+/// Everything the controller needs per step (not one of the goals).
+fn bench_terms(c: &mut Criterion) {
+    let (model, _, q, nu) = setup();
+    let mut dynamics = RigidBodyDynamics::new(std::sync::Arc::new(model));
+    let mut terms = Terms::new(dynamics.dims());
+    c.bench_function("terms", |b| {
+        b.iter(|| {
+            dynamics
+                .terms(black_box(&q), black_box(&nu), &mut terms)
+                .unwrap()
+        })
+    });
+}
+
 criterion_group!(
     benches,
     bench_fk,
     bench_jacobian,
     bench_crba,
     bench_bias,
-    bench_aba
+    bench_aba,
+    bench_terms
 );
 criterion_main!(benches);

@@ -643,3 +643,41 @@ fn not_well_formed_xml_and_missing_files() {
     assert!(Model::from_manifest(&manifest).is_ok());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+mod no_panic {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Snaps a byte offset down to a char boundary.
+    fn boundary(s: &str, mut i: usize) -> usize {
+        i = i.min(s.len());
+        while !s.is_char_boundary(i) {
+            i -= 1;
+        }
+        i
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+        /// Damaged inputs (a span cut out and a token pasted in) give an
+        /// error or a model, never a panic.
+        #[test]
+        fn damaged_inputs_never_panic(
+            at in 0usize..6000,
+            len in 0usize..40,
+            token in prop::sample::select(vec![
+                "", "nan", "-1", "0", "inf", "1e400", "\"", "<", "/>", "<joint name=\"x\" type=\"fixed\">",
+                "<link name=\"base\"/>", "<inertial/>", "type=\"floating\"", "ü",
+            ]),
+            in_manifest in any::<bool>(),
+        ) {
+            let (mut u, mut m) = (urdf(), MANIFEST.to_owned());
+            let target = if in_manifest { &mut m } else { &mut u };
+            let a = boundary(target, at % (target.len() + 1));
+            let b = boundary(target, a + len);
+            target.replace_range(a..b, token);
+            let _ = load(&u, &m);
+        }
+    }
+}
