@@ -28,6 +28,8 @@ pub struct Data {
     pub(crate) fg: Vec<Force>,
     /// `-g` expressed in each body frame.
     pub(crate) up: Vec<Vector3<f64>>,
+    /// World-frame joint axes.
+    pub(crate) axes: Vec<Vector3<f64>>,
     /// Composite rigid-body inertias (CRBA).
     pub(crate) ic: Vec<Inertia>,
     /// Articulated-body inertias (ABA).
@@ -58,6 +60,7 @@ impl Data {
             f: vec![Force::zero(); nb],
             fg: vec![Force::zero(); nb],
             up: vec![Vector3::zeros(); nb],
+            axes: vec![Vector3::zeros(); nb],
             ic: vec![Inertia::zero(); nb],
             ia: vec![ArticulatedInertia::default(); nb],
             u: vec![Force::zero(); nb],

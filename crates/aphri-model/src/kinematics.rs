@@ -1,11 +1,11 @@
 //! Forward kinematics, the end-effector Jacobian `J` of eq. (1), the classical
 //! bias `Jdot nu` of eq. (2), and momentum and kinetic energy.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
 use crate::data::Data;
 use crate::model::{Body, JointKind, Model};
-use crate::spatial::{Force, Motion, Transform, axis_angle, skew};
+use crate::spatial::{Force, Motion, Transform, axis_angle};
 use crate::state::check_vector;
 use crate::{Configuration, ModelError};
 
@@ -150,49 +150,64 @@ pub(crate) fn velocity_pass(model: &Model, data: &mut Data, nu: &DVector<f64>) {
     }
 }
 
-/// World Jacobian of `frame` at the placements in `data` (see [`jacobian`]).
-pub(crate) fn jacobian_from_placements(
-    model: &Model,
-    data: &Data,
-    frame: usize,
-    jac: &mut DMatrix<f64>,
-) {
-    jac.fill(0.0);
+/// Writes column `col` of a `6 x nv` column-major Jacobian.
+#[inline]
+fn write_column(jac: &mut [f64], col: usize, lin: &Vector3<f64>, ang: &Vector3<f64>) {
+    let c = &mut jac[6 * col..6 * col + 6];
+    c[0] = lin.x;
+    c[1] = lin.y;
+    c[2] = lin.z;
+    c[3] = ang.x;
+    c[4] = ang.y;
+    c[5] = ang.z;
+}
+
+/// World Jacobian of `frame` at the placements in `data` (see [`jacobian`]),
+/// given the world joint axes in `data.axes` (see [`world_axes`]).
+pub(crate) fn jacobian_from_axes(model: &Model, data: &Data, frame: usize, jac: &mut DMatrix<f64>) {
+    let s = jac.as_mut_slice();
+    s.fill(0.0);
     let f = &model.frames[frame];
-    let pose = data.world[f.body].compose(&f.placement);
-    let p_e = pose.trans;
+    let p_e = data.world[f.body].act_point(&f.placement.trans);
     let rot_b = &data.world[0].rot;
     let d = p_e - data.world[0].trans;
-    let lin_w: Matrix3<f64> = -skew(&d) * rot_b;
-    for r in 0..3 {
-        jac[(r, r)] = 1.0;
-        for c in 0..3 {
-            jac[(r, 3 + c)] = lin_w[(r, c)];
-            jac[(3 + r, 3 + c)] = rot_b[(r, c)];
-        }
+    for k in 0..3 {
+        s[6 * k + k] = 1.0;
+        let rk: Vector3<f64> = rot_b.column(k).into();
+        write_column(s, 3 + k, &rk.cross(&d), &rk);
     }
     let mut j = f.body;
     while j != 0 {
         let body = &model.bodies[j];
-        let w = &data.world[j];
-        let axis = w.rot * body.axis;
-        let col = 5 + j;
+        let axis = data.axes[j];
         match body.kind {
             JointKind::Revolute => {
-                let lin = axis.cross(&(p_e - w.trans));
-                for r in 0..3 {
-                    jac[(r, col)] = lin[r];
-                    jac[(3 + r, col)] = axis[r];
-                }
+                let lin = axis.cross(&(p_e - data.world[j].trans));
+                write_column(s, 5 + j, &lin, &axis);
             }
-            JointKind::Prismatic => {
-                for r in 0..3 {
-                    jac[(r, col)] = axis[r];
-                }
-            }
+            JointKind::Prismatic => write_column(s, 5 + j, &axis, &Vector3::zeros()),
         }
         j = body.parent;
     }
+}
+
+/// World-frame joint axes `R_i a_i` into `data.axes`.
+#[inline]
+pub(crate) fn world_axes(model: &Model, data: &mut Data) {
+    for (i, body) in model.bodies.iter().enumerate().skip(1) {
+        data.axes[i] = data.world[i].rot * body.axis;
+    }
+}
+
+/// World Jacobian of `frame` at the placements in `data` (see [`jacobian`]).
+pub(crate) fn jacobian_from_placements(
+    model: &Model,
+    data: &mut Data,
+    frame: usize,
+    jac: &mut DMatrix<f64>,
+) {
+    world_axes(model, data);
+    jacobian_from_axes(model, data, frame, jac);
 }
 
 /// Geometric Jacobian `J(q)` of eq. (1) for `frame`, `6 x nv`: rows are the
@@ -268,18 +283,19 @@ pub(crate) fn jacobian_and_bias_from_placements(
     frame: usize,
     jac: &mut DMatrix<f64>,
 ) -> (Vector6<f64>, Vector6<f64>) {
-    jacobian_from_placements(model, data, frame, jac);
+    world_axes(model, data);
+    jacobian_from_axes(model, data, frame, jac);
     let f = &model.frames[frame];
     let p_e = data.world[f.body].act_point(&f.placement.trans);
     // World-frame (origin velocity, angular velocity) of each body in data.v,
-    // world joint axes in data.up.
+    // world joint axes in data.axes.
     let v_b = Vector3::new(nu[0], nu[1], nu[2]);
     let w0 = data.rot_b * Vector3::new(nu[3], nu[4], nu[5]);
     data.v[0] = Motion::new(v_b, w0);
     for (i, body) in model.bodies.iter().enumerate().skip(1) {
         let parent = data.v[body.parent];
         let w = &data.world[i];
-        let axis = w.rot * body.axis;
+        let axis = data.axes[i];
         let dq = nu[5 + i];
         let mut lin = parent.lin + parent.ang.cross(&(w.trans - data.world[body.parent].trans));
         let mut ang = parent.ang;
@@ -288,7 +304,6 @@ pub(crate) fn jacobian_and_bias_from_placements(
             JointKind::Prismatic => lin += axis * dq,
         }
         data.v[i] = Motion::new(lin, ang);
-        data.up[i] = axis;
     }
     let vk = data.v[f.body];
     let pk = data.world[f.body].trans;
@@ -298,7 +313,7 @@ pub(crate) fn jacobian_and_bias_from_placements(
     let mut j = f.body;
     while j != 0 {
         let body = &model.bodies[j];
-        let axis = data.up[j];
+        let axis = data.axes[j];
         let dq = nu[5 + j];
         let da = data.v[body.parent].ang.cross(&axis) * dq;
         match body.kind {
