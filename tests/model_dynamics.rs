@@ -335,3 +335,64 @@ fn bundled_model_hovers_within_bounds() {
         );
     }
 }
+
+/// A lone rigid body (no joints, centre of mass at the base origin) against
+/// the Newton-Euler equations written by hand: `M = diag(m I, I_c)`,
+/// `c = (0, omega x I_c omega)` (body-frame torque rows), `g = (m g_up, 0)`
+/// in world-frame force rows, whatever the attitude.
+#[test]
+fn single_rigid_body_matches_newton_euler() {
+    use aphri::model::spatial::{Inertia, Transform};
+    use aphri::model::{ModelBuilder, Spin};
+    use nalgebra::{Rotation3, UnitQuaternion};
+    let ic = Matrix3::new(0.03, 0.001, -0.002, 0.001, 0.04, 0.003, -0.002, 0.003, 0.05);
+    let mass = 2.5;
+    let mut b = ModelBuilder::new(
+        "body",
+        "base",
+        Inertia::from_com(mass, Vector3::zeros(), ic),
+    );
+    for i in 0..6 {
+        let psi = i as f64 * std::f64::consts::FRAC_PI_3;
+        let tilt = if i % 2 == 0 { 0.4 } else { -0.4 };
+        let rot = Rotation3::from_euler_angles(tilt, 0.0, psi).into_inner();
+        let name = format!("r{i}");
+        b.add_frame(
+            &name,
+            0,
+            Transform::new(rot, Vector3::new(0.3 * psi.cos(), 0.3 * psi.sin(), 0.0)),
+        )
+        .unwrap();
+        b.add_rotor(&name, if i % 2 == 0 { Spin::Ccw } else { Spin::Cw })
+            .unwrap();
+    }
+    b.end_effector("base");
+    let m = b.build().unwrap();
+    assert_eq!(m.nv(), 6);
+    let mut d = Data::new(&m);
+    let q = Configuration {
+        p_b: Vector3::new(1.0, 2.0, 3.0),
+        quat_b: UnitQuaternion::from_euler_angles(0.4, -0.3, 1.2),
+        q_a: DVector::zeros(0),
+    };
+    let nu = DVector::from_vec(vec![0.3, -0.2, 0.1, 0.7, -1.1, 0.4]);
+    let mm = mass_of(&m, &mut d, &q);
+    let mut expected = DMatrix::zeros(6, 6);
+    expected.view_mut((0, 0), (3, 3)).fill_with_identity();
+    expected.view_mut((0, 0), (3, 3)).scale_mut(mass);
+    expected.view_mut((3, 3), (3, 3)).copy_from(&ic);
+    assert!((&mm - &expected).norm() < 1e-12);
+    let (mut c, mut g) = (DVector::zeros(6), DVector::zeros(6));
+    bias(&m, &mut d, &q, &nu, &mut c, &mut g).unwrap();
+    let w = Vector3::new(nu[3], nu[4], nu[5]);
+    let gyro = w.cross(&(ic * w));
+    let c_expected = DVector::from_vec(vec![0.0, 0.0, 0.0, gyro.x, gyro.y, gyro.z]);
+    assert!((&c - c_expected).norm() < 1e-12, "{c}");
+    let g_expected = DVector::from_vec(vec![0.0, 0.0, mass * aphri::model::GRAVITY, 0.0, 0.0, 0.0]);
+    assert!((&g - g_expected).norm() < 1e-12, "{g}");
+    // And the full Dynamics path works without joints.
+    let mut dynamics = RigidBodyDynamics::new(Arc::new(m.clone()));
+    let mut t = Terms::new(dynamics.dims());
+    dynamics.terms(&q, &nu, &mut t).unwrap();
+    assert_eq!(t.input_map.shape(), (6, 6));
+}
