@@ -65,4 +65,34 @@ pub enum QpError {
         /// What it said.
         reason: String,
     },
+    /// A solver setting is out of range.
+    #[error("{solver} settings: {field} {reason}")]
+    Setting {
+        /// Solver name.
+        solver: &'static str,
+        /// The setting.
+        field: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// No solver of that name exists.
+    #[error("unknown solver {name:?} (expected one of: active-set, clarabel, osqp, psfl)")]
+    UnknownSolver {
+        /// The name given.
+        name: String,
+    },
+    /// The solver exists but is not compiled in (e.g. `osqp` without the cargo feature `osqp`).
+    #[error("solver {solver} is unavailable: {reason}")]
+    Unavailable {
+        /// Solver name.
+        solver: &'static str,
+        /// Why, and how to enable it.
+        reason: &'static str,
+    },
+    /// A regularization weight is negative or not finite.
+    #[error("regularization weight {lambda} must be finite and non-negative")]
+    Regularization {
+        /// The weight given.
+        lambda: f64,
+    },
 }

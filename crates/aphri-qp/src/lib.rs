@@ -8,12 +8,31 @@
 //! stationarity condition `P u + f + y_box + A' y_rows = 0`: a multiplier is
 //! positive at an upper bound and negative at a lower bound.
 
+// Dense kernels index several parallel arrays in one loop; iterator chains
+// would obscure the equations.
+#![allow(clippy::needless_range_loop)]
+
+mod active_set;
+pub mod cholesky;
+mod clarabel;
 mod error;
+mod kkt;
+mod osqp;
 mod problem;
+mod psfl;
+mod select;
 mod solution;
 mod solver;
 
+pub use active_set::{ActiveSet, ActiveSetSettings};
+pub use clarabel::{Clarabel, ClarabelSettings};
 pub use error::QpError;
+pub use kkt::{KktResidual, KktWorkspace, kkt_residual, kkt_residual_with};
+#[cfg(feature = "osqp")]
+pub use osqp::Osqp;
+pub use osqp::OsqpSettings;
 pub use problem::InputQp;
+pub use psfl::{Psfl, PsflSettings};
+pub use select::{Solver, SolverKind, SolverSettings};
 pub use solution::{Active, Solution, Status};
 pub use solver::InputSolver;

@@ -209,6 +209,26 @@ impl InputQp {
         self.m = 0;
     }
 
+    /// Adds the regularization `lambda ||u - u_ref||^2` to the objective, in
+    /// place and without allocating: `P <- P + 2 lambda I`, `f <- f - 2 lambda u_ref`
+    /// (the constant `lambda ||u_ref||^2` is dropped). With `n_p > 6`
+    /// propellers `P = B'B` is only semidefinite; any `lambda > 0` makes it
+    /// definite and selects, among the inputs that give the same
+    /// acceleration, the one closest to `u_ref` (e.g. hover thrusts).
+    /// Call it after the `set_*` methods of each step.
+    pub fn add_regularization(&mut self, lambda: f64, u_ref: &[f64]) -> Result<(), QpError> {
+        if !(lambda >= 0.0 && lambda.is_finite()) {
+            return Err(QpError::Regularization { lambda });
+        }
+        check_len("u_ref", self.n(), u_ref.len())?;
+        check_finite("u_ref", u_ref.iter())?;
+        for (i, &r) in u_ref.iter().enumerate() {
+            self.p[(i, i)] += 2.0 * lambda;
+            self.f[i] -= 2.0 * lambda * r;
+        }
+        Ok(())
+    }
+
     /// Objective value `1/2 u'Pu + f'u` at `u`.
     pub fn objective(&self, u: &DVector<f64>) -> f64 {
         0.5 * u.dot(&(&self.p * u)) + self.f.dot(u)

@@ -1,0 +1,1085 @@
+//! The project's own solver: a dual active-set method (Goldfarb-Idnani, in the
+//! form of DAQP) for the strictly convex inner-loop QP (eq. 9 plus rows).
+//!
+//! The working set `W` holds fixed variables `B` (a bound in `W` fixes its
+//! variable at the bound, so no constraint row is ever formed for it) and
+//! active general rows `R`. The equality-constrained subproblem on `W` is
+//! solved on the free block `F`:
+//!
+//! ```text
+//!   u_B = b_B,   P_FF u_F + A_RF' mu = -(f_F + P_FB u_B),   A_RF u_F = b_R - A_RB u_B,
+//!   y_B = -(P u + f + A_R' mu)_B,
+//! ```
+//!
+//! with `P_FF = L L'` (Cholesky of the free block), `V = L^{-1} A_RF'` and the
+//! Schur complement `S = A_RF P_FF^{-1} A_RF' = V'V = Ls Ls'` (range-space
+//! factor). When a bound enters, its variable leaves `F`: `L` loses a row and
+//! column by Givens rotations, which also rotate `V` and downdate `Ls` by one
+//! rank; when a bound leaves, `L` gains a row and `Ls` a rank-one update; a
+//! row entering appends a column to `V` and a row to `Ls`; a row leaving
+//! deletes them. Nothing is refactored inside a solve.
+//!
+//! The iteration starts from a dual-feasible working set (cold: the
+//! equalities only, i.e. the unconstrained optimum on the free block; warm:
+//! the previous working set after dropping, one at a time, constraints whose
+//! multiplier has the wrong sign), adds the most violated constraint, and
+//! walks the dual iterate toward the new subproblem's multipliers, dropping a
+//! constraint whose multiplier would change sign (a partial step). If the
+//! entering constraint is linearly dependent on `W`, the dual iterate moves
+//! along the null direction of `W`'s normals until a multiplier reaches zero;
+//! if no multiplier blocks, the dual is unbounded and the rows are infeasible.
+//! See the book chapter "Inner loop" for the argument of finite termination.
+
+use serde::{Deserialize, Serialize};
+
+use crate::cholesky::{self, axpy, dot};
+use crate::{Active, InputQp, InputSolver, QpError, Solution, Status};
+
+/// Settings of [`ActiveSet`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ActiveSetSettings {
+    /// Cap on working-set changes per solve (default 1000); reaching it gives
+    /// [`Status::IterationLimit`].
+    pub max_iterations: usize,
+    /// A constraint counts as violated when it is violated by more than
+    /// `primal_tol * (1 + |bound|)` (default 1e-9).
+    pub primal_tol: f64,
+    /// A multiplier counts as having the wrong sign when it is wrong by more
+    /// than this (default 1e-12; absolute).
+    pub dual_tol: f64,
+    /// An entering constraint is linearly dependent on the working set when
+    /// the part of its normal outside the span of the working set, measured in
+    /// the `P^{-1}` metric, is below this fraction of the whole (default 1e-10).
+    pub dependency_tol: f64,
+    /// Start each solve from the previous working set (default true).
+    pub warm_start: bool,
+}
+
+impl Default for ActiveSetSettings {
+    fn default() -> Self {
+        Self {
+            max_iterations: 1000,
+            primal_tol: 1e-9,
+            dual_tol: 1e-12,
+            dependency_tol: 1e-10,
+            warm_start: true,
+        }
+    }
+}
+
+impl ActiveSetSettings {
+    /// Checks that the settings are usable.
+    pub fn validate(&self) -> Result<(), QpError> {
+        let bad = |field: &'static str, reason: &str| {
+            Err(QpError::Setting {
+                solver: "active-set",
+                field,
+                reason: reason.to_string(),
+            })
+        };
+        if self.max_iterations == 0 {
+            return bad("max_iterations", "must be at least 1");
+        }
+        if !(self.primal_tol > 0.0 && self.primal_tol.is_finite()) {
+            return bad("primal_tol", "must be positive and finite");
+        }
+        if !(self.dual_tol >= 0.0 && self.dual_tol.is_finite()) {
+            return bad("dual_tol", "must be non-negative and finite");
+        }
+        if !(self.dependency_tol > 0.0 && self.dependency_tol < 1.0) {
+            return bad("dependency_tol", "must lie in (0, 1)");
+        }
+        Ok(())
+    }
+}
+
+/// Outcome of trying to add a constraint to the working set.
+enum Add {
+    /// Added; the factors are updated.
+    Added,
+    /// Linearly dependent on the working set; the null direction is in `dir`.
+    Dependent,
+}
+
+/// The dual active-set solver; see the module documentation.
+#[derive(Debug, Clone)]
+pub struct ActiveSet {
+    settings: ActiveSetSettings,
+    n: usize,
+    cap: usize,
+    /// Cached `P` (column-major) and rows (row-major, `m x n`) of the last solve.
+    p: Vec<f64>,
+    a: Vec<f64>,
+    a_norm: Vec<f64>,
+    m: usize,
+    cache_valid: bool,
+    /// The factors describe the current working set, cached `P` and rows.
+    factor_valid: bool,
+    /// The next solve starts cold.
+    cold: bool,
+    bound: Vec<Active>,
+    row: Vec<Active>,
+    free: Vec<usize>,
+    rows_w: Vec<usize>,
+    l: Vec<f64>,
+    v: Vec<f64>,
+    ls: Vec<f64>,
+    u: Vec<f64>,
+    lam: Vec<f64>,
+    lam_star: Vec<f64>,
+    dir: Vec<f64>,
+    g: Vec<f64>,
+    z: Vec<f64>,
+    e: Vec<f64>,
+    w: Vec<f64>,
+    t: Vec<f64>,
+    t2: Vec<f64>,
+    list: Vec<usize>,
+}
+
+impl Default for ActiveSet {
+    fn default() -> Self {
+        Self::new(ActiveSetSettings::default())
+    }
+}
+
+impl ActiveSet {
+    /// A solver with the given settings (call [`InputSolver::setup`] before solving).
+    pub fn new(settings: ActiveSetSettings) -> Self {
+        Self {
+            settings,
+            n: 0,
+            cap: 0,
+            p: Vec::new(),
+            a: Vec::new(),
+            a_norm: Vec::new(),
+            m: 0,
+            cache_valid: false,
+            factor_valid: false,
+            cold: true,
+            bound: Vec::new(),
+            row: Vec::new(),
+            free: Vec::new(),
+            rows_w: Vec::new(),
+            l: Vec::new(),
+            v: Vec::new(),
+            ls: Vec::new(),
+            u: Vec::new(),
+            lam: Vec::new(),
+            lam_star: Vec::new(),
+            dir: Vec::new(),
+            g: Vec::new(),
+            z: Vec::new(),
+            e: Vec::new(),
+            w: Vec::new(),
+            t: Vec::new(),
+            t2: Vec::new(),
+            list: Vec::new(),
+        }
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &ActiveSetSettings {
+        &self.settings
+    }
+
+    fn check(&self, qp: &InputQp, sol: &Solution) -> Result<(), QpError> {
+        let dim = |what, expected: String, got: String| {
+            Err(QpError::Dimension {
+                what,
+                expected,
+                got,
+            })
+        };
+        if qp.n() != self.n {
+            return dim("active-set: n", self.n.to_string(), qp.n().to_string());
+        }
+        if qp.m() > self.cap {
+            return Err(QpError::RowCapacity {
+                m: qp.m(),
+                capacity: self.cap,
+            });
+        }
+        check_solution(sol, self.n, qp.m())
+    }
+
+    /// Compares `P` and the rows with the cached copies; copies what changed.
+    fn refresh_cache(&mut self, qp: &InputQp) {
+        let n = self.n;
+        let p_same = self.cache_valid && qp.p().as_slice() == &self.p[..];
+        if !p_same {
+            self.p.copy_from_slice(qp.p().as_slice());
+            self.factor_valid = false;
+        }
+        let m = qp.m();
+        let a = qp.a();
+        let mut a_same = self.cache_valid && m == self.m;
+        if a_same {
+            'cmp: for i in 0..m {
+                let cached = &self.a[i * n..i * n + n];
+                for (j, &c) in cached.iter().enumerate() {
+                    if a[(i, j)] != c {
+                        a_same = false;
+                        break 'cmp;
+                    }
+                }
+            }
+        }
+        if !a_same {
+            for i in 0..m {
+                let cached = &mut self.a[i * n..i * n + n];
+                for (j, c) in cached.iter_mut().enumerate() {
+                    *c = a[(i, j)];
+                }
+                self.a_norm[i] = dot(cached, cached).sqrt();
+            }
+            self.m = m;
+            self.factor_valid = false;
+        }
+        self.cache_valid = true;
+    }
+
+    /// Clears the working set (all variables free, no rows).
+    fn clear_working_set(&mut self) {
+        self.bound.fill(Active::Inactive);
+        self.row.fill(Active::Inactive);
+        self.lam.fill(0.0);
+        self.factor_valid = false;
+    }
+
+    /// Makes the stored working set valid for `qp`: fixed variables where
+    /// `lower == upper`, no member at an infinite bound, every equality row
+    /// included. Invalidates the factors if membership changed.
+    fn prepare_working_set(&mut self, qp: &InputQp) {
+        if self.cold || !self.settings.warm_start {
+            self.clear_working_set();
+            self.cold = false;
+        }
+        let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
+        let mut changed = false;
+        for (j, state) in self.bound.iter_mut().enumerate() {
+            let (lo, hi) = (lower[j], upper[j]);
+            let new = if lo == hi {
+                Active::Equal
+            } else {
+                match *state {
+                    Active::Lower if lo.is_finite() => Active::Lower,
+                    Active::Upper if hi.is_finite() => Active::Upper,
+                    _ => Active::Inactive,
+                }
+            };
+            if (new == Active::Inactive) != (*state == Active::Inactive) {
+                changed = true;
+                self.lam[j] = 0.0;
+            }
+            *state = new;
+        }
+        let m = qp.m();
+        let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
+        for (i, state) in self.row.iter_mut().enumerate() {
+            let new = if i >= m {
+                Active::Inactive
+            } else {
+                let (lo, hi) = (lower_a[i], upper_a[i]);
+                if lo == hi {
+                    Active::Equal
+                } else {
+                    match *state {
+                        Active::Lower if lo.is_finite() => Active::Lower,
+                        Active::Upper if hi.is_finite() => Active::Upper,
+                        _ => Active::Inactive,
+                    }
+                }
+            };
+            if (new == Active::Inactive) != (*state == Active::Inactive) {
+                changed = true;
+                self.lam[self.n + i] = 0.0;
+            }
+            *state = new;
+        }
+        if changed {
+            self.factor_valid = false;
+        }
+    }
+
+    /// Factors the working set from scratch: `L` of `P_FF`, then the rows one
+    /// by one; a row dependent on those before it leaves the working set.
+    fn refactor(&mut self) -> bool {
+        let n = self.n;
+        self.free.clear();
+        for (j, b) in self.bound.iter().enumerate() {
+            if *b == Active::Inactive {
+                self.free.push(j);
+            }
+        }
+        if !cholesky::factor_gathered(&self.p, n, &self.free, &mut self.l, n) {
+            return false;
+        }
+        // Keep the previous order of the rows, then any new members.
+        self.list.clear();
+        self.list.extend(
+            self.rows_w
+                .iter()
+                .copied()
+                .filter(|&i| i < self.m && self.row[i] != Active::Inactive),
+        );
+        for i in 0..self.m {
+            if self.row[i] != Active::Inactive && !self.list.contains(&i) {
+                self.list.push(i);
+            }
+        }
+        self.rows_w.clear();
+        for c in 0..self.list.len() {
+            let i = self.list[c];
+            if let Add::Dependent = self.row_column(i) {
+                self.row[i] = Active::Inactive;
+                self.lam[n + i] = 0.0;
+            } else {
+                self.commit_row(i);
+            }
+        }
+        self.factor_valid = true;
+        true
+    }
+
+    /// Projects `z[..nf]` on the span of `V`'s columns: leaves
+    /// `e = Ls^{-1} V' z`, `t = S^{-1} V' z` (with one step of
+    /// re-orthogonalization) and returns `||z - V t||^2`, the squared part of
+    /// `z` outside that span.
+    fn project(&mut self) -> f64 {
+        let n = self.n;
+        let nf = self.free.len();
+        let nr = self.rows_w.len();
+        let ld = self.cap;
+        for c in 0..nr {
+            self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
+        }
+        cholesky::forward(&self.ls, ld, nr, &mut self.e);
+        self.t[..nr].copy_from_slice(&self.e[..nr]);
+        cholesky::backward(&self.ls, ld, nr, &mut self.t);
+        self.g[..nf].copy_from_slice(&self.z[..nf]);
+        for c in 0..nr {
+            axpy(-self.t[c], &self.v[c * n..c * n + nf], &mut self.g[..nf]);
+        }
+        for c in 0..nr {
+            self.t2[c] = dot(&self.v[c * n..c * n + nf], &self.g[..nf]);
+        }
+        cholesky::forward(&self.ls, ld, nr, &mut self.t2);
+        cholesky::backward(&self.ls, ld, nr, &mut self.t2);
+        for c in 0..nr {
+            axpy(-self.t2[c], &self.v[c * n..c * n + nf], &mut self.g[..nf]);
+            self.t[c] += self.t2[c];
+        }
+        dot(&self.g[..nf], &self.g[..nf])
+    }
+
+    /// Computes `v = L^{-1} a_{i,F}` into `z`, `s = Ls^{-1} V' v` into `e`
+    /// and `c = S^{-1} V' v` into `t`, and decides whether row `i` is
+    /// independent of the rows in the working set (then the new pivot of
+    /// `Ls` is left in `w[0]`).
+    fn row_column(&mut self, i: usize) -> Add {
+        let n = self.n;
+        let nf = self.free.len();
+        let nr = self.rows_w.len();
+        let a_i = &self.a[i * n..i * n + n];
+        for (zq, &j) in self.z.iter_mut().zip(&self.free) {
+            *zq = a_i[j];
+        }
+        cholesky::forward(&self.l, n, nf, &mut self.z);
+        let vv = dot(&self.z[..nf], &self.z[..nf]);
+        let d = self.project();
+        if nr < nf && d > self.settings.dependency_tol * vv && d > 0.0 {
+            self.w[0] = d.sqrt();
+            Add::Added
+        } else {
+            Add::Dependent
+        }
+    }
+
+    /// Appends row `i` after a successful [`Self::row_column`].
+    fn commit_row(&mut self, i: usize) {
+        let n = self.n;
+        let nf = self.free.len();
+        let nr = self.rows_w.len();
+        self.v[nr * n..nr * n + nf].copy_from_slice(&self.z[..nf]);
+        let ld = self.cap;
+        self.ls[nr * ld..nr * ld + nr].copy_from_slice(&self.e[..nr]);
+        self.ls[nr * ld + nr] = self.w[0];
+        self.rows_w.push(i);
+    }
+
+    /// Solves the subproblem on the working set: `u`, and the multipliers of
+    /// the members in `lam_star`.
+    fn eqp(&mut self, qp: &InputQp) {
+        let n = self.n;
+        let nf = self.free.len();
+        let nr = self.rows_w.len();
+        let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
+        let f = qp.f().as_slice();
+        self.g.copy_from_slice(f);
+        for j in 0..n {
+            match self.bound[j] {
+                Active::Inactive => self.u[j] = 0.0,
+                side => {
+                    let b = if side == Active::Upper {
+                        upper[j]
+                    } else {
+                        lower[j]
+                    };
+                    self.u[j] = b;
+                    axpy(b, &self.p[j * n..j * n + n], &mut self.g);
+                }
+            }
+        }
+        for (zq, &j) in self.z.iter_mut().zip(&self.free) {
+            *zq = self.g[j];
+        }
+        cholesky::forward(&self.l, n, nf, &mut self.z);
+        if nr > 0 {
+            let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
+            for c in 0..nr {
+                let i = self.rows_w[c];
+                let b = if self.row[i] == Active::Upper {
+                    upper_a[i]
+                } else {
+                    lower_a[i]
+                };
+                // u holds u_B and zeros on F here.
+                let a_b = dot(&self.a[i * n..i * n + n], &self.u);
+                self.e[c] = b - a_b + dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
+            }
+            cholesky::forward(&self.ls, self.cap, nr, &mut self.e);
+            cholesky::backward(&self.ls, self.cap, nr, &mut self.e);
+            for c in 0..nr {
+                let mu = -self.e[c];
+                self.e[c] = mu;
+                self.lam_star[n + self.rows_w[c]] = mu;
+                axpy(mu, &self.v[c * n..c * n + nf], &mut self.z[..nf]);
+            }
+        }
+        cholesky::backward(&self.l, n, nf, &mut self.z);
+        for (zq, &j) in self.z.iter().zip(&self.free) {
+            self.u[j] = -zq;
+        }
+        // Bound multipliers from stationarity on B (P is symmetric: row j = column j).
+        for j in 0..n {
+            if self.bound[j] != Active::Inactive {
+                let mut grad = dot(&self.p[j * n..j * n + n], &self.u) + f[j];
+                for c in 0..nr {
+                    grad += self.e[c] * self.a[self.rows_w[c] * n + j];
+                }
+                self.lam_star[j] = -grad;
+            }
+        }
+    }
+
+    /// One step of iterative refinement of the subproblem's solution (with
+    /// rows only; the range-space solve loses accuracy when `P` is ill
+    /// conditioned): solves the KKT system again for its residual and
+    /// corrects `u`, the row multipliers in `lam` and the bound multipliers.
+    fn refine(&mut self, qp: &InputQp) {
+        let n = self.n;
+        let nf = self.free.len();
+        let nr = self.rows_w.len();
+        if nr == 0 {
+            return;
+        }
+        let f = qp.f().as_slice();
+        let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
+        self.g.copy_from_slice(f);
+        for j in 0..n {
+            axpy(self.u[j], &self.p[j * n..j * n + n], &mut self.g);
+        }
+        for c in 0..nr {
+            let i = self.rows_w[c];
+            axpy(self.lam[n + i], &self.a[i * n..i * n + n], &mut self.g);
+        }
+        for (zq, &j) in self.z.iter_mut().zip(&self.free) {
+            *zq = -self.g[j];
+        }
+        cholesky::forward(&self.l, n, nf, &mut self.z);
+        for c in 0..nr {
+            let i = self.rows_w[c];
+            let b = if self.row[i] == Active::Upper {
+                upper_a[i]
+            } else {
+                lower_a[i]
+            };
+            let r2 = b - dot(&self.a[i * n..i * n + n], &self.u);
+            self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]) - r2;
+        }
+        cholesky::forward(&self.ls, self.cap, nr, &mut self.e);
+        cholesky::backward(&self.ls, self.cap, nr, &mut self.e);
+        for c in 0..nr {
+            axpy(-self.e[c], &self.v[c * n..c * n + nf], &mut self.z[..nf]);
+            self.lam[n + self.rows_w[c]] += self.e[c];
+        }
+        cholesky::backward(&self.l, n, nf, &mut self.z);
+        for (zq, &j) in self.z.iter().zip(&self.free) {
+            self.u[j] += zq;
+        }
+        for j in 0..n {
+            if self.bound[j] != Active::Inactive {
+                let mut grad = dot(&self.p[j * n..j * n + n], &self.u) + f[j];
+                for c in 0..nr {
+                    let i = self.rows_w[c];
+                    grad += self.lam[n + i] * self.a[i * n + j];
+                }
+                self.lam[j] = -grad;
+            }
+        }
+    }
+
+    /// Tries to fix variable `j` at `side`; `sgn` is the sign its multiplier
+    /// moves with. On dependence, the null direction is left in `dir`.
+    fn add_bound(&mut self, j: usize, side: Active, sgn: f64) -> Result<Add, ()> {
+        let n = self.n;
+        let nf = self.free.len();
+        let nr = self.rows_w.len();
+        let pos = self.free.iter().position(|&q| q == j).ok_or(())?;
+        if nr > 0 {
+            // z = L^{-1} e_pos (zero before pos); dependent if it lies in the span of V.
+            let z = &mut self.z[..nf];
+            z.fill(0.0);
+            z[pos] = 1.0;
+            for i in pos..nf {
+                let row = &self.l[i * n..i * n + i + 1];
+                let s = dot(&row[pos..i], &z[pos..i]);
+                z[i] = (z[i] - s) / row[i];
+            }
+            let gg = dot(z, z);
+            let d = self.project();
+            if nr >= nf || d <= self.settings.dependency_tol * gg {
+                // e_{j,F} = A_RF' c with c = S^{-1} V' z.
+                self.dir[j] = sgn;
+                for c in 0..nr {
+                    self.dir[n + self.rows_w[c]] = -sgn * self.t[c];
+                }
+                for b in 0..n {
+                    if self.bound[b] != Active::Inactive {
+                        let mut s = 0.0;
+                        for c in 0..nr {
+                            s += self.t[c] * self.a[self.rows_w[c] * n + b];
+                        }
+                        self.dir[b] = sgn * s;
+                    }
+                }
+                return Ok(Add::Dependent);
+            }
+        }
+        cholesky::delete(&mut self.l, n, nf, pos, Some((&mut self.v, n, nr)));
+        self.free.remove(pos);
+        self.bound[j] = side;
+        if nr > 0 {
+            for c in 0..nr {
+                self.w[c] = self.v[c * n + nf - 1];
+            }
+            if !cholesky::rank1_downdate(&mut self.ls, self.cap, nr, &mut self.w) {
+                // Borderline dependence that passed the test: refactor the rows.
+                self.rebuild_rows();
+            }
+        }
+        Ok(Add::Added)
+    }
+
+    /// Recomputes `V` and `Ls` from `L` for the rows in the working set,
+    /// dropping rows that turn out dependent (a numerical fallback).
+    fn rebuild_rows(&mut self) {
+        self.list.clear();
+        self.list.extend_from_slice(&self.rows_w);
+        self.rows_w.clear();
+        for c in 0..self.list.len() {
+            let i = self.list[c];
+            if let Add::Dependent = self.row_column(i) {
+                self.row[i] = Active::Inactive;
+                self.lam[self.n + i] = 0.0;
+            } else {
+                self.commit_row(i);
+            }
+        }
+    }
+
+    /// Tries to add row `i` at `side`; on dependence the null direction is in `dir`.
+    fn add_row(&mut self, i: usize, side: Active, sgn: f64) -> Add {
+        let n = self.n;
+        match self.row_column(i) {
+            Add::Added => {
+                self.commit_row(i);
+                self.row[i] = side;
+                Add::Added
+            }
+            Add::Dependent => {
+                let nr = self.rows_w.len();
+                // a_{i,F} = A_RF' c with c = S^{-1} V' v (in t).
+                self.dir[n + i] = sgn;
+                for c in 0..nr {
+                    self.dir[n + self.rows_w[c]] = -sgn * self.t[c];
+                }
+                let a_i = &self.a[i * n..i * n + n];
+                for b in 0..n {
+                    if self.bound[b] != Active::Inactive {
+                        let mut s = -a_i[b];
+                        for c in 0..nr {
+                            s += self.t[c] * self.a[self.rows_w[c] * n + b];
+                        }
+                        self.dir[b] = sgn * s;
+                    }
+                }
+                Add::Dependent
+            }
+        }
+    }
+
+    /// Frees variable `j` (its bound leaves the working set).
+    fn remove_bound(&mut self, j: usize) -> bool {
+        let n = self.n;
+        let nf = self.free.len();
+        let nr = self.rows_w.len();
+        let p_j = &self.p[j * n..j * n + n];
+        for (zq, &q) in self.z.iter_mut().zip(&self.free) {
+            *zq = p_j[q];
+        }
+        cholesky::forward(&self.l, n, nf, &mut self.z);
+        let d = p_j[j] - dot(&self.z[..nf], &self.z[..nf]);
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let djj = d.sqrt();
+        self.l[nf * n..nf * n + nf].copy_from_slice(&self.z[..nf]);
+        self.l[nf * n + nf] = djj;
+        if nr > 0 {
+            for c in 0..nr {
+                let a_cj = self.a[self.rows_w[c] * n + j];
+                let wc = (a_cj - dot(&self.z[..nf], &self.v[c * n..c * n + nf])) / djj;
+                self.v[c * n + nf] = wc;
+                self.w[c] = wc;
+            }
+            cholesky::rank1_update(&mut self.ls, self.cap, nr, &mut self.w);
+        }
+        self.free.push(j);
+        self.bound[j] = Active::Inactive;
+        self.lam[j] = 0.0;
+        true
+    }
+
+    /// Removes the row at position `c` of the working set.
+    fn remove_row(&mut self, c: usize) {
+        let n = self.n;
+        let nr = self.rows_w.len();
+        self.v.copy_within((c + 1) * n..nr * n, c * n);
+        cholesky::delete(&mut self.ls, self.cap, nr, c, None);
+        let i = self.rows_w.remove(c);
+        self.row[i] = Active::Inactive;
+        self.lam[n + i] = 0.0;
+    }
+
+    /// Removes constraint `id` (a variable `< n`, else row `id - n`).
+    fn remove(&mut self, id: usize) -> bool {
+        if id < self.n {
+            self.remove_bound(id)
+        } else {
+            let i = id - self.n;
+            match self.rows_w.iter().position(|&r| r == i) {
+                Some(c) => {
+                    self.remove_row(c);
+                    true
+                }
+                None => false,
+            }
+        }
+    }
+
+    /// The inequality member whose candidate multiplier (`lam_star`) has the
+    /// most wrong sign, if any is wrong by more than the dual tolerance.
+    fn most_wrong_sign(&self) -> Option<usize> {
+        let n = self.n;
+        let tol = self.settings.dual_tol;
+        let mut best: Option<(usize, f64)> = None;
+        let mut consider = |id: usize, side: Active| {
+            let sigma = sign(side) * self.lam_star[id];
+            if side != Active::Equal && sigma < -tol && best.is_none_or(|(_, b)| sigma < b) {
+                best = Some((id, sigma));
+            }
+        };
+        for (j, &side) in self.bound.iter().enumerate() {
+            if side != Active::Inactive {
+                consider(j, side);
+            }
+        }
+        for &i in &self.rows_w {
+            consider(n + i, self.row[i]);
+        }
+        best.map(|(id, _)| id)
+    }
+
+    /// The largest step `alpha in [0, 1)` along `lam_star - lam` that keeps
+    /// the inequality members' multipliers of the right sign, and the member
+    /// that blocks it; `None` if `lam_star` is dual feasible.
+    fn blocking(&self) -> Option<(usize, f64)> {
+        let n = self.n;
+        let tol = self.settings.dual_tol;
+        let mut best: Option<(usize, f64)> = None;
+        let mut consider = |id: usize, side: Active| {
+            if side == Active::Equal {
+                return;
+            }
+            let s = sign(side);
+            let star = s * self.lam_star[id];
+            if star < -tol {
+                let now = (s * self.lam[id]).max(0.0);
+                let alpha = now / (now - star);
+                if best.is_none_or(|(_, a)| alpha < a) {
+                    best = Some((id, alpha));
+                }
+            }
+        };
+        for (j, &side) in self.bound.iter().enumerate() {
+            if side != Active::Inactive {
+                consider(j, side);
+            }
+        }
+        for &i in &self.rows_w {
+            consider(n + i, self.row[i]);
+        }
+        best
+    }
+
+    /// Like [`Self::blocking`] for a step along `dir` (unbounded: `None`).
+    fn blocking_ray(&self) -> Option<(usize, f64)> {
+        let n = self.n;
+        let mut best: Option<(usize, f64)> = None;
+        let mut consider = |id: usize, side: Active| {
+            if side == Active::Equal {
+                return;
+            }
+            let s = sign(side);
+            let rate = s * self.dir[id];
+            if rate < 0.0 {
+                let now = (s * self.lam[id]).max(0.0);
+                let alpha = now / -rate;
+                if best.is_none_or(|(_, a)| alpha < a) {
+                    best = Some((id, alpha));
+                }
+            }
+        };
+        for (j, &side) in self.bound.iter().enumerate() {
+            if side != Active::Inactive {
+                consider(j, side);
+            }
+        }
+        for &i in &self.rows_w {
+            consider(n + i, self.row[i]);
+        }
+        best
+    }
+
+    /// `lam <- lam + alpha (lam_star - lam)` on the members.
+    fn step_toward_star(&mut self, alpha: f64) {
+        let n = self.n;
+        for j in 0..n {
+            if self.bound[j] != Active::Inactive {
+                self.lam[j] += alpha * (self.lam_star[j] - self.lam[j]);
+            }
+        }
+        for &i in &self.rows_w {
+            let id = n + i;
+            self.lam[id] += alpha * (self.lam_star[id] - self.lam[id]);
+        }
+    }
+
+    /// `lam <- lam + alpha dir` on the members and the entering constraint `k`.
+    fn step_along_ray(&mut self, alpha: f64, k: usize) {
+        let n = self.n;
+        for j in 0..n {
+            if self.bound[j] != Active::Inactive {
+                self.lam[j] += alpha * self.dir[j];
+            }
+        }
+        for &i in &self.rows_w {
+            self.lam[n + i] += alpha * self.dir[n + i];
+        }
+        self.lam[k] += alpha * self.dir[k];
+    }
+
+    /// `lam <- lam_star` on the members.
+    fn accept_star(&mut self) {
+        let n = self.n;
+        for j in 0..n {
+            if self.bound[j] != Active::Inactive {
+                self.lam[j] = self.lam_star[j];
+            }
+        }
+        for &i in &self.rows_w {
+            self.lam[n + i] = self.lam_star[n + i];
+        }
+    }
+
+    /// The most violated constraint outside the working set at `u`:
+    /// `(id, side, sign of its multiplier)`.
+    fn most_violated(&self, qp: &InputQp) -> Option<(usize, Active, f64)> {
+        let n = self.n;
+        let tol = self.settings.primal_tol;
+        let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
+        let mut best: Option<(usize, Active, f64)> = None;
+        let mut best_v = 0.0;
+        for &j in &self.free {
+            let x = self.u[j];
+            let (lo, hi) = (lower[j], upper[j]);
+            if lo - x > tol * (1.0 + lo.abs()) && lo - x > best_v {
+                best_v = lo - x;
+                best = Some((j, Active::Lower, -1.0));
+            } else if x - hi > tol * (1.0 + hi.abs()) && x - hi > best_v {
+                best_v = x - hi;
+                best = Some((j, Active::Upper, 1.0));
+            }
+        }
+        let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
+        for i in 0..self.m {
+            if self.row[i] != Active::Inactive {
+                continue;
+            }
+            let ax = dot(&self.a[i * n..i * n + n], &self.u);
+            let (lo, hi) = (lower_a[i], upper_a[i]);
+            let scale = self.a_norm[i].max(f64::MIN_POSITIVE);
+            let equal = lo == hi;
+            if lo - ax > tol * (1.0 + lo.abs()) && (lo - ax) / scale > best_v {
+                best_v = (lo - ax) / scale;
+                let side = if equal { Active::Equal } else { Active::Lower };
+                best = Some((n + i, side, -1.0));
+            } else if ax - hi > tol * (1.0 + hi.abs()) && (ax - hi) / scale > best_v {
+                best_v = (ax - hi) / scale;
+                let side = if equal { Active::Equal } else { Active::Upper };
+                best = Some((n + i, side, 1.0));
+            }
+        }
+        best
+    }
+
+    fn add(&mut self, id: usize, side: Active, sgn: f64) -> Result<Add, ()> {
+        if id < self.n {
+            self.add_bound(id, side, sgn)
+        } else {
+            Ok(self.add_row(id - self.n, side, sgn))
+        }
+    }
+
+    /// The dual active-set iteration from the prepared working set.
+    fn run(&mut self, qp: &InputQp, iterations: &mut usize) -> Status {
+        if !self.factor_valid && !self.refactor() {
+            return Status::NumericalFailure;
+        }
+        let max = self.settings.max_iterations;
+        self.eqp(qp);
+        // Warm-start recovery: drop wrong-sign members one at a time.
+        while let Some(id) = self.most_wrong_sign() {
+            if *iterations >= max {
+                return Status::IterationLimit;
+            }
+            if !self.remove(id) {
+                return Status::NumericalFailure;
+            }
+            *iterations += 1;
+            self.eqp(qp);
+        }
+        self.accept_star();
+        self.refine(qp);
+        loop {
+            if *iterations >= max {
+                return Status::IterationLimit;
+            }
+            let Some((k, side, sgn)) = self.most_violated(qp) else {
+                return Status::Optimal;
+            };
+            self.lam[k] = 0.0;
+            // Add k, stepping along null directions while it is dependent.
+            loop {
+                match self.add(k, side, sgn) {
+                    Err(()) => return Status::NumericalFailure,
+                    Ok(Add::Added) => break,
+                    Ok(Add::Dependent) => {
+                        let Some((i, alpha)) = self.blocking_ray() else {
+                            return Status::Infeasible;
+                        };
+                        self.step_along_ray(alpha, k);
+                        if !self.remove(i) {
+                            return Status::NumericalFailure;
+                        }
+                        *iterations += 1;
+                        if *iterations >= max {
+                            return Status::IterationLimit;
+                        }
+                    }
+                }
+            }
+            *iterations += 1;
+            // Walk toward the subproblem's multipliers, dropping blockers.
+            loop {
+                self.eqp(qp);
+                match self.blocking() {
+                    None => {
+                        self.accept_star();
+                        self.refine(qp);
+                        break;
+                    }
+                    Some((i, alpha)) => {
+                        self.step_toward_star(alpha);
+                        if !self.remove(i) {
+                            return Status::NumericalFailure;
+                        }
+                        *iterations += 1;
+                        if *iterations >= max {
+                            self.eqp(qp);
+                            return Status::IterationLimit;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn write_solution(&self, qp: &InputQp, sol: &mut Solution, status: Status, iterations: usize) {
+        let n = self.n;
+        let m = qp.m();
+        sol.u.as_mut_slice().copy_from_slice(&self.u);
+        for j in 0..n {
+            let active = self.bound[j];
+            sol.box_active[j] = active;
+            sol.y_box[j] = if active == Active::Inactive {
+                0.0
+            } else {
+                self.lam[j]
+            };
+        }
+        for (i, (y, a)) in sol
+            .y_rows
+            .iter_mut()
+            .zip(sol.rows_active.iter_mut())
+            .enumerate()
+        {
+            let active = if i < m { self.row[i] } else { Active::Inactive };
+            *a = active;
+            *y = if active == Active::Inactive {
+                0.0
+            } else {
+                self.lam[n + i]
+            };
+        }
+        sol.objective = objective(&self.p, qp.f().as_slice(), &self.u);
+        sol.status = status;
+        sol.iterations = iterations;
+        sol.rows_ignored = false;
+    }
+}
+
+/// `+1` at an upper bound, `-1` at a lower one, `0` for an equality.
+#[inline]
+fn sign(side: Active) -> f64 {
+    match side {
+        Active::Upper => 1.0,
+        Active::Lower => -1.0,
+        _ => 0.0,
+    }
+}
+
+/// `1/2 u'Pu + f'u` with `P` column-major.
+pub(crate) fn objective(p: &[f64], f: &[f64], u: &[f64]) -> f64 {
+    let n = u.len();
+    let mut quad = 0.0;
+    for (j, &uj) in u.iter().enumerate() {
+        quad += uj * dot(&p[j * n..j * n + n], u);
+    }
+    0.5 * quad + dot(f, u)
+}
+
+/// Checks that `sol` was made by `Solution::new(n, capacity)` with room for `m` rows.
+pub(crate) fn check_solution(sol: &Solution, n: usize, m: usize) -> Result<(), QpError> {
+    let dim = |what, expected: String, got: usize| {
+        Err(QpError::Dimension {
+            what,
+            expected,
+            got: got.to_string(),
+        })
+    };
+    if sol.u.len() != n || sol.y_box.len() != n || sol.box_active.len() != n {
+        return dim("solution: n", n.to_string(), sol.u.len());
+    }
+    if sol.y_rows.len() < m || sol.rows_active.len() != sol.y_rows.len() {
+        return dim(
+            "solution: row capacity",
+            format!(">= {m}"),
+            sol.y_rows.len(),
+        );
+    }
+    Ok(())
+}
+
+/// True when `u` and every multiplier are finite.
+pub(crate) fn all_finite(sol: &Solution) -> bool {
+    sol.objective.is_finite()
+        && sol.u.iter().all(|x| x.is_finite())
+        && sol.y_box.iter().all(|x| x.is_finite())
+        && sol.y_rows.iter().all(|x| x.is_finite())
+}
+
+impl InputSolver for ActiveSet {
+    fn name(&self) -> &str {
+        "active-set"
+    }
+
+    fn setup(&mut self, n: usize, row_capacity: usize) -> Result<(), QpError> {
+        self.settings.validate()?;
+        let cap = row_capacity;
+        self.n = n;
+        self.cap = cap;
+        self.p = vec![0.0; n * n];
+        self.a = vec![0.0; cap * n];
+        self.a_norm = vec![0.0; cap];
+        self.m = 0;
+        self.cache_valid = false;
+        self.factor_valid = false;
+        self.cold = true;
+        self.bound = vec![Active::Inactive; n];
+        self.row = vec![Active::Inactive; cap];
+        self.free = Vec::with_capacity(n);
+        self.rows_w = Vec::with_capacity(cap);
+        self.l = vec![0.0; n * n];
+        self.v = vec![0.0; n * cap.max(1)];
+        self.ls = vec![0.0; cap * cap];
+        self.u = vec![0.0; n];
+        self.lam = vec![0.0; n + cap];
+        self.lam_star = vec![0.0; n + cap];
+        self.dir = vec![0.0; n + cap];
+        self.g = vec![0.0; n];
+        self.z = vec![0.0; n];
+        self.e = vec![0.0; cap];
+        self.w = vec![0.0; cap.max(1)];
+        self.t = vec![0.0; cap];
+        self.t2 = vec![0.0; cap];
+        self.list = Vec::with_capacity(cap);
+        Ok(())
+    }
+
+    fn solve(&mut self, qp: &InputQp, solution: &mut Solution) -> Result<(), QpError> {
+        self.check(qp, solution)?;
+        self.refresh_cache(qp);
+        self.prepare_working_set(qp);
+        let mut iterations = 0;
+        let status = self.run(qp, &mut iterations);
+        self.write_solution(qp, solution, status, iterations);
+        if status == Status::NumericalFailure || !all_finite(solution) {
+            solution.status = Status::NumericalFailure;
+            self.cold = true;
+            self.factor_valid = false;
+        } else if status != Status::Optimal {
+            // Keep the working set for the warm start, but refactor it.
+            self.factor_valid = false;
+        }
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.cold = true;
+        self.factor_valid = false;
+    }
+}

@@ -1,0 +1,132 @@
+//! Post-saturated feedback linearization (PSFL), the paper's baseline
+//! (Sec. IV-A): the unconstrained minimizer of eq. (9a), `-P^{-1} f`, clipped
+//! to the box (9b).
+//!
+//! With `P = B'B`, `f = B'(h - a_q)` and `B = M^{-1} G` invertible,
+//! `-P^{-1} f = B^{-1}(a_q - h) = G^{-1}(M a_q + c + g - w_ext)`: the
+//! feedback-linearizing input, saturated afterwards as the actuators would.
+//! General rows are ignored by definition ([`Solution::rows_ignored`]).
+//!
+//! Reported multipliers: zero when nothing is clipped (then `u` is the exact
+//! optimum and the KKT conditions hold). For a clipped variable `j`,
+//! `y_box[j] = -(P u + f)_j` at the clipped point, the multiplier that would
+//! make the stationarity row `j` hold; the free rows are not re-optimized, so
+//! stationarity fails there and the sign of `y_box[j]` may be wrong: the KKT
+//! residual measures how far PSFL is from the QP optimum.
+
+use serde::{Deserialize, Serialize};
+
+use crate::active_set::{all_finite, check_solution, objective};
+use crate::cholesky::{self, dot};
+use crate::{Active, InputQp, InputSolver, QpError, Solution, Status};
+
+/// Settings of [`Psfl`] (none yet; kept for a uniform configuration).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PsflSettings {}
+
+impl PsflSettings {
+    /// Checks that the settings are usable (always true).
+    pub fn validate(&self) -> Result<(), QpError> {
+        Ok(())
+    }
+}
+
+/// The PSFL baseline; see the module documentation.
+#[derive(Debug, Clone, Default)]
+pub struct Psfl {
+    n: usize,
+    p: Vec<f64>,
+    l: Vec<f64>,
+    x: Vec<f64>,
+    factored: bool,
+}
+
+impl Psfl {
+    /// A PSFL solver (call [`InputSolver::setup`] before solving).
+    pub fn new(_settings: PsflSettings) -> Self {
+        Self::default()
+    }
+}
+
+impl InputSolver for Psfl {
+    fn name(&self) -> &str {
+        "psfl"
+    }
+
+    fn setup(&mut self, n: usize, _row_capacity: usize) -> Result<(), QpError> {
+        self.n = n;
+        self.p = vec![0.0; n * n];
+        self.l = vec![0.0; n * n];
+        self.x = vec![0.0; n];
+        self.factored = false;
+        Ok(())
+    }
+
+    fn solve(&mut self, qp: &InputQp, sol: &mut Solution) -> Result<(), QpError> {
+        let n = self.n;
+        if qp.n() != n {
+            return Err(QpError::Dimension {
+                what: "psfl: n",
+                expected: n.to_string(),
+                got: qp.n().to_string(),
+            });
+        }
+        check_solution(sol, n, qp.m())?;
+        let p = qp.p().as_slice();
+        if !self.factored || p != &self.p[..] {
+            self.p.copy_from_slice(p);
+            self.factored = cholesky::factor(&self.p, n, &mut self.l);
+        }
+        sol.y_rows.fill(0.0);
+        sol.rows_active.fill(Active::Inactive);
+        sol.rows_ignored = qp.m() > 0;
+        sol.iterations = 0;
+        if !self.factored {
+            sol.status = Status::NumericalFailure;
+            return Ok(());
+        }
+        let f = qp.f().as_slice();
+        for (x, fi) in self.x.iter_mut().zip(f) {
+            *x = -fi;
+        }
+        cholesky::solve(&self.l, n, &mut self.x);
+        let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
+        let mut clipped = false;
+        for j in 0..n {
+            let x = self.x[j];
+            let (value, active) = if lower[j] == upper[j] {
+                (lower[j], Active::Equal)
+            } else if x < lower[j] {
+                (lower[j], Active::Lower)
+            } else if x > upper[j] {
+                (upper[j], Active::Upper)
+            } else {
+                (x, Active::Inactive)
+            };
+            clipped |= value != x;
+            sol.u[j] = value;
+            sol.box_active[j] = active;
+        }
+        let u = sol.u.as_slice();
+        for j in 0..n {
+            sol.y_box[j] = if clipped && sol.box_active[j] != Active::Inactive {
+                -(dot(&self.p[j * n..j * n + n], u) + f[j])
+            } else {
+                0.0
+            };
+        }
+        sol.objective = objective(&self.p, f, u);
+        sol.status = if clipped {
+            Status::Clipped
+        } else {
+            Status::Optimal
+        };
+        if !all_finite(sol) {
+            sol.status = Status::NumericalFailure;
+        }
+        Ok(())
+    }
+
+    fn reset(&mut self) {}
+}

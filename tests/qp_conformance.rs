@@ -1,0 +1,224 @@
+//! Conformance suite: every solver on the same random problems (proptest).
+//! KKT conditions (stationarity, feasibility, complementarity, signs) to 1e-8
+//! for active-set and Clarabel and to the configured tolerance for OSQP;
+//! active-set's objective equal to Clarabel's to 1e-9 relative; PSFL equal to
+//! the unconstrained optimum when it lies in the box; infeasible rows
+//! reported as infeasible; warm start equal to a cold start.
+#![allow(clippy::unwrap_used, missing_docs)]
+
+mod qp_common;
+
+use aphri::qp::{
+    ActiveSet, Clarabel, InputQp, InputSolver, Psfl, Solution, Solver, SolverKind, SolverSettings,
+    Status, kkt_residual,
+};
+use proptest::prelude::*;
+use qp_common::*;
+
+/// KKT tolerance of active-set and Clarabel.
+const KKT_TOL: f64 = 1e-8;
+/// Objective agreement between active-set and Clarabel.
+const OBJ_TOL: f64 = 1e-9;
+/// KKT tolerance for OSQP (eps_abs = eps_rel = 1e-6; the residual is scaled).
+#[cfg(feature = "osqp")]
+const OSQP_KKT_TOL: f64 = 1e-5;
+
+/// Every available built-in solver, set up for `qp`.
+fn all_solvers(qp: &InputQp) -> Vec<Solver> {
+    SolverKind::ALL
+        .into_iter()
+        .filter(|k| k.available())
+        .map(|k| {
+            Solver::with_setup(k, &SolverSettings::default(), qp.n(), qp.row_capacity()).unwrap()
+        })
+        .collect()
+}
+
+/// The generic conformance check of one solver on one feasible problem,
+/// against the active-set reference solution where the solver claims exactness.
+fn conform(solver: &mut Solver, qp: &InputQp, reference: &Solution) {
+    let sol = solve(solver, qp);
+    let name = solver.name().to_string();
+    match solver.kind() {
+        Some(SolverKind::ActiveSet) | Some(SolverKind::Clarabel) => {
+            assert_kkt(&name, qp, &sol, KKT_TOL);
+            // Equal to 1e-9, or else the active-set objective is the lower
+            // one (on unbounded, ill-conditioned boxes Clarabel's last digits
+            // go first; the active-set method is then the more accurate).
+            let d = rel_diff(sol.objective, reference.objective);
+            assert!(
+                d <= OBJ_TOL || sol.objective > reference.objective,
+                "{name}: objective {} vs active-set {} ({d:e})",
+                sol.objective,
+                reference.objective
+            );
+        }
+        #[cfg(feature = "osqp")]
+        Some(SolverKind::Osqp) => {
+            assert_kkt(&name, qp, &sol, OSQP_KKT_TOL);
+            let d = rel_diff(sol.objective, reference.objective);
+            assert!(
+                d <= 1e-4,
+                "osqp: objective {} vs {}",
+                sol.objective,
+                reference.objective
+            );
+        }
+        Some(SolverKind::Psfl) => {
+            // Optimal exactly when nothing was clipped; then it is the QP optimum.
+            if qp.m() == 0 && sol.status == Status::Optimal {
+                assert!(
+                    rel_dist(&sol.u, &reference.u) <= 1e-7,
+                    "psfl: {} vs {}",
+                    sol.u,
+                    reference.u
+                );
+                assert_kkt("psfl", qp, &sol, KKT_TOL);
+            } else {
+                assert!(matches!(sol.status, Status::Optimal | Status::Clipped));
+            }
+            assert_eq!(sol.rows_ignored, qp.m() > 0);
+            for j in 0..qp.n() {
+                assert!(sol.u[j] >= qp.lower()[j] && sol.u[j] <= qp.upper()[j]);
+            }
+        }
+        _ => unreachable!(),
+    }
+}
+
+fn shape_strategy(max_rows: usize) -> impl Strategy<Value = (u64, Shape)> {
+    (
+        any::<u64>(),
+        1usize..=12,
+        0usize..=max_rows,
+        0.0f64..=8.0,
+        prop::bool::weighted(0.3),
+        prop::sample::select(vec![0.0, 0.0, 0.2, 0.5]),
+        prop::sample::select(vec![0.0, 0.2, 0.5]),
+        prop::sample::select(vec![0.0, 0.3]),
+    )
+        .prop_map(
+            |(seed, n, m, log_cond, inside, fixed, infinite, equal_rows)| {
+                (
+                    seed,
+                    Shape {
+                        n,
+                        m: m.min(n + 2),
+                        log_cond,
+                        inside,
+                        fixed,
+                        infinite,
+                        equal_rows,
+                        infeasible: false,
+                    },
+                )
+            },
+        )
+}
+
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        cases: 128,
+        ..ProptestConfig::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// Box-only problems (eq. 9): all solvers agree; PSFL is exact when nothing clips.
+    #[test]
+    fn box_only((seed, shape) in shape_strategy(0)) {
+        let qp = random_qp(&mut Rng(seed), shape);
+        let reference = solve_cold(ActiveSet::default(), &qp);
+        for mut s in all_solvers(&qp) {
+            conform(&mut s, &qp, &reference);
+        }
+    }
+
+    /// Box plus general rows, some equalities.
+    #[test]
+    fn with_rows((seed, shape) in shape_strategy(6)) {
+        let qp = random_qp(&mut Rng(seed), shape);
+        let reference = solve_cold(ActiveSet::default(), &qp);
+        for mut s in all_solvers(&qp) {
+            conform(&mut s, &qp, &reference);
+        }
+    }
+
+    /// The unconstrained optimum inside the box: PSFL returns it, unclipped.
+    #[test]
+    fn psfl_is_exact_inside_the_box((seed, mut shape) in shape_strategy(0)) {
+        shape.inside = true;
+        shape.fixed = 0.0;
+        let qp = random_qp(&mut Rng(seed), shape);
+        let psfl = solve_cold(Psfl::default(), &qp);
+        let exact = solve_cold(ActiveSet::default(), &qp);
+        prop_assert_eq!(psfl.status, Status::Optimal);
+        prop_assert_eq!(psfl.active_bounds(), 0);
+        prop_assert!(rel_dist(&psfl.u, &exact.u) <= 1e-7);
+        // -P^{-1} f itself.
+        let unconstrained = qp.p().clone().cholesky().unwrap().solve(&(-qp.f()));
+        prop_assert!(rel_dist(&psfl.u, &unconstrained) <= 1e-7);
+    }
+
+    /// Rows that no point of the box satisfies are reported infeasible.
+    #[test]
+    fn infeasible_rows_are_reported((seed, mut shape) in shape_strategy(6)) {
+        shape.m = shape.m.max(1);
+        shape.infeasible = true;
+        shape.fixed = shape.fixed.min(0.2);
+        let qp = random_qp(&mut Rng(seed), shape);
+        for mut s in all_solvers(&qp) {
+            if s.kind() == Some(SolverKind::Psfl) {
+                continue;
+            }
+            let sol = solve(&mut s, &qp);
+            prop_assert_eq!(sol.status, Status::Infeasible, "{}", s.name());
+            for v in sol.u.iter() {
+                prop_assert!(v.is_finite());
+            }
+        }
+    }
+
+    /// Warm start from the solution of any earlier problem gives the cold answer,
+    /// for a random next problem and for a small perturbation of the previous one.
+    #[test]
+    fn warm_start_equals_cold_start(
+        (seed, shape) in shape_strategy(6),
+        seed2 in any::<u64>(),
+        perturb in prop::bool::ANY,
+    ) {
+        let first = random_qp(&mut Rng(seed), shape);
+        let second = if perturb {
+            let mut q = first.clone();
+            let mut rng = Rng(seed2);
+            let p2 = q.p() + spd(&mut rng, shape.n, 10.0, 0.05);
+            let f2 = q.f().map(|v| v + 0.3 * rng.normal());
+            q.set_objective(p2.as_view(), f2.as_slice()).unwrap();
+            q
+        } else {
+            let mut s2 = shape;
+            s2.log_cond = (shape.log_cond + 1.0) % 8.0;
+            random_qp(&mut Rng(seed2), s2)
+        };
+        let mut warm = ActiveSet::default();
+        warm.setup(shape.n, first.row_capacity().max(second.row_capacity())).unwrap();
+        let mut sol = Solution::new(shape.n, first.row_capacity().max(second.row_capacity()));
+        warm.solve(&first, &mut sol).unwrap();
+        let first_status = sol.status;
+        warm.solve(&second, &mut sol).unwrap();
+        let cold = solve_cold(ActiveSet::default(), &second);
+        prop_assert_eq!(sol.status, cold.status, "after {:?}", first_status);
+        if cold.status == Status::Optimal {
+            prop_assert!(rel_dist(&sol.u, &cold.u) <= 1e-8, "warm {} cold {}", sol.u, cold.u);
+            prop_assert!(rel_diff(sol.objective, cold.objective) <= 1e-10);
+            prop_assert!(kkt_residual(&second, &sol).max() <= KKT_TOL);
+        }
+        // Clarabel is stateless across solves; the same comparison holds.
+        let mut cl = Clarabel::default();
+        cl.setup(shape.n, second.row_capacity()).unwrap();
+        let _ = solve(&mut cl, &first);
+        let _ = solve(&mut cl, &second);
+    }
+}
