@@ -110,6 +110,7 @@ mod solver {
         u: Vec<f64>,
         zeros: Vec<f64>,
         problem: Option<Problem>,
+        raw: &'static str,
     }
 
     impl std::fmt::Debug for Osqp {
@@ -147,6 +148,7 @@ mod solver {
                 u: Vec::new(),
                 zeros: Vec::new(),
                 problem: None,
+                raw: "unsolved",
             }
         }
 
@@ -159,6 +161,11 @@ mod solver {
                 .warm_start(self.settings.warm_start)
                 .adaptive_rho(self.settings.adaptive_rho)
                 .verbose(false)
+        }
+
+        /// OSQP's own status of the last solve (for diagnostics).
+        pub fn raw_status(&self) -> &'static str {
+            self.raw
         }
 
         /// Fills the value arrays from `qp`; returns whether `P` and `A` changed.
@@ -208,6 +215,21 @@ mod solver {
                 self.a_cache.copy_from_slice(&self.a_vals);
             }
             (p_changed, a_changed)
+        }
+    }
+
+    fn raw_name(s: &OStatus<'_>) -> &'static str {
+        match s {
+            OStatus::Solved(_) => "solved",
+            OStatus::SolvedInaccurate(_) => "solved inaccurate",
+            OStatus::MaxIterationsReached(_) => "maximum iterations reached",
+            OStatus::TimeLimitReached(_) => "time limit reached",
+            OStatus::PrimalInfeasible(_) => "primal infeasible",
+            OStatus::PrimalInfeasibleInaccurate(_) => "primal infeasible inaccurate",
+            OStatus::DualInfeasible(_) => "dual infeasible",
+            OStatus::DualInfeasibleInaccurate(_) => "dual infeasible inaccurate",
+            OStatus::NonConvex(_) => "non-convex",
+            _ => "unknown",
         }
     }
 
@@ -314,6 +336,7 @@ mod solver {
             };
             let result = problem.solve();
             let mut status = map_status(&result);
+            self.raw = raw_name(&result);
             sol.iterations = result.iter() as usize;
             let (lo, hi) = (qp.lower(), qp.upper());
             let solution = match &result {
