@@ -306,7 +306,6 @@ fn iteration_cap_gives_iteration_limit() {
 
 #[test]
 fn indefinite_or_overflowing_p_is_a_numerical_failure_not_a_nan() {
-    let n = 2;
     let indefinite = dmatrix![1.0, 2.0; 2.0, 1.0];
     let qp = boxed(
         indefinite,
