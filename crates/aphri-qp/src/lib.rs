@@ -20,6 +20,8 @@ mod kkt;
 mod osqp;
 mod problem;
 mod psfl;
+mod record;
+mod replay;
 mod select;
 mod solution;
 mod solver;
@@ -33,6 +35,10 @@ pub use osqp::Osqp;
 pub use osqp::OsqpSettings;
 pub use problem::InputQp;
 pub use psfl::{Psfl, PsflSettings};
+pub use record::{
+    QpRecorder, RecordError, parse_line, read_sequence, read_sequence_from, to_json_line,
+};
+pub use replay::{ReplayReport, replay};
 pub use select::{Solver, SolverKind, SolverSettings};
 pub use solution::{Active, Solution, Status};
 pub use solver::InputSolver;

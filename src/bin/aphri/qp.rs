@@ -1,16 +1,71 @@
-//! `aphri qp replay FILE --solver NAME`: not implemented yet (issue 3).
+//! `aphri qp replay FILE --solver NAME`: solves a recorded QP sequence (JSON
+//! lines, see `aphri_qp::read_sequence`) in order, warm-started as in a
+//! control loop, and prints one JSON object with the timing and accuracy.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
+
+use aphri::qp::{RecordError, Solver, SolverKind, SolverSettings, read_sequence, replay};
 
 /// Arguments of `aphri qp`.
 #[derive(Debug, clap::Args)]
 pub struct QpArgs {
-    /// Recorded QP sequence (JSON lines).
-    pub file: Option<std::path::PathBuf>,
+    /// What to do.
+    #[command(subcommand)]
+    pub command: QpCommand,
 }
 
-/// Runs the subcommand.
-pub fn run(_args: QpArgs) -> ExitCode {
-    eprintln!("aphri qp: not implemented yet");
-    ExitCode::from(2)
+/// Subcommands of `aphri qp`.
+#[derive(Debug, clap::Subcommand)]
+pub enum QpCommand {
+    /// Solve a recorded sequence in order and print timing and accuracy as JSON.
+    Replay(ReplayArgs),
+}
+
+/// Arguments of `aphri qp replay`.
+#[derive(Debug, clap::Args)]
+pub struct ReplayArgs {
+    /// Recorded QP sequence (JSON lines).
+    pub file: PathBuf,
+    /// Solver: active-set, clarabel, osqp or psfl.
+    #[arg(long, default_value = "active-set")]
+    pub solver: SolverKind,
+    /// Solver settings as JSON (the `SolverSettings` format, e.g.
+    /// `{"active-set": {"max_iterations": 100}}`); defaults otherwise.
+    #[arg(long)]
+    pub settings: Option<PathBuf>,
+}
+
+/// Runs the subcommand: exit code 0 on success, 1 on bad input or failure.
+pub fn run(args: QpArgs) -> ExitCode {
+    match args.command {
+        QpCommand::Replay(args) => match replay_file(&args) {
+            Ok(json) => {
+                println!("{json}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("aphri qp replay: {e}");
+                ExitCode::FAILURE
+            }
+        },
+    }
+}
+
+fn replay_file(args: &ReplayArgs) -> Result<String, String> {
+    let settings = match &args.settings {
+        None => SolverSettings::default(),
+        Some(path) => {
+            let text =
+                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?
+        }
+    };
+    let seq = read_sequence(&args.file).map_err(|e| match e {
+        RecordError::Io { .. } | RecordError::Empty { .. } => e.to_string(),
+        _ => format!("{}: {e}", args.file.display()),
+    })?;
+    let mut solver = Solver::new(args.solver, &settings).map_err(|e| e.to_string())?;
+    let report = replay(&seq, &mut solver).map_err(|e| e.to_string())?;
+    serde_json::to_string(&report).map_err(|e| e.to_string())
 }
