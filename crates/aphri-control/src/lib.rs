@@ -9,6 +9,7 @@
 pub mod admittance;
 pub mod error;
 pub mod region;
+pub mod so3;
 pub mod stiffness;
 pub mod supervisor;
 pub mod trajectory;
