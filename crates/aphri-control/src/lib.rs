@@ -15,6 +15,7 @@ pub mod outer_loop;
 pub mod prediction;
 pub mod redundancy;
 pub mod region;
+pub mod so3;
 pub mod stiffness;
 pub mod supervisor;
 pub mod trajectory;
