@@ -1,6 +1,7 @@
 //! The controller's configuration: one serde struct per part, each with
 //! documented defaults and validation; read from TOML.
 
+use aphri_qp::{SolverKind, SolverSettings};
 use serde::{Deserialize, Serialize};
 
 use crate::admittance::AdmittanceSettings;
@@ -28,7 +29,33 @@ pub struct ControllerConfig {
     /// How the inner-loop QP is built.
     pub formulation: FormulationConfig,
     /// Which solver solves it.
-    pub solver: aphri_qp::SolverConfig,
+    pub solver: SolverConfig,
+}
+
+/// The inner-loop solver by name, with the settings of every built-in.
+///
+/// ```toml
+/// [solver]
+/// kind = "active-set"          # active-set | clarabel | osqp | psfl
+/// [solver.settings.active-set]
+/// max_iterations = 100
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverConfig {
+    /// The solver. Default `active-set`.
+    pub kind: SolverKind,
+    /// Settings of each built-in solver (only the chosen one's are used).
+    pub settings: SolverSettings,
+}
+
+impl Default for SolverConfig {
+    fn default() -> Self {
+        Self {
+            kind: SolverKind::ActiveSet,
+            settings: SolverSettings::default(),
+        }
+    }
 }
 
 impl ControllerConfig {
@@ -49,9 +76,12 @@ impl ControllerConfig {
         self.redundancy.validate("redundancy")?;
         self.admittance.validate()?;
         self.supervisor.validate()?;
-        self.solver.validate().map_err(|e| ConfigError::Invalid {
-            path: "solver".into(),
-            reason: e.to_string(),
-        })
+        self.solver
+            .settings
+            .validate()
+            .map_err(|e| ConfigError::Invalid {
+                path: "solver".into(),
+                reason: e.to_string(),
+            })
     }
 }

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use aphri_model::{Dims, Dynamics, Limits, State, Terms};
-use aphri_qp::{InputSolver, Status};
+use aphri_qp::{InputSolver, Solver, Status};
 use nalgebra::{DVector, Matrix3, Vector3, Vector6};
 
 use crate::TrajectorySample;
@@ -20,6 +20,8 @@ use crate::supervisor::{Supervisor, SupervisorOutput};
 use crate::weighting::{JointWeighting, WeightingContext};
 
 /// The inner-loop formulation: a built-in or a user's own.
+// One per controller: the built-in stays inline, off the heap.
+#[allow(clippy::large_enum_variant)]
 pub enum FormulationChoice<S: InputSolver> {
     /// A built-in, dispatched statically.
     Builtin(BuiltinFormulation),
@@ -116,6 +118,22 @@ pub struct Controller<D: Dynamics, S: InputSolver> {
     started: bool,
 }
 
+impl<D: Dynamics> Controller<D, Solver> {
+    /// Builds a controller with the built-in solver named in `config.solver`,
+    /// one instance per stage of the formulation.
+    pub fn new(dynamics: D, config: &ControllerConfig) -> Result<Self, ConfigError> {
+        let stages = BuiltinFormulation::stages_of(&config.formulation);
+        let solvers = (0..stages)
+            .map(|_| Solver::new(config.solver.kind, &config.solver.settings))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| ConfigError::Invalid {
+                path: "solver".into(),
+                reason: e.to_string(),
+            })?;
+        Self::with_solvers(dynamics, config, solvers)
+    }
+}
+
 impl<D: Dynamics, S: InputSolver> Controller<D, S> {
     /// Builds a controller from a validated configuration and one solver per
     /// stage of the configured formulation (each solver is set up here).
@@ -179,7 +197,11 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
     }
 
     /// Replaces the weighting of eq. (14) by a user's own.
-    pub fn with_weighting(mut self, weighting: JointWeighting, settings: &crate::redundancy::RedundancySettings) -> Self {
+    pub fn with_weighting(
+        mut self,
+        weighting: JointWeighting,
+        settings: &crate::redundancy::RedundancySettings,
+    ) -> Self {
         self.redundancy = Redundancy::with_weighting(settings, weighting, self.dims);
         self
     }
@@ -251,7 +273,9 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
             return Err(ControlError::TimeStep { dt });
         }
         if !w_h.iter().all(|v| v.is_finite()) {
-            return Err(ControlError::NotFinite { what: "human wrench" });
+            return Err(ControlError::NotFinite {
+                what: "human wrench",
+            });
         }
         if !desired.is_finite() {
             return Err(ControlError::NotFinite {
@@ -265,14 +289,18 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
         self.prediction.update(&self.terms, w_h)?;
 
         // Supervisor and admittance (eqs. 17-18).
+        // The supervisor evaluates the filter's current reference (see the
+        // chapter "Interaction-region supervisor").
         if !self.started {
             self.admittance.reset(desired);
-            self.supervisor.reset();
             self.started = true;
         }
-        let supervisor = self
-            .supervisor
-            .evaluate(&self.terms.ee_position, desired, dt)?;
+        let current = self.admittance.reference();
+        let supervisor = self.supervisor.evaluate(
+            &current.position,
+            &current.linear_velocity,
+            &desired.position,
+        )?;
         let reference = self.admittance.step(desired, w_h, &supervisor.spring, dt)?;
 
         // Outer loop (eqs. 11-13).
@@ -359,7 +387,16 @@ fn empty_report(dims: Dims) -> StepReport {
         ee_rotation: Matrix3::identity(),
         pose_error: Vector6::zeros(),
         twist_error: Vector6::zeros(),
-        supervisor: SupervisorOutput::default(),
+        supervisor: SupervisorOutput {
+            spring: crate::admittance::Spring::isotropic(0.0, Vector3::zeros()),
+            signed_distance: 0.0,
+            nearest: Vector3::zeros(),
+            normal: Vector3::z(),
+            stiffness: 0.0,
+            stiffness_slope: 0.0,
+            stiffness_rate: 0.0,
+            injected_power: 0.0,
+        },
         redundancy: RedundancyReport::default(),
         objective: 0.0,
         qp_status: Status::Unsolved,

@@ -132,6 +132,12 @@ pub enum ControlError {
         /// Its value.
         pivot: f64,
     },
+    /// The admittance filter refused its inputs or diverged.
+    #[error("{0}")]
+    Admittance(#[from] crate::admittance::StepError),
+    /// The supervisor refused its inputs.
+    #[error("{0}")]
+    Supervisor(#[from] crate::supervisor::SupervisorError),
     /// A quantity computed during the step came out NaN or infinite.
     #[error("{what} became non-finite during the step")]
     Diverged {

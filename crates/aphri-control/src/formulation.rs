@@ -626,6 +626,14 @@ pub enum BuiltinFormulation {
 }
 
 impl BuiltinFormulation {
+    /// QPs per step of the formulation `config` describes.
+    pub fn stages_of(config: &FormulationConfig) -> usize {
+        match config {
+            FormulationConfig::Prioritized { .. } => 2,
+            _ => 1,
+        }
+    }
+
     /// Builds a built-in formulation for a model.
     pub fn new(
         config: &FormulationConfig,

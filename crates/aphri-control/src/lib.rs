@@ -7,6 +7,8 @@
 //! resolution -> formulation -> inner solver.
 
 pub mod admittance;
+pub mod config;
+pub mod controller;
 pub mod error;
 pub mod formulation;
 pub mod linalg;
@@ -21,5 +23,7 @@ pub mod supervisor;
 pub mod trajectory;
 pub mod weighting;
 
-pub use error::ConfigError;
+pub use config::{ControllerConfig, SolverConfig};
+pub use controller::{Controller, FormulationChoice, StepReport};
+pub use error::{ConfigError, ControlError};
 pub use trajectory::TrajectorySample;
