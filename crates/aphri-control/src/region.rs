@@ -400,27 +400,33 @@ impl Region for Ellipsoid {
     }
 }
 
-/// Most iterations of the safeguarded root finder (it needs far fewer: the
-/// bracket shrinks at least geometrically, then Newton converges
-/// quadratically).
+/// Most iterations of the safeguarded root finder (it needs far fewer: Newton
+/// on a concave, nearly linear function, see [`solve_multiplier`]).
 const ROOT_MAX_ITER: usize = 200;
 
-/// Root `u > 0` of `F(u) = sum_i (n_i / (u + delta_i))^2 - 1`, decreasing and
-/// convex on `u > 0`, given `F(lo) >= 0 >= F(hi)`.
+/// Root `u > 0` of `S(u) = sum_i (n_i / (u + delta_i))^2 = 1`, given a bracket
+/// with `S(lo) >= 1 >= S(hi)`.
 ///
 /// `u = t / e_min^2 + 1`, with `t` the Lagrange multiplier of the nearest-point
 /// problem; solving for `u` rather than `t` keeps full relative precision when
 /// the root is close to `t = -e_min^2` (points near the principal plane).
+///
+/// Newton runs on `g(u) = S(u)^(-1/2) = 1`: `g` is the power mean of exponent
+/// -2 of the affine functions `(u + delta_i) / |n_i|`, hence concave,
+/// increasing and nearly linear, so Newton from `lo` (where `g <= 1`) climbs
+/// monotonically to the root in a few steps. Any step that would leave the
+/// bracket (rounding, overflow) is replaced by a bisection.
 fn solve_multiplier<const N: usize>(n: &[f64; N], delta: &[f64; N], lo: f64, hi: f64) -> f64 {
     let eval = |u: f64| {
-        let mut f = -1.0;
-        let mut df = 0.0;
+        let mut s = 0.0;
+        let mut ds = 0.0; // -S'(u) / 2
         for i in 0..N {
             let ratio = n[i] / (u + delta[i]);
-            f += ratio * ratio;
-            df -= 2.0 * ratio * ratio / (u + delta[i]);
+            s += ratio * ratio;
+            ds += ratio * ratio / (u + delta[i]);
         }
-        (f, df)
+        let g = 1.0 / s.sqrt();
+        (g - 1.0, g * g * g * ds)
     };
     let bisect = |lo: f64, hi: f64| {
         if hi > 4.0 * lo {
@@ -431,27 +437,24 @@ fn solve_multiplier<const N: usize>(n: &[f64; N], delta: &[f64; N], lo: f64, hi:
         }
     };
     let (mut lo, mut hi) = (lo, hi);
-    let mut u = bisect(lo, hi);
-    let mut last_step = hi - lo;
+    let mut u = lo;
     for _ in 0..ROOT_MAX_ITER {
-        let (f, df) = eval(u);
-        if f == 0.0 {
+        let (h, dh) = eval(u);
+        if h == 0.0 {
             return u;
         }
-        if f > 0.0 {
+        if h < 0.0 {
             lo = u;
-        } else {
+        } else if h > 0.0 {
             hi = u;
         }
-        let newton = u - f / df;
-        // Newton when it stays in the bracket and shrinks the step fast enough.
-        let next = if newton > lo && newton < hi && (2.0 * f).abs() <= (last_step * df).abs() {
+        let newton = u - h / dh;
+        let next = if newton > lo && newton < hi {
             newton
         } else {
             bisect(lo, hi)
         };
-        last_step = (next - u).abs();
-        if last_step <= 2.0 * f64::EPSILON * next || next <= lo || next >= hi {
+        if (next - u).abs() <= 2.0 * f64::EPSILON * next || next <= lo || next >= hi {
             return next;
         }
         u = next;

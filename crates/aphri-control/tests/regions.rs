@@ -112,8 +112,11 @@ fn check_against_samples(
     for f in 0..6 {
         let (mut s0, mut s1, mut t0, mut t1) = (-1.0, 1.0, -1.0, 1.0);
         let mut best = (f64::INFINITY, 0.0, 0.0);
-        for level in 0..5 {
-            let n = if level == 0 { 100 } else { 30 };
+        // Each refinement shrinks the window 5x: after 8, samples are ~1e-7
+        // of the face apart, fine enough even 1 mm off the surface (the
+        // excess distance of a sample h away is h^2 / 2|d|).
+        for level in 0..9 {
+            let n = if level == 0 { 60 } else { 20 };
             let (ds, dt) = ((s1 - s0) / n as f64, (t1 - t0) / n as f64);
             for i in 0..=n {
                 for j in 0..=n {
@@ -335,6 +338,30 @@ fn ellipsoid_special_points_are_exact() {
             );
         }
     }
+    // A point 5 mm outside a flat, rotated ellipsoid (once a sampling miss).
+    let flat = Ellipsoid::new(
+        Vector3::new(0.5, -0.2, 1.0),
+        Vector3::new(
+            2.863_318_239_854_264_5,
+            0.710_731_741_892_095_4,
+            0.277_363_038_676_122,
+        ),
+        so3::exp(&Vector3::new(
+            -1.826_027_522_045_710_3,
+            2.093_372_061_158_888,
+            -0.062_017_660_566_025_92,
+        )),
+    )
+    .unwrap();
+    let off = Vector3::new(
+        -3.430_158_492_981_596_5,
+        -1.518_960_581_526_996,
+        2.813_892_537_257_690_4,
+    );
+    let p = flat.center() + off * (0.349_221_588_837_333_2 * 0.2);
+    let d = flat.signed_distance(&p);
+    assert!(d > 0.0 && d < 0.01, "{d}");
+    check_against_samples(&p, d, &ellipsoid_faces(&flat), 1e-7).unwrap();
     // With equal semi-axes it is a sphere.
     let e = Ellipsoid::new(
         Vector3::new(1.0, 2.0, 3.0),
