@@ -43,7 +43,7 @@
 //! rotation is advanced by the exponential map of the midpoint angular
 //! velocity, `R_e+ = exp(dt w_m) R_e`, then re-orthonormalized.
 
-use nalgebra::{Cholesky, Matrix3, Matrix6, Rotation3, U6, Vector3, Vector6};
+use nalgebra::{Cholesky, Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -315,11 +315,15 @@ pub struct Admittance {
     mass_inv: Matrix6<f64>,
     damping: Matrix6<f64>,
     stiffness_rot: Matrix3<f64>,
+    /// `K_rot = k I`: the torque is `k e_R`, no Jacobian needed.
+    rot_isotropic: bool,
     state: AdmittanceState,
+    /// The rotational spring torque at `state.rotation`.
+    torque: Vector3<f64>,
     desired_position: Vector3<f64>,
     reference: TrajectorySample,
     /// Factor of `M + dt/2 D + dt^2/4 K` for the last (K_t, dt).
-    factor: Option<(Matrix3<f64>, f64, Cholesky<f64, U6>)>,
+    factor: Option<(Matrix3<f64>, f64, Cholesky6)>,
 }
 
 impl Admittance {
@@ -347,7 +351,9 @@ impl Admittance {
             mass_inv,
             damping,
             stiffness_rot: Matrix3::from_diagonal(&Vector3::new(kx, ky, kz)),
+            rot_isotropic: kx == ky && ky == kz,
             state: AdmittanceState::zero(),
+            torque: Vector3::zeros(),
             desired_position: Vector3::zeros(),
             reference: TrajectorySample::at_rest(Vector3::zeros(), Rotation3::identity()),
             factor: None,
@@ -357,6 +363,7 @@ impl Admittance {
     /// Restarts with the reference on the desired sample (zero error).
     pub fn reset(&mut self, desired: &TrajectorySample) {
         self.state = AdmittanceState::zero();
+        self.torque = Vector3::zeros();
         self.desired_position = desired.position;
         self.reference = desired.clone();
     }
@@ -391,6 +398,7 @@ impl Admittance {
                 &angular_acceleration,
             ),
         };
+        self.torque = self.spring_torque(&self.state.rotation_error());
         self.desired_position = desired.position;
         self.reference = reference.clone();
         Ok(())
@@ -424,10 +432,9 @@ impl Admittance {
         }
         let k = self.stiffness6(&spring.stiffness);
         let offset = desired.position - spring.anchor;
-        let force = self.spring_force(
-            &spring.stiffness,
-            &(self.state.position + offset),
-            &self.state.rotation,
+        let force = stack(
+            &(spring.stiffness * (self.state.position + offset)),
+            &self.torque,
         );
         let v = self.state.twist();
 
@@ -442,7 +449,8 @@ impl Admittance {
         let position = self.state.position + v_mid.fixed_rows::<3>(0) * dt;
         let step_rotation = so3::exp(&(v_mid.fixed_rows::<3>(3) * dt));
         let rotation = so3::orthonormalize(&(step_rotation * self.state.rotation));
-        let force_new = self.spring_force(&spring.stiffness, &(position + offset), &rotation);
+        let torque = self.spring_torque(&so3::log(&rotation));
+        let force_new = stack(&(spring.stiffness * (position + offset)), &torque);
         let acceleration = self.mass_inv * (wrench_h - self.damping * v_new - force_new);
 
         if !(position.iter().all(|c| c.is_finite())
@@ -460,6 +468,7 @@ impl Admittance {
             angular_velocity: v_new.fixed_rows::<3>(3).into_owned(),
             acceleration,
         };
+        self.torque = torque;
         self.desired_position = desired.position;
         self.compose(desired);
         Ok(&self.reference)
@@ -503,25 +512,23 @@ impl Admittance {
         &self.stiffness_rot
     }
 
-    /// The spring wrench `(K_t x_t, J_l^-T(e_R) K_rot e_R)`: the gradient of
-    /// `1/2 x_t' K_t x_t + 1/2 e_R' K_rot e_R` (for an isotropic `K_rot` the
-    /// torque is `K_rot e_R`).
-    fn spring_force(
-        &self,
-        kt: &Matrix3<f64>,
-        xt: &Vector3<f64>,
-        rotation: &Rotation3<f64>,
-    ) -> Vector6<f64> {
-        let er = so3::log(rotation);
-        let torque = so3::left_jacobian_inverse(&er).transpose() * (self.stiffness_rot * er);
-        stack(&(kt * xt), &torque)
+    /// The rotational spring torque `J_l^-T(e_R) K_rot e_R`, the gradient of
+    /// `1/2 e_R' K_rot e_R` on SO(3); `K_rot e_R` for an isotropic `K_rot`.
+    fn spring_torque(&self, er: &Vector3<f64>) -> Vector3<f64> {
+        let ke = self.stiffness_rot * er;
+        if self.rot_isotropic {
+            ke
+        } else {
+            so3::left_jacobian_inverse_transpose_mul(er, &ke)
+        }
     }
 
-    /// The spring wrench of the current state for `spring` (the anchor as in
-    /// [`Admittance::energy`]): at rest it balances the human wrench.
+    /// The spring wrench `(K_t x_t, J_l^-T(e_R) K_rot e_R)` of the current
+    /// state for `spring` (the anchor as in [`Admittance::energy`]): the
+    /// gradient of the spring energy; at rest it balances the human wrench.
     pub fn spring_wrench(&self, spring: &Spring) -> Vector6<f64> {
         let xt = self.state.position + self.desired_position - spring.anchor;
-        self.spring_force(&spring.stiffness, &xt, &self.state.rotation)
+        stack(&(spring.stiffness * xt), &self.torque)
     }
 
     fn stiffness6(&self, kt: &Matrix3<f64>) -> Matrix6<f64> {
@@ -538,7 +545,7 @@ impl Admittance {
         kt: &Matrix3<f64>,
         k: &Matrix6<f64>,
         dt: f64,
-    ) -> Result<Cholesky<f64, U6>, StepError> {
+    ) -> Result<Cholesky6, StepError> {
         if let Some((last_k, last_dt, factor)) = &self.factor
             && last_k == kt
             && *last_dt == dt
@@ -546,9 +553,9 @@ impl Admittance {
             return Ok(*factor);
         }
         let s = self.mass + self.damping * (0.5 * dt) + k * (0.25 * dt * dt);
-        // Symmetric part only: Cholesky reads the lower triangle.
+        // Symmetric part only: the factorization reads the lower triangle.
         let s = (s + s.transpose()) * 0.5;
-        let factor = Cholesky::new(s).ok_or(StepError::Spring)?;
+        let factor = Cholesky6::new(&s).ok_or(StepError::Spring)?;
         self.factor = Some((*kt, dt, factor));
         Ok(factor)
     }
@@ -570,6 +577,64 @@ impl Admittance {
     }
 }
 
+/// Cholesky factor `L` (lower, `S = L L'`) of a symmetric positive definite
+/// 6x6 matrix, written out for the fixed size: nalgebra's generic `solve`
+/// was a fifth of the step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Cholesky6 {
+    l: Matrix6<f64>,
+    inv_diag: Vector6<f64>,
+}
+
+impl Cholesky6 {
+    /// `None` unless every pivot is positive (NaN included).
+    fn new(s: &Matrix6<f64>) -> Option<Self> {
+        let mut l = Matrix6::zeros();
+        let mut inv_diag = Vector6::zeros();
+        for j in 0..6 {
+            let mut d = s[(j, j)];
+            for k in 0..j {
+                d -= l[(j, k)] * l[(j, k)];
+            }
+            if d.is_nan() || d <= 0.0 {
+                return None;
+            }
+            let root = d.sqrt();
+            l[(j, j)] = root;
+            inv_diag[j] = 1.0 / root;
+            for i in (j + 1)..6 {
+                let mut v = s[(i, j)];
+                for k in 0..j {
+                    v -= l[(i, k)] * l[(j, k)];
+                }
+                l[(i, j)] = v * inv_diag[j];
+            }
+        }
+        Some(Self { l, inv_diag })
+    }
+
+    /// `S^-1 b`: forward then backward substitution.
+    fn solve(&self, b: &Vector6<f64>) -> Vector6<f64> {
+        let l = &self.l;
+        let mut y = *b;
+        for i in 0..6 {
+            let mut v = y[i];
+            for k in 0..i {
+                v -= l[(i, k)] * y[k];
+            }
+            y[i] = v * self.inv_diag[i];
+        }
+        for i in (0..6).rev() {
+            let mut v = y[i];
+            for k in (i + 1)..6 {
+                v -= l[(k, i)] * y[k];
+            }
+            y[i] = v * self.inv_diag[i];
+        }
+        y
+    }
+}
+
 fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
@@ -577,4 +642,28 @@ fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
 fn is_symmetric(m: &Matrix6<f64>) -> bool {
     let scale = m.amax().max(f64::MIN_POSITIVE);
     (m - m.transpose()).amax() <= SYMMETRY_TOL * scale
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn cholesky6_matches_nalgebra() {
+        let a = Matrix6::from_fn(|i, j| ((i * 7 + j * 3) % 5) as f64 - 2.0);
+        let s = a * a.transpose() + Matrix6::identity() * 0.5;
+        let b = Vector6::new(1.0, -2.0, 0.5, 3.0, 0.0, -1.0);
+        let ours = Cholesky6::new(&s).unwrap();
+        let theirs = Cholesky::new(s).unwrap();
+        assert!((ours.l - theirs.l()).amax() < 1e-12);
+        assert!((ours.solve(&b) - theirs.solve(&b)).amax() < 1e-12);
+        assert!((s * ours.solve(&b) - b).amax() < 1e-12);
+        let mut indefinite = s;
+        indefinite[(4, 4)] = -1.0;
+        assert!(Cholesky6::new(&indefinite).is_none());
+        let mut nan = s;
+        nan[(2, 2)] = f64::NAN;
+        assert!(Cholesky6::new(&nan).is_none());
+    }
 }

@@ -38,9 +38,10 @@ pub fn exp(phi: &Vector3<f64>) -> Rotation3<f64> {
         // The next terms, t^4/120 and t^4/720, are below 1e-18.
         (1.0 - theta2 / 6.0, 0.5 - theta2 / 24.0)
     } else {
+        // sin t = 2 s c and 1 - cos t = 2 s^2, with (s, c) of t/2.
         let theta = theta2.sqrt();
-        let s = (0.5 * theta).sin();
-        (theta.sin() / theta, 2.0 * s * s / theta2)
+        let (s, c) = (0.5 * theta).sin_cos();
+        (2.0 * s * c / theta, 2.0 * s * s / theta2)
     };
     let k = hat(phi);
     Rotation3::from_matrix_unchecked(Matrix3::identity() + k * a + k * k * b)
@@ -103,16 +104,28 @@ pub fn log(r: &Rotation3<f64>) -> Vector3<f64> {
 /// `t = |phi|`; written with `cot(t/2)` it stays finite up to `t = pi`
 /// (`c = 1/pi^2` there).
 pub fn left_jacobian_inverse(phi: &Vector3<f64>) -> Matrix3<f64> {
-    let theta2 = phi.norm_squared();
-    let c = if theta2 < 1e-6 {
+    let c = jacobian_coefficient(phi.norm_squared());
+    let k = hat(phi);
+    Matrix3::identity() - k * 0.5 + k * k * c
+}
+
+/// `J_l^-T(phi) y = y + phi x y / 2 + c phi x (phi x y)`, without forming the
+/// matrix.
+pub fn left_jacobian_inverse_transpose_mul(phi: &Vector3<f64>, y: &Vector3<f64>) -> Vector3<f64> {
+    let c = jacobian_coefficient(phi.norm_squared());
+    let py = phi.cross(y);
+    y + py * 0.5 + phi.cross(&py) * c
+}
+
+/// `c(t) = (1 - (t/2) cot(t/2)) / t^2`, series `1/12 + t^2/720` near zero.
+fn jacobian_coefficient(theta2: f64) -> f64 {
+    if theta2 < 1e-6 {
         1.0 / 12.0 + theta2 / 720.0
     } else {
         let theta = theta2.sqrt();
-        let half = 0.5 * theta;
-        (1.0 - half * half.cos() / half.sin()) / theta2
-    };
-    let k = hat(phi);
-    Matrix3::identity() - k * 0.5 + k * k * c
+        let (s, c) = (0.5 * theta).sin_cos();
+        (1.0 - 0.5 * theta * c / s) / theta2
+    }
 }
 
 /// Pulls a nearly orthonormal matrix back onto SO(3): one step of the
@@ -205,6 +218,9 @@ mod tests {
                     "{phi:?} column {i}: {fd:?}"
                 );
             }
+            let y = Vector3::new(0.7, -0.1, 0.4);
+            let direct = left_jacobian_inverse_transpose_mul(&phi, &y);
+            assert!((direct - j.transpose() * y).norm() < 1e-15);
         }
     }
 
