@@ -22,6 +22,7 @@ use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, ControlError, check_each, check_non_negative, check_positive};
+use crate::linalg::matmul_into;
 use crate::objectives::{roll_pitch, roll_pitch_rate_rows};
 use crate::prediction::Prediction;
 
@@ -330,12 +331,9 @@ impl Common {
 
     /// Adds the task-space term `1/2 |J (B u + h) + Jdot nu - a_e|^2`.
     fn add_task_space(&mut self, input: &FormulationInput<'_>) {
-        input
-            .terms
-            .jacobian
-            .mul_to(&input.prediction.b, &mut self.jb);
+        matmul_into(&input.terms.jacobian, &input.prediction.b, &mut self.jb);
         let mut r6 = Vector6::zeros();
-        input.terms.jacobian.mul_to(&input.prediction.h, &mut r6);
+        matmul_into(&input.terms.jacobian, &input.prediction.h, &mut r6);
         r6 += input.terms.jdot_nu - input.a_e;
         self.p.gemm_tr(1.0, &self.jb, &self.jb, 1.0);
         self.f.gemv_tr(1.0, &self.jb, &r6, 1.0);
@@ -588,7 +586,13 @@ impl Prioritized {
         let mut m = 0;
         for i in 0..6 {
             if self.stage1_weights[i] > 0.0 {
-                let target = pred.b.row(i).transpose().dot(&self.u1);
+                let target: f64 = pred
+                    .b
+                    .row(i)
+                    .iter()
+                    .zip(self.u1.iter())
+                    .map(|(b, u)| b * u)
+                    .sum();
                 c.rows.row_mut(m).copy_from(&pred.b.row(i));
                 c.rows_lower[m] = target - self.hold_tolerance;
                 c.rows_upper[m] = target + self.hold_tolerance;

@@ -1,7 +1,7 @@
 //! Small dense kernels on preallocated nalgebra buffers: an in-place Cholesky
 //! factorization and its solves. They never allocate.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Dim, Matrix, RawStorage, RawStorageMut};
 
 /// `A` is not (numerically) positive definite: pivot `index` was `pivot`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,6 +79,43 @@ fn solve_column(l: &DMatrix<f64>, x: &mut [f64]) {
     }
 }
 
+/// `C = A B` for any shapes of nalgebra matrices, without allocating.
+///
+/// nalgebra's `mul_to` hands dynamic products to `matrixmultiply`, which
+/// allocates packing buffers on each call; at the sizes of the control loop
+/// (at most 32 x 32) a column-wise axpy loop is as fast and allocation-free.
+pub fn matmul_into<R1, C1, S1, R2, C2, S2, R3, C3, S3>(
+    a: &Matrix<f64, R1, C1, S1>,
+    b: &Matrix<f64, R2, C2, S2>,
+    c: &mut Matrix<f64, R3, C3, S3>,
+) where
+    R1: Dim,
+    C1: Dim,
+    R2: Dim,
+    C2: Dim,
+    R3: Dim,
+    C3: Dim,
+    S1: RawStorage<f64, R1, C1>,
+    S2: RawStorage<f64, R2, C2>,
+    S3: RawStorageMut<f64, R3, C3>,
+{
+    debug_assert_eq!(a.ncols(), b.nrows());
+    debug_assert_eq!((c.nrows(), c.ncols()), (a.nrows(), b.ncols()));
+    for j in 0..b.ncols() {
+        for i in 0..c.nrows() {
+            c[(i, j)] = 0.0;
+        }
+        for k in 0..a.ncols() {
+            let bkj = b[(k, j)];
+            if bkj != 0.0 {
+                for i in 0..c.nrows() {
+                    c[(i, j)] += a[(i, k)] * bkj;
+                }
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -107,6 +144,18 @@ mod tests {
             let reference = a.clone().cholesky().unwrap().solve(&b);
             prop_assert!((x - reference).norm() < 1e-8);
         }
+    }
+
+    #[test]
+    fn matmul_into_matches_nalgebra() {
+        let a = DMatrix::from_fn(6, 9, |i, j| (i as f64 * 0.3 - j as f64 * 0.7).sin());
+        let b = DMatrix::from_fn(9, 4, |i, j| (i as f64 + 2.0 * j as f64).cos());
+        let mut c = DMatrix::from_element(6, 4, f64::NAN);
+        matmul_into(&a, &b, &mut c);
+        assert!((c - &a * &b).norm() < 1e-13);
+        let mut small = nalgebra::Matrix6x4::<f64>::zeros();
+        matmul_into(&a, &b, &mut small);
+        assert!((small - &a * &b).norm() < 1e-13);
     }
 
     #[test]

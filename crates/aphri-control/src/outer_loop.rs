@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::TrajectorySample;
 use crate::error::{ConfigError, check_each, check_non_negative};
+use crate::so3;
 
 /// Gains of eqs. (11)-(12), diagonal, in the world frame.
 ///
@@ -148,16 +149,14 @@ impl OuterLoop {
 /// reference orientation in world coordinates, so `K e_R` drives `R_e` toward `R_r`.
 pub fn orientation_error(r_e: &Matrix3<f64>, r_r: &Matrix3<f64>) -> Vector3<f64> {
     let rel = r_e.transpose() * r_r;
-    let skew = 0.5 * (rel - rel.transpose());
-    let local = Vector3::new(skew[(2, 1)], skew[(0, 2)], skew[(1, 0)]);
-    r_e * local
+    r_e * so3::vee_skew(&rel)
 }
 
 /// The rotation `R_r R_e'` as a rotation vector (log map), world frame: the
 /// exact counterpart of [`orientation_error`] for large errors, used in tests
 /// and diagnostics.
 pub fn orientation_error_log(r_e: &Matrix3<f64>, r_r: &Matrix3<f64>) -> Vector3<f64> {
-    Rotation3::from_matrix_unchecked(r_r * r_e.transpose()).scaled_axis()
+    so3::log(&Rotation3::from_matrix_unchecked(r_r * r_e.transpose()))
 }
 
 #[cfg(test)]

@@ -46,7 +46,7 @@ impl Prediction {
         })?;
         self.b.copy_from(&terms.input_map);
         cholesky_solve_matrix(&self.mass_factor, &mut self.b);
-        terms.jacobian.tr_mul_to(w_h, &mut self.w_ext);
+        self.w_ext.gemv_tr(1.0, &terms.jacobian, w_h, 0.0);
         self.h.copy_from(&self.w_ext);
         self.h -= &terms.coriolis;
         self.h -= &terms.gravity;

@@ -12,6 +12,7 @@ use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, ControlError, check_non_negative, check_positive};
+use crate::linalg::matmul_into;
 use crate::weighting::{JointWeighting, Weighting, WeightingConfig, WeightingContext};
 
 /// Settings of the redundancy resolution.
@@ -116,7 +117,7 @@ impl Redundancy {
         j.transpose_to(&mut self.wjt);
         self.weighting.apply_inverse(ctx, &mut self.wjt)?;
         let mut a = Matrix6::zeros();
-        j.mul_to(&self.wjt, &mut a);
+        matmul_into(j, &self.wjt, &mut a);
         let a = 0.5 * (a + a.transpose());
         let mut report = RedundancyReport::default();
         let inverse = match a.cholesky() {
@@ -142,11 +143,11 @@ impl Redundancy {
         } else {
             inverse
         };
-        self.wjt.mul_to(&inverse, &mut self.pinv);
+        matmul_into(&self.wjt, &inverse, &mut self.pinv);
 
         // r = a_e - Jdot nu - J a_z; a_q = a_z + J_W^+ r.
         let mut j_az = Vector6::zeros();
-        j.mul_to(a_z, &mut j_az);
+        matmul_into(j, a_z, &mut j_az);
         let r = a_e - ctx.terms.jdot_nu - j_az;
         a_q.copy_from(a_z);
         a_q.gemv(1.0, &self.pinv, &r, 1.0);

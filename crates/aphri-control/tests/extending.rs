@@ -6,7 +6,7 @@ mod common;
 
 use aphri_control::error::ControlError;
 use aphri_control::formulation::{Formulation, FormulationInput, InnerSolution};
-use aphri_control::linalg::{cholesky_in_place, cholesky_solve_matrix};
+use aphri_control::linalg::{cholesky_in_place, cholesky_solve_matrix, matmul_into};
 use aphri_control::objectives::{Objective, ObjectiveContext, roll_pitch};
 use aphri_control::prediction::Prediction;
 use aphri_control::redundancy::{Redundancy, RedundancySettings};
@@ -194,9 +194,9 @@ impl<S: InputSolver> Formulation<S> for PositionFirst {
     ) -> Result<(), ControlError> {
         let pred = input.prediction;
         // Task term with row weights.
-        input.terms.jacobian.mul_to(&pred.b, &mut self.jb);
+        matmul_into(&input.terms.jacobian, &pred.b, &mut self.jb);
         let mut r6 = Vector6::zeros();
-        input.terms.jacobian.mul_to(&pred.h, &mut r6);
+        matmul_into(&input.terms.jacobian, &pred.h, &mut r6);
         r6 += input.terms.jdot_nu - input.a_e;
         for i in 0..6 {
             let w = if i < 3 {

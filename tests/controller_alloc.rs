@@ -1,0 +1,102 @@
+//! A counting global allocator shows that `Controller::step` allocates
+//! nothing after construction, for every formulation (tilt guard on) with the
+//! active-set and PSFL solvers.
+#![allow(clippy::unwrap_used, missing_docs)]
+
+mod alloc_counter;
+mod controller_common;
+
+use alloc_counter::allocations_in;
+use aphri::control::formulation::{FormulationConfig, TiltGuardSettings, WeightRows};
+use aphri::control::redundancy::RedundancySettings;
+use aphri::control::weighting::WeightingConfig;
+use aphri::control::{Controller, ControllerConfig, SolverConfig};
+use aphri::model::RigidBodyDynamics;
+use aphri::qp::{SolverKind, SolverSettings};
+use controller_common::{Plant, ee_sample, hover_state, model};
+use nalgebra::{UnitQuaternion, Vector3, Vector6};
+
+#[test]
+fn controller_step_does_not_allocate() {
+    let guard = TiltGuardSettings {
+        enabled: true,
+        threshold: 0.05,
+        ..Default::default()
+    };
+    let formulations = [
+        FormulationConfig::JointSpace {
+            tilt_guard: guard.clone(),
+            regularization: 0.0,
+        },
+        FormulationConfig::WeightedJointSpace {
+            weights: WeightRows {
+                base_translation: 1.0,
+                base_rotation: 5.0,
+                arm: 1.0,
+            },
+            tilt_guard: guard.clone(),
+            regularization: 1e-6,
+        },
+        FormulationConfig::TaskSpace {
+            mu: 1e-3,
+            tilt_guard: guard.clone(),
+            regularization: 0.0,
+        },
+        FormulationConfig::Prioritized {
+            stage1_weights: [0.0, 0.0, 0.0, 1.0, 1.0, 1.0],
+            mu1: 1e-3,
+            mu2: 1e-3,
+            hold_tolerance: 1e-6,
+            tilt_guard: guard,
+            regularization: 0.0,
+        },
+    ];
+    let m = model();
+    for formulation in formulations {
+        for kind in [SolverKind::ActiveSet, SolverKind::Psfl] {
+            for weighting in [WeightingConfig::Identity, WeightingConfig::Inertia] {
+                let config = ControllerConfig {
+                    formulation: formulation.clone(),
+                    solver: SolverConfig {
+                        kind,
+                        settings: SolverSettings::default(),
+                    },
+                    redundancy: RedundancySettings {
+                        weighting,
+                        ..Default::default()
+                    },
+                    ..Default::default()
+                };
+                let mut controller =
+                    Controller::new(RigidBodyDynamics::new(m.clone()), &config).unwrap();
+                let mut plant = Plant::new(m.clone());
+                let mut state = hover_state(&m);
+                // Tilted past the guard threshold, pushed: rows and bounds get used.
+                state.q.quat_b = UnitQuaternion::from_euler_angles(0.08, -0.06, 0.1);
+                let mut desired = ee_sample(&mut plant.dynamics, &state);
+                desired.position += Vector3::new(0.05, 0.0, 0.0);
+                let push = Vector6::new(8.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+                let mut total = 0;
+                let mut guard_used = false;
+                for k in 0..200 {
+                    let n = allocations_in(|| {
+                        controller.step(&state, &push, &desired, 1e-3).map(|_| ())
+                    });
+                    // The first step may start lazily built parts.
+                    if k > 0 {
+                        total += n;
+                    }
+                    let report = controller.report();
+                    guard_used |= report.guard_rows > 0;
+                    let u = report.u.clone();
+                    state = plant.step(&state, &u, &push, 1e-3);
+                }
+                assert_eq!(
+                    total, 0,
+                    "{formulation:?} / {kind}: {total} allocations in 199 steps"
+                );
+                assert!(guard_used, "the tilt guard was never exercised");
+            }
+        }
+    }
+}
