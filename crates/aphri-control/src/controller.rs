@@ -240,6 +240,15 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
         &self.terms
     }
 
+    /// The QP of `stage` as last solved (for recording with
+    /// `aphri_qp::QpRecorder`); `None` for stages the formulation does not keep.
+    pub fn last_qp(&self, stage: usize) -> Option<&aphri_qp::InputQp> {
+        match &self.formulation {
+            FormulationChoice::Builtin(f) => Formulation::<S>::last_qp(f, stage),
+            FormulationChoice::Custom(f) => f.last_qp(stage),
+        }
+    }
+
     /// The last step's report.
     pub fn report(&self) -> &StepReport {
         &self.report

@@ -103,6 +103,11 @@ pub trait Formulation<S: InputSolver>: Send {
         solvers: &mut [S],
         out: &mut InnerSolution,
     ) -> Result<(), ControlError>;
+
+    /// The QP of `stage` as last solved, for recording (`None` if not kept).
+    fn last_qp(&self, _stage: usize) -> Option<&InputQp> {
+        None
+    }
 }
 
 /// The tilt guard: once roll or pitch passes `threshold`, a row on the
@@ -444,6 +449,10 @@ impl Common {
         Ok(())
     }
 
+    fn qp(&self) -> &InputQp {
+        &self.qp
+    }
+
     fn usable(status: Status) -> bool {
         matches!(
             status,
@@ -532,16 +541,13 @@ pub struct Prioritized {
     mu1: f64,
     mu2: f64,
     hold_tolerance: f64,
-    common: Common,
-    /// Stage-1 input.
-    u1: DVector<f64>,
+    /// Stage 1: base rows (tilt-guard rows only).
+    first: Common,
+    /// Stage 2: the EE task, with the hold rows and the tilt-guard rows.
+    second: Common,
 }
 
 impl Prioritized {
-    fn hold_rows(&self) -> usize {
-        self.stage1_weights.iter().filter(|w| **w > 0.0).count()
-    }
-
     fn solve<S: InputSolver>(
         &mut self,
         input: &FormulationInput<'_>,
@@ -549,10 +555,10 @@ impl Prioritized {
         out: &mut InnerSolution,
     ) -> Result<(), ControlError> {
         let pred = input.prediction;
-        let (first, second) = solvers.split_at_mut(1);
-        let c = &mut self.common;
+        let (solver1, solver2) = solvers.split_at_mut(1);
 
         // Stage 1: sum_i w_i/2 ((B u + h - a_q)_i)^2 over the base rows, + mu_1 joint-space.
+        let c = &mut self.first;
         c.clear_objective();
         c.e.copy_from(&pred.b);
         c.r.copy_from(&pred.h);
@@ -566,61 +572,58 @@ impl Prioritized {
         c.add_joint_space(input, self.mu1);
         c.add_regularization();
         let guard = c.write_guard_rows(input, 0);
-        let (status1, dropped1) = c.solve_stage(&mut first[0], guard, guard)?;
+        let (status1, dropped1) = c.solve_stage(&mut solver1[0], guard, guard)?;
         out.stage_status = [status1, Status::Unsolved];
         out.iterations = c.solution.iterations;
         out.guard_rows = guard;
         out.guard_dropped = dropped1;
         out.fallback = false;
         out.status = status1;
+        c.finish(out)?;
         if !Common::usable(status1) {
-            return c.finish(out);
+            return Ok(());
         }
-        self.u1.copy_from(&c.solution.u);
+        let u1 = &c.solution.u;
 
         // Stage 2: task space, holding (B u)_i within the band around (B u_1)_i.
-        c.clear_objective();
-        c.add_task_space(input);
-        c.add_joint_space(input, self.mu2);
-        c.add_regularization();
+        let c2 = &mut self.second;
+        c2.clear_objective();
+        c2.add_task_space(input);
+        c2.add_joint_space(input, self.mu2);
+        c2.add_regularization();
         let mut m = 0;
         for i in 0..6 {
             if self.stage1_weights[i] > 0.0 {
-                let target: f64 = pred
-                    .b
-                    .row(i)
-                    .iter()
-                    .zip(self.u1.iter())
-                    .map(|(b, u)| b * u)
-                    .sum();
-                c.rows.row_mut(m).copy_from(&pred.b.row(i));
-                c.rows_lower[m] = target - self.hold_tolerance;
-                c.rows_upper[m] = target + self.hold_tolerance;
+                let target: f64 = pred.b.row(i).iter().zip(u1.iter()).map(|(b, u)| b * u).sum();
+                c2.rows.row_mut(m).copy_from(&pred.b.row(i));
+                c2.rows_lower[m] = target - self.hold_tolerance;
+                c2.rows_upper[m] = target + self.hold_tolerance;
                 m += 1;
             }
         }
         let guard2 = if dropped1 {
             0
         } else {
-            c.write_guard_rows(input, m)
+            c2.write_guard_rows(input, m)
         };
-        let (status2, dropped2) = c.solve_stage(&mut second[0], m + guard2, guard2)?;
+        let (status2, dropped2) = c2.solve_stage(&mut solver2[0], m + guard2, guard2)?;
         out.stage_status[1] = status2;
-        out.iterations += c.solution.iterations;
+        out.iterations += c2.solution.iterations;
         out.guard_dropped |= dropped2;
         if Common::usable(status2) {
             out.status = status2;
-            c.finish(out)
+            c2.finish(out)
         } else {
-            // Stage 2 failed (it should not: u_1 is feasible); keep stage 1's input.
+            // Stage 2 failed (it should not: u_1 is feasible); out keeps stage 1's input.
             out.fallback = true;
-            c.solution.u.copy_from(&self.u1);
-            c.finish(out)
+            Ok(())
         }
     }
 }
 
 /// The built-in formulations, dispatched statically.
+// One per controller, kept inline: no indirection on the hot path.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum BuiltinFormulation {
     /// `joint-space`, `weighted-joint-space` or `task-space`.
@@ -738,7 +741,8 @@ impl BuiltinFormulation {
                     mu1: *mu1,
                     mu2: *mu2,
                     hold_tolerance: *hold_tolerance,
-                    common: Common::new(
+                    first: Common::new(dims, limits, tilt_guard, *regularization, guard_capacity, path)?,
+                    second: Common::new(
                         dims,
                         limits,
                         tilt_guard,
@@ -746,7 +750,6 @@ impl BuiltinFormulation {
                         hold + guard_capacity,
                         path,
                     )?,
-                    u1: DVector::zeros(dims.n_u()),
                 })
             }
         })
@@ -771,8 +774,17 @@ impl<S: InputSolver> Formulation<S> for BuiltinFormulation {
     fn row_capacity(&self, stage: usize) -> usize {
         match self {
             Self::Single(s) => s.common.rows.nrows(),
-            Self::Prioritized(_) if stage == 0 => 2,
-            Self::Prioritized(p) => p.hold_rows() + 2,
+            Self::Prioritized(p) if stage == 0 => p.first.rows.nrows(),
+            Self::Prioritized(p) => p.second.rows.nrows(),
+        }
+    }
+
+    fn last_qp(&self, stage: usize) -> Option<&InputQp> {
+        match (self, stage) {
+            (Self::Single(s), 0) => Some(s.common.qp()),
+            (Self::Prioritized(p), 0) => Some(p.first.qp()),
+            (Self::Prioritized(p), 1) => Some(p.second.qp()),
+            _ => None,
         }
     }
 
