@@ -594,7 +594,13 @@ impl Prioritized {
         let mut m = 0;
         for i in 0..6 {
             if self.stage1_weights[i] > 0.0 {
-                let target: f64 = pred.b.row(i).iter().zip(u1.iter()).map(|(b, u)| b * u).sum();
+                let target: f64 = pred
+                    .b
+                    .row(i)
+                    .iter()
+                    .zip(u1.iter())
+                    .map(|(b, u)| b * u)
+                    .sum();
                 c2.rows.row_mut(m).copy_from(&pred.b.row(i));
                 c2.rows_lower[m] = target - self.hold_tolerance;
                 c2.rows_upper[m] = target + self.hold_tolerance;
@@ -741,7 +747,14 @@ impl BuiltinFormulation {
                     mu1: *mu1,
                     mu2: *mu2,
                     hold_tolerance: *hold_tolerance,
-                    first: Common::new(dims, limits, tilt_guard, *regularization, guard_capacity, path)?,
+                    first: Common::new(
+                        dims,
+                        limits,
+                        tilt_guard,
+                        *regularization,
+                        guard_capacity,
+                        path,
+                    )?,
                     second: Common::new(
                         dims,
                         limits,

@@ -9,7 +9,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::TrajectorySample;
-use crate::error::{ConfigError, check_each, check_non_negative};
+use crate::error::{ConfigError, check_each, check_non_negative, check_positive};
 use crate::so3;
 
 /// Gains of eqs. (11)-(12), diagonal, in the world frame.
@@ -27,6 +27,12 @@ pub struct OuterLoopSettings {
     pub kp_orientation: [f64; 3],
     /// `K_omega1` of eq. (12), 1/s. Default 12.
     pub kd_orientation: [f64; 3],
+    /// Optional bound on the norm of the position error fed to eq. (11), m:
+    /// far from the reference the PD term asks for a bounded acceleration.
+    /// Not in the paper; default none (eq. 11 as printed).
+    pub max_position_error: Option<f64>,
+    /// Optional bound on the norm of `e_R` fed to eq. (12). Default none.
+    pub max_orientation_error: Option<f64>,
 }
 
 impl Default for OuterLoopSettings {
@@ -36,6 +42,8 @@ impl Default for OuterLoopSettings {
             kd_position: [12.0; 3],
             kp_orientation: [36.0; 3],
             kd_orientation: [12.0; 3],
+            max_position_error: None,
+            max_orientation_error: None,
         }
     }
 }
@@ -62,7 +70,14 @@ impl OuterLoopSettings {
             &format!("{path}.kd_orientation"),
             &self.kd_orientation,
             check_non_negative,
-        )
+        )?;
+        if let Some(v) = self.max_position_error {
+            check_positive(&format!("{path}.max_position_error"), v)?;
+        }
+        if let Some(v) = self.max_orientation_error {
+            check_positive(&format!("{path}.max_orientation_error"), v)?;
+        }
+        Ok(())
     }
 }
 
@@ -95,6 +110,14 @@ pub struct OuterLoop {
     kd_position: Vector3<f64>,
     kp_orientation: Vector3<f64>,
     kd_orientation: Vector3<f64>,
+    max_position_error: f64,
+    max_orientation_error: f64,
+}
+
+/// `v` scaled down to norm `max` if longer.
+fn clamp_norm(v: Vector3<f64>, max: f64) -> Vector3<f64> {
+    let n = v.norm();
+    if n > max { v * (max / n) } else { v }
 }
 
 impl OuterLoop {
@@ -106,6 +129,8 @@ impl OuterLoop {
             kd_position: settings.kd_position.into(),
             kp_orientation: settings.kp_orientation.into(),
             kd_orientation: settings.kd_orientation.into(),
+            max_position_error: settings.max_position_error.unwrap_or(f64::INFINITY),
+            max_orientation_error: settings.max_orientation_error.unwrap_or(f64::INFINITY),
         })
     }
 
@@ -118,10 +143,14 @@ impl OuterLoop {
 
         let a_e1 = r.linear_acceleration
             + self.kd_position.component_mul(&velocity_error)
-            + self.kp_position.component_mul(&position_error);
+            + self
+                .kp_position
+                .component_mul(&clamp_norm(position_error, self.max_position_error));
         let a_e2 = r.angular_acceleration
             + self.kd_orientation.component_mul(&angular_error)
-            + self.kp_orientation.component_mul(&rotation_error);
+            + self
+                .kp_orientation
+                .component_mul(&clamp_norm(rotation_error, self.max_orientation_error));
 
         let mut out = OuterLoopOutput::default();
         out.a_e.fixed_rows_mut::<3>(0).copy_from(&a_e1);
@@ -196,6 +225,7 @@ mod tests {
             kd_position: [4.0, 5.0, 6.0],
             kp_orientation: [7.0, 8.0, 9.0],
             kd_orientation: [10.0, 11.0, 12.0],
+            ..Default::default()
         };
         let law = OuterLoop::new(&settings).unwrap();
         let mut r = TrajectorySample::at_rest(Vector3::new(1.0, 1.0, 1.0), Rotation3::identity());
@@ -217,6 +247,37 @@ mod tests {
         let expect_ang = Vector3::new(0.5 - 1.0, 0.5, 0.5);
         assert!((out.a_e.fixed_rows::<3>(0) - expect_lin).norm() < 1e-14);
         assert!((out.a_e.fixed_rows::<3>(3) - expect_ang).norm() < 1e-14);
+    }
+
+    #[test]
+    fn error_bounds_cap_the_proportional_terms_only() {
+        let settings = OuterLoopSettings {
+            max_position_error: Some(0.1),
+            max_orientation_error: Some(0.2),
+            ..Default::default()
+        };
+        let law = OuterLoop::new(&settings).unwrap();
+        let r = TrajectorySample::at_rest(
+            Vector3::new(3.0, 4.0, 0.0),
+            Rotation3::from_scaled_axis(Vector3::new(0.0, 0.0, 1.0)),
+        );
+        let p = Vector3::zeros();
+        let rm = Matrix3::identity();
+        let twist = Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let out = law.evaluate(
+            &r,
+            &EeMeasurement {
+                position: &p,
+                rotation: &rm,
+                twist: &twist,
+            },
+        );
+        // Reported errors are the true ones ...
+        assert!((out.pose_error.fixed_rows::<3>(0) - Vector3::new(3.0, 4.0, 0.0)).norm() < 1e-14);
+        // ... the command uses |e_p| <= 0.1 along e_p and the full velocity error.
+        let expect = Vector3::new(0.06, 0.08, 0.0) * 36.0 + Vector3::new(-12.0, 0.0, 0.0);
+        assert!((out.a_e.fixed_rows::<3>(0) - expect).norm() < 1e-12);
+        assert!((out.a_e.fixed_rows::<3>(3) - Vector3::new(0.0, 0.0, 0.2 * 36.0)).norm() < 1e-12);
     }
 
     #[test]
