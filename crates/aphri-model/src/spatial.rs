@@ -254,7 +254,7 @@ impl Transform {
     pub fn act_inertia(&self, i: &Inertia) -> Inertia {
         let rh = self.rot * i.h;
         let p = &self.trans;
-        let rir = self.rot * i.rot * self.rot.transpose();
+        let rir = rotate_symmetric(&self.rot, &i.rot);
         // [a]x[b]x + [b]x[a]x = a b^T + b a^T - 2 (a.b) I
         let cross_sym =
             rh * p.transpose() + p * rh.transpose() - Matrix3::identity() * (2.0 * rh.dot(p));
@@ -267,23 +267,69 @@ impl Transform {
     }
 
     /// An articulated inertia in child coordinates expressed in parent coordinates
-    /// (`X* I X^-1`).
+    /// (`X* I X^-1`): rotate the blocks, then shift the reference point by
+    /// `p` with `B' = B - A [p]x` and `D' = D + [p]x B - B^T [p]x - [p]x A [p]x`,
+    /// using the symmetry of `A` and `D` and the sparsity of `[p]x`.
     #[inline]
     pub fn act_articulated(&self, ai: &ArticulatedInertia) -> ArticulatedInertia {
         let r = &self.rot;
-        let rt = r.transpose();
-        let a = r * ai.a * rt;
-        let b = r * ai.b * rt;
-        let d = r * ai.d * rt;
-        let p = skew(&self.trans);
-        let ap = a * p;
-        let pb = p * b;
+        let a = rotate_symmetric(r, &ai.a);
+        let b = r * ai.b * r.transpose();
+        let d = rotate_symmetric(r, &ai.d);
+        let p = &self.trans;
+        let ap = mul_skew_right(&a, p);
+        let pb = mul_skew_left(p, &b);
+        let pap = mul_skew_left(p, &ap);
+        let mut d2 = Matrix3::zeros();
+        for i in 0..3 {
+            for j in i..3 {
+                let v = d[(i, j)] + pb[(i, j)] + pb[(j, i)] - pap[(i, j)];
+                d2[(i, j)] = v;
+                d2[(j, i)] = v;
+            }
+        }
         ArticulatedInertia {
             a,
             b: b - ap,
-            d: d + pb + pb.transpose() - p * ap,
+            d: d2,
         }
     }
+}
+
+/// `r s r^T` for a symmetric `s` (upper triangle computed, then mirrored).
+#[inline]
+fn rotate_symmetric(r: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
+    let m = r * s;
+    let mut out = Matrix3::zeros();
+    for i in 0..3 {
+        for j in i..3 {
+            let v = m[(i, 0)] * r[(j, 0)] + m[(i, 1)] * r[(j, 1)] + m[(i, 2)] * r[(j, 2)];
+            out[(i, j)] = v;
+            out[(j, i)] = v;
+        }
+    }
+    out
+}
+
+/// `m [p]x`: column `j` of `[p]x` is `p x e_j`, so each column of the
+/// product combines two columns of `m`.
+#[inline]
+fn mul_skew_right(m: &Matrix3<f64>, p: &Vector3<f64>) -> Matrix3<f64> {
+    let (c0, c1, c2) = (m.column(0), m.column(1), m.column(2));
+    Matrix3::from_columns(&[
+        c1 * p.z - c2 * p.y,
+        c2 * p.x - c0 * p.z,
+        c0 * p.y - c1 * p.x,
+    ])
+}
+
+/// `[p]x m`: column `j` is `p x m_j`.
+#[inline]
+fn mul_skew_left(p: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+    let c0: Vector3<f64> = m.column(0).into();
+    let c1: Vector3<f64> = m.column(1).into();
+    let c2: Vector3<f64> = m.column(2).into();
+    Matrix3::from_columns(&[p.cross(&c0), p.cross(&c1), p.cross(&c2)])
 }
 
 /// Rigid-body spatial inertia about a frame origin: mass `m`, first moment
