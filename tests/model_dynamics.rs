@@ -390,6 +390,9 @@ fn single_rigid_body_matches_newton_euler() {
     assert!((&c - c_expected).norm() < 1e-12, "{c}");
     let g_expected = DVector::from_vec(vec![0.0, 0.0, mass * aphri::model::GRAVITY, 0.0, 0.0, 0.0]);
     assert!((&g - g_expected).norm() < 1e-12, "{g}");
+    // Loading through RigidBodyDynamics gives the same model as Model.
+    let loaded = RigidBodyDynamics::from_manifest(model_common::bundled_manifest()).unwrap();
+    assert_eq!(loaded.model().nv(), 9);
     // And the full Dynamics path works without joints.
     let mut dynamics = RigidBodyDynamics::new(Arc::new(m.clone()));
     let mut t = Terms::new(dynamics.dims());

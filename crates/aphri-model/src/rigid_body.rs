@@ -29,6 +29,11 @@ impl RigidBodyDynamics {
         Self { model, data }
     }
 
+    /// Loads a model from its manifest (see [`Model::from_manifest`]) and wraps it.
+    pub fn from_manifest(path: impl AsRef<std::path::Path>) -> Result<Self, ModelError> {
+        Ok(Self::new(Arc::new(Model::from_manifest(path)?)))
+    }
+
     /// The model.
     pub fn model(&self) -> &Arc<Model> {
         &self.model
