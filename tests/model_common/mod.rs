@@ -116,13 +116,23 @@ pub fn random_model(seed: u64) -> Model {
         } else {
             JointKind::Revolute
         };
+        // A third of the joints are about a coordinate axis of an unrotated
+        // joint frame (the loader's fast path), the others fully general.
+        let aligned = rng.below(3) == 0;
+        let (placement, axis) = if aligned {
+            let sign = if rng.below(2) == 0 { 1.0 } else { -1.0 };
+            let placement = Transform::new(Matrix3::identity(), rng.vector3(0.3));
+            (placement, Vector3::ith(rng.below(3), sign))
+        } else {
+            (rng.transform(0.3), rng.unit3() * rng.uniform(0.5, 2.0))
+        };
         let spec = JointSpec {
             name: format!("j{k}"),
             link: format!("l{k}"),
             parent,
             kind,
-            placement: rng.transform(0.3),
-            axis: rng.unit3() * rng.uniform(0.5, 2.0),
+            placement,
+            axis,
             inertia: rng.inertia(),
             lower: -2.0,
             upper: 2.0,

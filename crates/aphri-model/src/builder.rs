@@ -175,6 +175,7 @@ impl ModelBuilder {
                 effort: 0.0,
                 velocity: 0.0,
                 placement_rot_identity: true,
+                plane_axis: None,
             }],
             frames: vec![Frame {
                 name: base_link.to_owned(),
@@ -262,6 +263,16 @@ impl ModelBuilder {
             });
         }
         let index = self.bodies.len();
+        let axis = spec.axis / n;
+        let placement_rot_identity = spec.placement.rot == nalgebra::Matrix3::identity();
+        let plane_axis = if spec.kind == JointKind::Revolute && placement_rot_identity {
+            (0..3).find_map(|k| {
+                let others_zero = (0..3).all(|m| m == k || axis[m] == 0.0);
+                (others_zero && axis[k].abs() == 1.0).then_some((k, axis[k]))
+            })
+        } else {
+            None
+        };
         self.frames.push(Frame {
             name: spec.link.clone(),
             body: index,
@@ -273,14 +284,15 @@ impl ModelBuilder {
             joint: spec.name,
             parent: spec.parent,
             kind: spec.kind,
-            axis: spec.axis / n,
+            axis,
             placement: spec.placement,
             inertia: spec.inertia,
             lower: spec.lower,
             upper: spec.upper,
             effort: spec.effort,
             velocity: spec.velocity,
-            placement_rot_identity: spec.placement.rot == nalgebra::Matrix3::identity(),
+            placement_rot_identity,
+            plane_axis,
         });
         Ok(index)
     }

@@ -2,6 +2,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::joint_placement::JointPlacement;
 use crate::model::Model;
 use crate::spatial::{ArticulatedInertia, Force, Inertia, Motion, Transform};
 
@@ -13,7 +14,7 @@ use crate::spatial::{ArticulatedInertia, Force, Inertia, Motion, Transform};
 #[derive(Debug, Clone)]
 pub struct Data {
     /// Placement of each body in its parent body at the current `q`.
-    pub(crate) local: Vec<Transform>,
+    pub(crate) local: Vec<JointPlacement>,
     /// Placement of each body in the world.
     pub(crate) world: Vec<Transform>,
     /// Placement of each frame in the world (after [`crate::forward_kinematics`]).
@@ -52,7 +53,7 @@ impl Data {
         let nb = model.bodies().len();
         let nf = model.frames().len();
         Self {
-            local: vec![Transform::identity(); nb],
+            local: vec![JointPlacement::default(); nb],
             world: vec![Transform::identity(); nb],
             frames: vec![Transform::identity(); nf],
             v: vec![Motion::zero(); nb],

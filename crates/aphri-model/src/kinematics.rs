@@ -4,6 +4,7 @@
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
 use crate::data::Data;
+use crate::joint_placement::{JointPlacement, PlaneRotation, Rotation};
 use crate::model::{Body, JointKind, Model};
 use crate::spatial::{Force, Motion, Transform, axis_angle};
 use crate::state::check_vector;
@@ -11,19 +12,26 @@ use crate::{Configuration, ModelError};
 
 /// Placement of a body in its parent at joint position `q`.
 #[inline]
-pub(crate) fn joint_placement(body: &Body, q: f64) -> Transform {
+pub(crate) fn joint_placement(body: &Body, q: f64) -> JointPlacement {
+    let trans = body.placement.trans;
     match body.kind {
-        JointKind::Revolute => Transform {
-            rot: if body.placement_rot_identity {
-                axis_angle(&body.axis, q)
-            } else {
-                body.placement.rot * axis_angle(&body.axis, q)
+        JointKind::Revolute => match body.plane_axis {
+            Some((k, sign)) => JointPlacement {
+                rot: Rotation::Plane(PlaneRotation::new(k, sign * q)),
+                trans,
             },
-            trans: body.placement.trans,
+            None => JointPlacement {
+                rot: Rotation::General(if body.placement_rot_identity {
+                    axis_angle(&body.axis, q)
+                } else {
+                    body.placement.rot * axis_angle(&body.axis, q)
+                }),
+                trans,
+            },
         },
-        JointKind::Prismatic => Transform {
-            rot: body.placement.rot,
-            trans: body.placement.trans + body.placement.rot * (body.axis * q),
+        JointKind::Prismatic => JointPlacement {
+            rot: Rotation::General(body.placement.rot),
+            trans: trans + body.placement.rot * (body.axis * q),
         },
     }
 }
@@ -98,10 +106,9 @@ pub(crate) fn body_placements(model: &Model, data: &mut Data, q: &Configuration)
     let rot_b = q.quat_b.to_rotation_matrix().into_inner();
     data.rot_b = rot_b;
     data.world[0] = Transform::new(rot_b, q.p_b);
-    data.local[0] = data.world[0];
     for (i, body) in model.bodies.iter().enumerate().skip(1) {
         let local = joint_placement(body, q.q_a[i - 1]);
-        data.world[i] = data.world[body.parent].compose(&local);
+        data.world[i] = local.placed_under(&data.world[body.parent]);
         data.local[i] = local;
     }
 }

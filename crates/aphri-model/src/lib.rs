@@ -19,6 +19,7 @@ mod crba;
 mod data;
 mod dynamics;
 mod error;
+mod joint_placement;
 mod kinematics;
 mod manifest;
 mod model;

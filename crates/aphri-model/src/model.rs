@@ -48,6 +48,9 @@ pub struct Body {
     pub velocity: f64,
     /// Whether `placement.rot` is exactly the identity (skips a product in FK).
     pub(crate) placement_rot_identity: bool,
+    /// For a revolute joint about `±e_k` of an unrotated joint frame: `(k, ±1)`
+    /// (the fast path of [`crate::joint_placement::JointPlacement`]).
+    pub(crate) plane_axis: Option<(usize, f64)>,
 }
 
 /// A named frame rigidly attached to a body (every URDF link is one).

@@ -90,7 +90,7 @@ pub(crate) fn bias_from_passes(
         if i > 0 {
             let local = &data.local[i];
             data.a[i] = local.inv_act_motion(&data.a[body.parent]) + data.c[i];
-            data.up[i] = local.rot.tr_mul(&data.up[body.parent]);
+            data.up[i] = local.r_tr_mul(&data.up[body.parent]);
         }
         let inertia = &body.inertia;
         let iv = inertia.mul_motion(&data.v[i]);

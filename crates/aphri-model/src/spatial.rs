@@ -252,18 +252,12 @@ impl Transform {
     /// A rigid inertia in child coordinates expressed in parent coordinates.
     #[inline]
     pub fn act_inertia(&self, i: &Inertia) -> Inertia {
-        let rh = self.rot * i.h;
-        let p = &self.trans;
-        let rir = rotate_symmetric(&self.rot, &i.rot);
-        // [a]x[b]x + [b]x[a]x = a b^T + b a^T - 2 (a.b) I
-        let cross_sym =
-            rh * p.transpose() + p * rh.transpose() - Matrix3::identity() * (2.0 * rh.dot(p));
-        let pp = p * p.transpose() - Matrix3::identity() * p.norm_squared();
-        Inertia {
-            mass: i.mass,
-            h: rh + p * i.mass,
-            rot: rir - cross_sym - pp * i.mass,
-        }
+        shift_inertia(
+            i.mass,
+            &(self.rot * i.h),
+            &rotate_symmetric(&self.rot, &i.rot),
+            &self.trans,
+        )
     }
 
     /// An articulated inertia in child coordinates expressed in parent coordinates
@@ -273,32 +267,68 @@ impl Transform {
     #[inline]
     pub fn act_articulated(&self, ai: &ArticulatedInertia) -> ArticulatedInertia {
         let r = &self.rot;
-        let a = rotate_symmetric(r, &ai.a);
-        let b = r * ai.b * r.transpose();
-        let d = rotate_symmetric(r, &ai.d);
-        let p = &self.trans;
-        let ap = mul_skew_right(&a, p);
-        let pb = mul_skew_left(p, &b);
-        let pap = mul_skew_left(p, &ap);
-        let mut d2 = Matrix3::zeros();
-        for i in 0..3 {
-            for j in i..3 {
-                let v = d[(i, j)] + pb[(i, j)] + pb[(j, i)] - pap[(i, j)];
-                d2[(i, j)] = v;
-                d2[(j, i)] = v;
-            }
+        shift_articulated(
+            &rotate_symmetric(r, &ai.a),
+            &(r * ai.b * r.transpose()),
+            &rotate_symmetric(r, &ai.d),
+            &self.trans,
+        )
+    }
+}
+
+/// A rigid inertia already rotated into the parent axes (`rh = R h`,
+/// `rir = R I_o R^T`) moved to the parent origin, `p` being the child origin:
+/// `I_o' = rir - ([Rh]x[p]x + [p]x[Rh]x) - m [p]x[p]x`, `h' = Rh + m p`.
+#[inline]
+pub(crate) fn shift_inertia(
+    mass: f64,
+    rh: &Vector3<f64>,
+    rir: &Matrix3<f64>,
+    p: &Vector3<f64>,
+) -> Inertia {
+    // [a]x[b]x + [b]x[a]x = a b^T + b a^T - 2 (a.b) I
+    let cross_sym =
+        rh * p.transpose() + p * rh.transpose() - Matrix3::identity() * (2.0 * rh.dot(p));
+    let pp = p * p.transpose() - Matrix3::identity() * p.norm_squared();
+    Inertia {
+        mass,
+        h: rh + p * mass,
+        rot: rir - cross_sym - pp * mass,
+    }
+}
+
+/// An articulated inertia with blocks already rotated into the parent axes,
+/// moved to the parent origin: `B' = B - A [p]x`,
+/// `D' = D + [p]x B - B^T [p]x - [p]x A [p]x` (symmetry of `A`, `D` and the
+/// sparsity of `[p]x` used).
+#[inline]
+pub(crate) fn shift_articulated(
+    a: &Matrix3<f64>,
+    b: &Matrix3<f64>,
+    d: &Matrix3<f64>,
+    p: &Vector3<f64>,
+) -> ArticulatedInertia {
+    let ap = mul_skew_right(a, p);
+    let pb = mul_skew_left(p, b);
+    let pap = mul_skew_left(p, &ap);
+    let mut d2 = Matrix3::zeros();
+    for i in 0..3 {
+        for j in i..3 {
+            let v = d[(i, j)] + pb[(i, j)] + pb[(j, i)] - pap[(i, j)];
+            d2[(i, j)] = v;
+            d2[(j, i)] = v;
         }
-        ArticulatedInertia {
-            a,
-            b: b - ap,
-            d: d2,
-        }
+    }
+    ArticulatedInertia {
+        a: *a,
+        b: b - ap,
+        d: d2,
     }
 }
 
 /// `r s r^T` for a symmetric `s` (upper triangle computed, then mirrored).
 #[inline]
-fn rotate_symmetric(r: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
+pub(crate) fn rotate_symmetric(r: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
     let m = r * s;
     let mut out = Matrix3::zeros();
     for i in 0..3 {
