@@ -14,10 +14,65 @@ use crate::spatial::{
 /// `i = k+1` and `j = k+2` (mod 3) as `[[c, -s], [s, c]]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PlaneRotation {
-    i: usize,
-    j: usize,
+    k: usize,
     c: f64,
     s: f64,
+}
+
+/// Dispatches on the axis to a body with compile-time indices `I`, `J`
+/// (so the compiler emits straight-line code without bounds checks).
+macro_rules! by_axis {
+    ($self:ident, $f:ident ( $($arg:expr),* )) => {
+        match $self.k {
+            0 => $f::<1, 2>($self.c, $self.s, $($arg),*),
+            1 => $f::<2, 0>($self.c, $self.s, $($arg),*),
+            _ => $f::<0, 1>($self.c, $self.s, $($arg),*),
+        }
+    };
+}
+
+#[inline(always)]
+fn mul_ij<const I: usize, const J: usize>(c: f64, s: f64, v: &Vector3<f64>) -> Vector3<f64> {
+    let (a, b) = (v[I], v[J]);
+    let mut o = *v;
+    o[I] = c * a - s * b;
+    o[J] = s * a + c * b;
+    o
+}
+
+#[inline(always)]
+fn tr_mul_ij<const I: usize, const J: usize>(c: f64, s: f64, v: &Vector3<f64>) -> Vector3<f64> {
+    mul_ij::<I, J>(c, -s, v)
+}
+
+/// `R m R^T`.
+#[inline(always)]
+fn conj_ij<const I: usize, const J: usize>(c: f64, s: f64, m: &Matrix3<f64>) -> Matrix3<f64> {
+    let mut n = *m;
+    for col in 0..3 {
+        let (a, b) = (m[(I, col)], m[(J, col)]);
+        n[(I, col)] = c * a - s * b;
+        n[(J, col)] = s * a + c * b;
+    }
+    let mut o = n;
+    for row in 0..3 {
+        let (a, b) = (n[(row, I)], n[(row, J)]);
+        o[(row, I)] = c * a - s * b;
+        o[(row, J)] = s * a + c * b;
+    }
+    o
+}
+
+/// `w R`.
+#[inline(always)]
+fn right_of_ij<const I: usize, const J: usize>(c: f64, s: f64, w: &Matrix3<f64>) -> Matrix3<f64> {
+    let mut o = *w;
+    for row in 0..3 {
+        let (a, b) = (w[(row, I)], w[(row, J)]);
+        o[(row, I)] = c * a + s * b;
+        o[(row, J)] = c * b - s * a;
+    }
+    o
 }
 
 impl PlaneRotation {
@@ -25,64 +80,31 @@ impl PlaneRotation {
     #[inline]
     pub(crate) fn new(k: usize, angle: f64) -> Self {
         let (s, c) = angle.sin_cos();
-        Self {
-            i: (k + 1) % 3,
-            j: (k + 2) % 3,
-            c,
-            s,
-        }
+        Self { k, c, s }
     }
 
     /// `R v`.
     #[inline]
     fn mul(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        let (a, b) = (v[self.i], v[self.j]);
-        let mut o = *v;
-        o[self.i] = self.c * a - self.s * b;
-        o[self.j] = self.s * a + self.c * b;
-        o
+        by_axis!(self, mul_ij(v))
     }
 
     /// `R^T v`.
     #[inline]
     fn tr_mul(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        let (a, b) = (v[self.i], v[self.j]);
-        let mut o = *v;
-        o[self.i] = self.c * a + self.s * b;
-        o[self.j] = self.c * b - self.s * a;
-        o
+        by_axis!(self, tr_mul_ij(v))
     }
 
     /// `R m R^T`.
     #[inline]
     fn conj(&self, m: &Matrix3<f64>) -> Matrix3<f64> {
-        let (i, j, c, s) = (self.i, self.j, self.c, self.s);
-        let mut n = *m;
-        for col in 0..3 {
-            let (a, b) = (m[(i, col)], m[(j, col)]);
-            n[(i, col)] = c * a - s * b;
-            n[(j, col)] = s * a + c * b;
-        }
-        let mut o = n;
-        for row in 0..3 {
-            let (a, b) = (n[(row, i)], n[(row, j)]);
-            o[(row, i)] = c * a - s * b;
-            o[(row, j)] = s * a + c * b;
-        }
-        o
+        by_axis!(self, conj_ij(m))
     }
 
     /// `w R`.
     #[inline]
     fn right_of(&self, w: &Matrix3<f64>) -> Matrix3<f64> {
-        let (i, j, c, s) = (self.i, self.j, self.c, self.s);
-        let mut o = *w;
-        for row in 0..3 {
-            let (a, b) = (w[(row, i)], w[(row, j)]);
-            o[(row, i)] = c * a + s * b;
-            o[(row, j)] = c * b - s * a;
-        }
-        o
+        by_axis!(self, right_of_ij(w))
     }
 
     /// As a matrix.
