@@ -7,7 +7,7 @@ use crate::data::Data;
 use crate::kinematics::{
     body_placements, check_len, check_state, motion_subspace, project_force, velocity_pass,
 };
-use crate::model::{GRAVITY, Model};
+use crate::model::{GRAVITY, JointKind, Model};
 use crate::spatial::{Force, Motion};
 use crate::{Configuration, ModelError};
 
@@ -36,8 +36,12 @@ pub fn aba(
     }
     for i in (1..nb).rev() {
         let body = &model.bodies[i];
-        let s = motion_subspace(body);
-        let u = data.ia[i].mul_motion(&s);
+        // U = I^A S without multiplying by the zero half of S.
+        let ia_i = &data.ia[i];
+        let u = match body.kind {
+            JointKind::Revolute => Force::new(ia_i.b * body.axis, ia_i.d * body.axis),
+            JointKind::Prismatic => Force::new(ia_i.a * body.axis, ia_i.b.tr_mul(&body.axis)),
+        };
         let d = project_force(body, &u);
         let d_inv = 1.0 / d;
         let uu = tau[5 + i] - project_force(body, &data.f[i]);
