@@ -493,6 +493,14 @@ fn duplicate_names() {
             name: "j1".into()
         }
     );
+    let m = edit_manifest(r#""r6"]"#, r#""r1"]"#);
+    assert_eq!(
+        load(&urdf(), &m).unwrap_err(),
+        ModelError::DuplicateName {
+            kind: "rotor",
+            name: "r1".into()
+        }
+    );
 }
 
 #[test]
