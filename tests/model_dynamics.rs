@@ -297,6 +297,31 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// integrate and difference are inverse maps on R^3 x SO(3) x R^n_a:
+    /// difference(q, integrate(q, nu, dt)) = nu dt (rotation angle below pi)
+    /// and integrate(q1, difference(q1, q2), 1) = q2; the position update
+    /// uses the world-frame velocity whatever the attitude.
+    #[test]
+    fn integrate_and_difference_are_inverse(seed in any::<u64>(), dt in -0.5f64..0.5) {
+        let (m, _, q, nu, mut rng) = setup(seed);
+        let q2 = q.integrate(&nu, dt).unwrap();
+        prop_assert!((q2.p_b - q.p_b - Vector3::new(nu[0], nu[1], nu[2]) * dt).norm() < 1e-12);
+        let d = q.difference(&q2).unwrap();
+        prop_assert!(close(&d, &(&nu * dt), 1e-10));
+        let (q3, _) = model_common::random_state(&m, &mut rng);
+        let back = q.integrate(&q.difference(&q3).unwrap(), 1.0).unwrap();
+        prop_assert!((back.p_b - q3.p_b).norm() < 1e-12);
+        prop_assert!(back.quat_b.angle_to(&q3.quat_b) < 1e-9);
+        prop_assert!((&back.q_a - &q3.q_a).norm() < 1e-12);
+        let mut q4 = q.clone();
+        q4.integrate_in_place(&nu, dt).unwrap();
+        prop_assert!(q4 == q2);
+    }
+}
+
 /// Free fall: with no input and at rest, every body falls with -9.81 m/s^2
 /// along z_W (the base rows of qdd are world-frame accelerations) and
 /// nothing rotates, whatever the attitude.
