@@ -28,7 +28,7 @@
   <joint name="rotor_1_joint" type="fixed">
     <parent link="base_link"/>
     <child link="rotor_1"/>
-    <origin xyz="0.390000 0.000000 0" rpy="0.349066 0 0.000000"/>
+    <origin xyz="0.39 0 0" rpy="0.349065850398866 0 0"/>
   </joint>
   <link name="rotor_2">
     <visual>
@@ -38,7 +38,7 @@
   <joint name="rotor_2_joint" type="fixed">
     <parent link="base_link"/>
     <child link="rotor_2"/>
-    <origin xyz="0.195000 0.337750 0" rpy="-0.349066 0 1.047198"/>
+    <origin xyz="0.195 0.337749907475931 0" rpy="-0.349065850398866 0 1.047197551196598"/>
   </joint>
   <link name="rotor_3">
     <visual>
@@ -48,7 +48,7 @@
   <joint name="rotor_3_joint" type="fixed">
     <parent link="base_link"/>
     <child link="rotor_3"/>
-    <origin xyz="-0.195000 0.337750 0" rpy="0.349066 0 2.094395"/>
+    <origin xyz="-0.195 0.337749907475931 0" rpy="0.349065850398866 0 2.094395102393195"/>
   </joint>
   <link name="rotor_4">
     <visual>
@@ -58,7 +58,7 @@
   <joint name="rotor_4_joint" type="fixed">
     <parent link="base_link"/>
     <child link="rotor_4"/>
-    <origin xyz="-0.390000 0.000000 0" rpy="-0.349066 0 3.141593"/>
+    <origin xyz="-0.39 0 0" rpy="-0.349065850398866 0 3.141592653589793"/>
   </joint>
   <link name="rotor_5">
     <visual>
@@ -68,7 +68,7 @@
   <joint name="rotor_5_joint" type="fixed">
     <parent link="base_link"/>
     <child link="rotor_5"/>
-    <origin xyz="-0.195000 -0.337750 0" rpy="0.349066 0 4.188790"/>
+    <origin xyz="-0.195 -0.337749907475931 0" rpy="0.349065850398866 0 4.188790204786391"/>
   </joint>
   <link name="rotor_6">
     <visual>
@@ -78,7 +78,7 @@
   <joint name="rotor_6_joint" type="fixed">
     <parent link="base_link"/>
     <child link="rotor_6"/>
-    <origin xyz="0.195000 -0.337750 0" rpy="-0.349066 0 5.235988"/>
+    <origin xyz="0.195 -0.337749907475931 0" rpy="-0.349065850398866 0 5.235987755982989"/>
   </joint>
 
   <!-- The arm: three servo-driven revolute joints (yaw, shoulder pitch,
@@ -143,7 +143,7 @@
   <joint name="ee_joint" type="fixed">
     <parent link="arm_link_3"/>
     <child link="ee_link"/>
-    <origin xyz="0 0 -0.25" rpy="3.141593 0 0"/>
+    <origin xyz="0 0 -0.25" rpy="3.141592653589793 0 0"/>
   </joint>
   <link name="ee_link"/>
 </robot>

@@ -76,25 +76,29 @@ fn hover_and_saturation_numbers() {
     for i in 0..u.len() {
         assert!(u[i] > lim.input_lower[i] && u[i] < lim.input_upper[i]);
     }
-    // Pure lateral force at the base centre of mass (no arm moment): move
-    // the EE Jacobian out of the way by pushing with a wrench whose moment
-    // cancels the lever arm is awkward, so compute it directly on G_w.
+    // Lateral authority of the vehicle alone: the whole weight and a
+    // horizontal force at the base centre of mass, no moment, solved on G_w.
     let gw = m.allocation();
     let base_only = gw.clone().lu();
     let hover = base_only
         .solve(&DVector::from_vec(vec![0.0, 0.0, weight, 0.0, 0.0, 0.0]))
         .unwrap();
-    let side = base_only
-        .solve(&DVector::from_vec(vec![1.0, 0.0, 0.0, 0.0, 0.0, 0.0]))
-        .unwrap();
-    let mut lateral = f64::INFINITY;
-    for i in 0..n_p {
-        let b = if side[i] > 0.0 { fmax } else { p.thrust_min() };
-        lateral = lateral.min((b - hover[i]) / side[i]);
+    for (k, name) in ["+x", "-x", "+y", "-y"].iter().enumerate() {
+        let mut w = DVector::zeros(6);
+        w[k / 2] = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let side = base_only.solve(&w).unwrap();
+        let mut lateral = f64::INFINITY;
+        for i in 0..n_p {
+            if side[i].abs() > 1e-12 {
+                let b = if side[i] > 0.0 { fmax } else { p.thrust_min() };
+                lateral = lateral.min((b - hover[i]) / side[i]);
+            }
+        }
+        eprintln!(
+            "lateral force at hover on the base CoM (no moment) along {name}_b: {lateral:.2} N"
+        );
+        assert!(lateral.is_finite() && lateral > 0.0);
     }
-    eprintln!(
-        "lateral force capability at hover (whole weight on the base, no moment): {lateral:.1} N along x_b"
-    );
     let names = ["+x", "-x", "+y", "-y", "+z", "-z"];
     let mut first_x = 0.0;
     for (k, name) in names.iter().enumerate() {
