@@ -2,56 +2,19 @@
 //! call allocates: `Dynamics::terms`, `Dynamics::forward_dynamics` and each
 //! algorithm (FK, J, J + Jdot nu, CRBA, RNEA, c + g, ABA, G(q), momentum,
 //! energy, integrate in place).
-#![allow(unsafe_code, clippy::unwrap_used, missing_docs)]
+#![allow(clippy::unwrap_used, missing_docs)]
 
+mod alloc_counter;
 mod model_common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::sync::Arc;
 
+use alloc_counter::allocations_in;
 use aphri::model::{
     Data, Dynamics, RigidBodyDynamics, Terms, aba, bias, crba, ee_pose, forward_kinematics,
     input_map, jacobian, jacobian_and_bias, kinetic_energy, momentum, rnea,
 };
 use nalgebra::{DMatrix, DVector, Vector6};
-
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator; only counts on the calling thread.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations_in<T>(f: impl FnOnce() -> T) -> usize {
-    let before = ALLOCATIONS.with(Cell::get);
-    let result = std::hint::black_box(f());
-    let n = ALLOCATIONS.with(Cell::get) - before;
-    drop(result);
-    n
-}
 
 #[test]
 fn dynamics_calls_do_not_allocate() {
