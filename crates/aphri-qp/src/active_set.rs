@@ -123,8 +123,10 @@ pub struct ActiveSet {
     free: Vec<usize>,
     rows_w: Vec<usize>,
     l: Vec<f64>,
+    l_inv: Vec<f64>,
     v: Vec<f64>,
     ls: Vec<f64>,
+    ls_inv: Vec<f64>,
     u: Vec<f64>,
     lam: Vec<f64>,
     lam_star: Vec<f64>,
@@ -163,8 +165,10 @@ impl ActiveSet {
             free: Vec::new(),
             rows_w: Vec::new(),
             l: Vec::new(),
+            l_inv: Vec::new(),
             v: Vec::new(),
             ls: Vec::new(),
+            ls_inv: Vec::new(),
             u: Vec::new(),
             lam: Vec::new(),
             lam_star: Vec::new(),
@@ -207,7 +211,7 @@ impl ActiveSet {
     /// Compares `P` and the rows with the cached copies; copies what changed.
     fn refresh_cache(&mut self, qp: &InputQp) {
         let n = self.n;
-        let p_same = self.cache_valid && qp.p().as_slice() == &self.p[..];
+        let p_same = self.cache_valid && cholesky::same_bits(qp.p().as_slice(), &self.p);
         if !p_same {
             self.p.copy_from_slice(qp.p().as_slice());
             self.factor_valid = false;
@@ -313,7 +317,7 @@ impl ActiveSet {
                 self.free.push(j);
             }
         }
-        if !cholesky::factor_gathered(&self.p, n, &self.free, &mut self.l, n) {
+        if !cholesky::factor_gathered(&self.p, n, &self.free, &mut self.l, n, &mut self.l_inv) {
             return false;
         }
         // Keep the previous order of the rows, then any new members.
@@ -355,18 +359,23 @@ impl ActiveSet {
         for c in 0..nr {
             self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
         }
-        cholesky::forward(&self.ls, ld, nr, &mut self.e);
+        cholesky::forward(&self.ls, ld, &self.ls_inv, nr, &mut self.e);
         self.t[..nr].copy_from_slice(&self.e[..nr]);
-        cholesky::backward(&self.ls, ld, nr, &mut self.t);
+        cholesky::backward(&self.ls, ld, &self.ls_inv, nr, &mut self.t);
         self.g[..nf].copy_from_slice(&self.z[..nf]);
         for c in 0..nr {
             axpy(-self.t[c], &self.v[c * n..c * n + nf], &mut self.g[..nf]);
         }
+        let d = dot(&self.g[..nf], &self.g[..nf]);
+        if nr == 0 || d > 1e-2 * dot(&self.z[..nf], &self.z[..nf]) {
+            // Little cancellation: the first pass is accurate.
+            return d;
+        }
         for c in 0..nr {
             self.t2[c] = dot(&self.v[c * n..c * n + nf], &self.g[..nf]);
         }
-        cholesky::forward(&self.ls, ld, nr, &mut self.t2);
-        cholesky::backward(&self.ls, ld, nr, &mut self.t2);
+        cholesky::forward(&self.ls, ld, &self.ls_inv, nr, &mut self.t2);
+        cholesky::backward(&self.ls, ld, &self.ls_inv, nr, &mut self.t2);
         for c in 0..nr {
             axpy(-self.t2[c], &self.v[c * n..c * n + nf], &mut self.g[..nf]);
             self.t[c] += self.t2[c];
@@ -386,7 +395,7 @@ impl ActiveSet {
         for (zq, &j) in self.z.iter_mut().zip(&self.free) {
             *zq = a_i[j];
         }
-        cholesky::forward(&self.l, n, nf, &mut self.z);
+        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z);
         let vv = dot(&self.z[..nf], &self.z[..nf]);
         let d = self.project();
         if nr < nf && d > self.settings.dependency_tol * vv && d > 0.0 {
@@ -406,6 +415,7 @@ impl ActiveSet {
         let ld = self.cap;
         self.ls[nr * ld..nr * ld + nr].copy_from_slice(&self.e[..nr]);
         self.ls[nr * ld + nr] = self.w[0];
+        self.ls_inv[nr] = 1.0 / self.w[0];
         self.rows_w.push(i);
     }
 
@@ -435,7 +445,7 @@ impl ActiveSet {
         for (zq, &j) in self.z.iter_mut().zip(&self.free) {
             *zq = self.g[j];
         }
-        cholesky::forward(&self.l, n, nf, &mut self.z);
+        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z);
         if nr > 0 {
             let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
             for c in 0..nr {
@@ -449,8 +459,8 @@ impl ActiveSet {
                 let a_b = dot(&self.a[i * n..i * n + n], &self.u);
                 self.e[c] = b - a_b + dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
             }
-            cholesky::forward(&self.ls, self.cap, nr, &mut self.e);
-            cholesky::backward(&self.ls, self.cap, nr, &mut self.e);
+            cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
+            cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
             for c in 0..nr {
                 let mu = -self.e[c];
                 self.e[c] = mu;
@@ -458,7 +468,7 @@ impl ActiveSet {
                 axpy(mu, &self.v[c * n..c * n + nf], &mut self.z[..nf]);
             }
         }
-        cholesky::backward(&self.l, n, nf, &mut self.z);
+        cholesky::backward(&self.l, n, &self.l_inv, nf, &mut self.z);
         for (zq, &j) in self.z.iter().zip(&self.free) {
             self.u[j] = -zq;
         }
@@ -498,7 +508,7 @@ impl ActiveSet {
         for (zq, &j) in self.z.iter_mut().zip(&self.free) {
             *zq = -self.g[j];
         }
-        cholesky::forward(&self.l, n, nf, &mut self.z);
+        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z);
         for c in 0..nr {
             let i = self.rows_w[c];
             let b = if self.row[i] == Active::Upper {
@@ -509,13 +519,13 @@ impl ActiveSet {
             let r2 = b - dot(&self.a[i * n..i * n + n], &self.u);
             self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]) - r2;
         }
-        cholesky::forward(&self.ls, self.cap, nr, &mut self.e);
-        cholesky::backward(&self.ls, self.cap, nr, &mut self.e);
+        cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
+        cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
         for c in 0..nr {
             axpy(-self.e[c], &self.v[c * n..c * n + nf], &mut self.z[..nf]);
             self.lam[n + self.rows_w[c]] += self.e[c];
         }
-        cholesky::backward(&self.l, n, nf, &mut self.z);
+        cholesky::backward(&self.l, n, &self.l_inv, nf, &mut self.z);
         for (zq, &j) in self.z.iter().zip(&self.free) {
             self.u[j] += zq;
         }
@@ -546,7 +556,7 @@ impl ActiveSet {
             for i in pos..nf {
                 let row = &self.l[i * n..i * n + i + 1];
                 let s = dot(&row[pos..i], &z[pos..i]);
-                z[i] = (z[i] - s) / row[i];
+                z[i] = (z[i] - s) * self.l_inv[i];
             }
             let gg = dot(z, z);
             let d = self.project();
@@ -569,13 +579,16 @@ impl ActiveSet {
             }
         }
         cholesky::delete(&mut self.l, n, nf, pos, Some((&mut self.v, n, nr)));
+        cholesky::reciprocals(&self.l, n, pos, nf - 1, &mut self.l_inv);
         self.free.remove(pos);
         self.bound[j] = side;
         if nr > 0 {
             for c in 0..nr {
                 self.w[c] = self.v[c * n + nf - 1];
             }
-            if !cholesky::rank1_downdate(&mut self.ls, self.cap, nr, &mut self.w) {
+            if cholesky::rank1_downdate(&mut self.ls, self.cap, nr, &mut self.w) {
+                cholesky::reciprocals(&self.ls, self.cap, 0, nr, &mut self.ls_inv);
+            } else {
                 // Borderline dependence that passed the test: refactor the rows.
                 self.rebuild_rows();
             }
@@ -640,7 +653,7 @@ impl ActiveSet {
         for (zq, &q) in self.z.iter_mut().zip(&self.free) {
             *zq = p_j[q];
         }
-        cholesky::forward(&self.l, n, nf, &mut self.z);
+        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z);
         let d = p_j[j] - dot(&self.z[..nf], &self.z[..nf]);
         if !(d > 0.0 && d.is_finite()) {
             return false;
@@ -648,6 +661,7 @@ impl ActiveSet {
         let djj = d.sqrt();
         self.l[nf * n..nf * n + nf].copy_from_slice(&self.z[..nf]);
         self.l[nf * n + nf] = djj;
+        self.l_inv[nf] = 1.0 / djj;
         if nr > 0 {
             for c in 0..nr {
                 let a_cj = self.a[self.rows_w[c] * n + j];
@@ -656,6 +670,7 @@ impl ActiveSet {
                 self.w[c] = wc;
             }
             cholesky::rank1_update(&mut self.ls, self.cap, nr, &mut self.w);
+            cholesky::reciprocals(&self.ls, self.cap, 0, nr, &mut self.ls_inv);
         }
         self.free.push(j);
         self.bound[j] = Active::Inactive;
@@ -669,6 +684,7 @@ impl ActiveSet {
         let nr = self.rows_w.len();
         self.v.copy_within((c + 1) * n..nr * n, c * n);
         cholesky::delete(&mut self.ls, self.cap, nr, c, None);
+        cholesky::reciprocals(&self.ls, self.cap, c, nr - 1, &mut self.ls_inv);
         let i = self.rows_w.remove(c);
         self.row[i] = Active::Inactive;
         self.lam[n + i] = 0.0;
@@ -883,34 +899,55 @@ impl ActiveSet {
             self.eqp(qp);
         }
         self.accept_star();
-        self.refine(qp);
+        // Iterative refinement (with rows) is lazy: once the accepted
+        // subproblem looks optimal, or before a dependent entering constraint
+        // is declared unsatisfiable; both checks are then repeated.
+        let mut refined = false;
         loop {
             if *iterations >= max {
                 return Status::IterationLimit;
             }
             let Some((k, side, sgn)) = self.most_violated(qp) else {
+                if !refined && !self.rows_w.is_empty() {
+                    self.refine(qp);
+                    refined = true;
+                    continue;
+                }
                 return Status::Optimal;
             };
             self.lam[k] = 0.0;
             // Add k, stepping along null directions while it is dependent.
+            let mut ray_steps = 0;
+            let mut recheck = false;
             loop {
                 match self.add(k, side, sgn) {
                     Err(()) => return Status::NumericalFailure,
                     Ok(Add::Added) => break,
                     Ok(Add::Dependent) => {
                         let Some((i, alpha)) = self.blocking_ray() else {
+                            if ray_steps == 0 && !refined && !self.rows_w.is_empty() {
+                                recheck = true;
+                                break;
+                            }
                             return Status::Infeasible;
                         };
                         self.step_along_ray(alpha, k);
                         if !self.remove(i) {
                             return Status::NumericalFailure;
                         }
+                        ray_steps += 1;
                         *iterations += 1;
                         if *iterations >= max {
                             return Status::IterationLimit;
                         }
                     }
                 }
+            }
+            if recheck {
+                self.lam[k] = 0.0;
+                self.refine(qp);
+                refined = true;
+                continue;
             }
             *iterations += 1;
             // Walk toward the subproblem's multipliers, dropping blockers.
@@ -919,7 +956,7 @@ impl ActiveSet {
                 match self.blocking() {
                     None => {
                         self.accept_star();
-                        self.refine(qp);
+                        refined = false;
                         break;
                     }
                     Some((i, alpha)) => {
@@ -965,7 +1002,29 @@ impl ActiveSet {
                 self.lam[n + i]
             };
         }
-        sol.objective = objective(&self.p, qp.f().as_slice(), &self.u);
+        sol.objective = if status == Status::Optimal {
+            // At a stationary point u'Pu = -(f'u + y'u + mu'A u) with A u = b on
+            // the active rows: no n^2 product needed. (Non-finite u or
+            // multipliers make it non-finite, which the caller checks.)
+            let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
+            let mut yb = 0.0;
+            for j in 0..n {
+                if self.bound[j] != Active::Inactive {
+                    yb += self.lam[j] * self.u[j];
+                }
+            }
+            for &i in &self.rows_w {
+                let b = if self.row[i] == Active::Upper {
+                    upper_a[i]
+                } else {
+                    lower_a[i]
+                };
+                yb += self.lam[n + i] * b;
+            }
+            0.5 * (dot(qp.f().as_slice(), &self.u) - yb)
+        } else {
+            objective(&self.p, qp.f().as_slice(), &self.u)
+        };
         sol.status = status;
         sol.iterations = iterations;
         sol.rows_ignored = false;
@@ -1044,8 +1103,10 @@ impl InputSolver for ActiveSet {
         self.free = Vec::with_capacity(n);
         self.rows_w = Vec::with_capacity(cap);
         self.l = vec![0.0; n * n];
+        self.l_inv = vec![0.0; n];
         self.v = vec![0.0; n * cap.max(1)];
         self.ls = vec![0.0; cap * cap];
+        self.ls_inv = vec![0.0; cap];
         self.u = vec![0.0; n];
         self.lam = vec![0.0; n + cap];
         self.lam_star = vec![0.0; n + cap];
@@ -1067,7 +1128,12 @@ impl InputSolver for ActiveSet {
         let mut iterations = 0;
         let status = self.run(qp, &mut iterations);
         self.write_solution(qp, solution, status, iterations);
-        if status == Status::NumericalFailure || !all_finite(solution) {
+        let finite = if status == Status::Optimal {
+            solution.objective.is_finite()
+        } else {
+            all_finite(solution)
+        };
+        if status == Status::NumericalFailure || !finite {
             solution.status = Status::NumericalFailure;
             self.cold = true;
             self.factor_valid = false;

@@ -30,6 +30,31 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     (s[0] + s[1]) + (s[2] + s[3]) + tail
 }
 
+/// Bitwise equality of two slices of the same length, without early exit so
+/// that it vectorizes (a scalar float compare of 81 entries cost more than
+/// the rest of an f-only solve). `-0.0` and `0.0` differ, which is harmless
+/// for its use: detecting an unchanged `P` to skip a factorization.
+#[inline]
+pub fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut acc = [0u64; 4];
+    let (a4, a1) = a.split_at(a.len() & !3);
+    let (b4, b1) = b.split_at(a4.len());
+    for (x, y) in a4.chunks_exact(4).zip(b4.chunks_exact(4)) {
+        acc[0] |= x[0].to_bits() ^ y[0].to_bits();
+        acc[1] |= x[1].to_bits() ^ y[1].to_bits();
+        acc[2] |= x[2].to_bits() ^ y[2].to_bits();
+        acc[3] |= x[3].to_bits() ^ y[3].to_bits();
+    }
+    let tail = a1
+        .iter()
+        .zip(b1)
+        .fold(0u64, |t, (x, y)| t | (x.to_bits() ^ y.to_bits()));
+    (acc[0] | acc[1] | acc[2] | acc[3] | tail) == 0
+}
+
 /// `y += alpha x` over the common length.
 #[inline]
 pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
@@ -38,78 +63,97 @@ pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
     }
 }
 
-/// Factors the symmetric `n x n` matrix `p` (column-major, only the lower
-/// triangle is read through the upper one by symmetry) into `l` (leading
-/// dimension `n`). Returns `false` if a pivot is not positive or not finite,
-/// i.e. `p` is not numerically positive definite.
-pub fn factor(p: &[f64], n: usize, l: &mut [f64]) -> bool {
+/// Factors the symmetric `n x n` matrix `p` (column-major; by symmetry its
+/// columns are read as rows) into `l` (leading dimension `n`) and the
+/// reciprocals of the diagonal into `dinv`. Returns `false` if a pivot is not
+/// positive or not finite, i.e. `p` is not numerically positive definite.
+pub fn factor(p: &[f64], n: usize, l: &mut [f64], dinv: &mut [f64]) -> bool {
     for i in 0..n {
         // Column i of P equals row i by symmetry: contiguous.
         let p_row = &p[i * n..i * n + n];
         let (done, rest) = l.split_at_mut(i * n);
         let row = &mut rest[..=i];
         for j in 0..i {
-            let lj = &done[j * n..j * n + j + 1];
-            let s = p_row[j] - dot(&row[..j], &lj[..j]);
-            row[j] = s / lj[j];
+            let lj = &done[j * n..j * n + j];
+            let s = p_row[j] - dot(&row[..j], lj);
+            row[j] = s * dinv[j];
         }
         let d = p_row[i] - dot(&row[..i], &row[..i]);
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
-        row[i] = d.sqrt();
+        let r = d.sqrt();
+        row[i] = r;
+        dinv[i] = 1.0 / r;
     }
     true
 }
 
 /// Factors the principal submatrix `P[idx, idx]` of the symmetric column-major
-/// `n x n` matrix `p` into `l` (leading dimension `ld`, dimension `idx.len()`).
-/// Returns `false` if it is not numerically positive definite.
-pub fn factor_gathered(p: &[f64], n: usize, idx: &[usize], l: &mut [f64], ld: usize) -> bool {
+/// `n x n` matrix `p` into `l` (leading dimension `ld`, dimension
+/// `idx.len()`) and `dinv`. Returns `false` if it is not numerically positive
+/// definite.
+pub fn factor_gathered(
+    p: &[f64],
+    n: usize,
+    idx: &[usize],
+    l: &mut [f64],
+    ld: usize,
+    dinv: &mut [f64],
+) -> bool {
     for (i, &gi) in idx.iter().enumerate() {
         let p_col = &p[gi * n..gi * n + n];
         let (done, rest) = l.split_at_mut(i * ld);
         let row = &mut rest[..=i];
         for (j, &gj) in idx[..i].iter().enumerate() {
-            let lj = &done[j * ld..j * ld + j + 1];
-            let s = p_col[gj] - dot(&row[..j], &lj[..j]);
-            row[j] = s / lj[j];
+            let lj = &done[j * ld..j * ld + j];
+            let s = p_col[gj] - dot(&row[..j], lj);
+            row[j] = s * dinv[j];
         }
         let d = p_col[gi] - dot(&row[..i], &row[..i]);
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
-        row[i] = d.sqrt();
+        let r = d.sqrt();
+        row[i] = r;
+        dinv[i] = 1.0 / r;
     }
     true
 }
 
-/// `x <- L^{-1} x` for the leading `k` entries of `x`.
-#[inline]
-pub fn forward(l: &[f64], ld: usize, k: usize, x: &mut [f64]) {
-    for i in 0..k {
-        let row = &l[i * ld..i * ld + i + 1];
-        let (head, tail) = x.split_at_mut(i);
-        tail[0] = (tail[0] - dot(&row[..i], head)) / row[i];
+/// `dinv[i] = 1 / L[i][i]` for `i` in `from..k` (after an update of `L`).
+pub fn reciprocals(l: &[f64], ld: usize, from: usize, k: usize, dinv: &mut [f64]) {
+    for i in from..k {
+        dinv[i] = 1.0 / l[i * ld + i];
     }
 }
 
-/// `x <- L^{-T} x` for the leading `k` entries of `x`.
+/// `x <- L^{-1} x` for the leading `k` entries of `x` (`dinv`: reciprocal diagonal).
 #[inline]
-pub fn backward(l: &[f64], ld: usize, k: usize, x: &mut [f64]) {
-    for i in (0..k).rev() {
-        let row = &l[i * ld..i * ld + i + 1];
+pub fn forward(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
+    for i in 0..k {
+        let row = &l[i * ld..i * ld + i];
         let (head, tail) = x.split_at_mut(i);
-        let xi = tail[0] / row[i];
+        tail[0] = (tail[0] - dot(row, head)) * dinv[i];
+    }
+}
+
+/// `x <- L^{-T} x` for the leading `k` entries of `x` (`dinv`: reciprocal diagonal).
+#[inline]
+pub fn backward(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
+    for i in (0..k).rev() {
+        let row = &l[i * ld..i * ld + i];
+        let (head, tail) = x.split_at_mut(i);
+        let xi = tail[0] * dinv[i];
         tail[0] = xi;
-        axpy(-xi, &row[..i], head);
+        axpy(-xi, row, head);
     }
 }
 
 /// `x <- (L L')^{-1} x` with a factor of dimension `n`, leading dimension `n`.
-pub fn solve(l: &[f64], n: usize, x: &mut [f64]) {
-    forward(l, n, n, x);
-    backward(l, n, n, x);
+pub fn solve(l: &[f64], dinv: &[f64], n: usize, x: &mut [f64]) {
+    forward(l, n, dinv, n, x);
+    backward(l, n, dinv, n, x);
 }
 
 /// Removes index `p` from the factored matrix `S = L L'` (dimension `k`),
@@ -244,14 +288,15 @@ mod tests {
         let n = 7;
         let p = spd(n, 3);
         let mut l = vec![0.0; n * n];
-        assert!(factor(&p, n, &mut l));
+        let mut dinv = vec![0.0; n];
+        assert!(factor(&p, n, &mut l, &mut dinv));
         let s = reconstruct(&l, n, n);
         for (a, b) in s.iter().zip(&p) {
             assert!((a - b).abs() < 1e-12);
         }
         let rhs: Vec<f64> = (0..n).map(|i| i as f64 - 2.0).collect();
         let mut x = rhs.clone();
-        solve(&l, n, &mut x);
+        solve(&l, &dinv, n, &mut x);
         for i in 0..n {
             let r: f64 = (0..n).map(|j| p[j * n + i] * x[j]).sum();
             assert!((r - rhs[i]).abs() < 1e-10);
@@ -259,7 +304,7 @@ mod tests {
         // Delete index 2 and compare with a fresh factor of the submatrix.
         let idx: Vec<usize> = (0..n).filter(|&i| i != 2).collect();
         let mut l2 = vec![0.0; n * n];
-        assert!(factor_gathered(&p, n, &idx, &mut l2, n));
+        assert!(factor_gathered(&p, n, &idx, &mut l2, n, &mut dinv.clone()));
         let mut l1 = l.clone();
         delete(&mut l1, n, n, 2, None);
         let a = reconstruct(&l1, n, n - 1);
@@ -278,6 +323,6 @@ mod tests {
         // Not positive definite.
         let mut bad = p.clone();
         bad[0] = -1.0;
-        assert!(!factor(&bad, n, &mut l));
+        assert!(!factor(&bad, n, &mut l, &mut dinv));
     }
 }

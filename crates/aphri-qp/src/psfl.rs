@@ -38,6 +38,7 @@ pub struct Psfl {
     n: usize,
     p: Vec<f64>,
     l: Vec<f64>,
+    dinv: Vec<f64>,
     x: Vec<f64>,
     factored: bool,
 }
@@ -58,6 +59,7 @@ impl InputSolver for Psfl {
         self.n = n;
         self.p = vec![0.0; n * n];
         self.l = vec![0.0; n * n];
+        self.dinv = vec![0.0; n];
         self.x = vec![0.0; n];
         self.factored = false;
         Ok(())
@@ -74,9 +76,9 @@ impl InputSolver for Psfl {
         }
         check_solution(sol, n, qp.m())?;
         let p = qp.p().as_slice();
-        if !self.factored || p != &self.p[..] {
+        if !self.factored || !cholesky::same_bits(p, &self.p) {
             self.p.copy_from_slice(p);
-            self.factored = cholesky::factor(&self.p, n, &mut self.l);
+            self.factored = cholesky::factor(&self.p, n, &mut self.l, &mut self.dinv);
         }
         sol.y_rows.fill(0.0);
         sol.rows_active.fill(Active::Inactive);
@@ -90,7 +92,7 @@ impl InputSolver for Psfl {
         for (x, fi) in self.x.iter_mut().zip(f) {
             *x = -fi;
         }
-        cholesky::solve(&self.l, n, &mut self.x);
+        cholesky::solve(&self.l, &self.dinv, n, &mut self.x);
         let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
         let mut clipped = false;
         for j in 0..n {
