@@ -94,6 +94,10 @@ impl ActiveSetSettings {
     }
 }
 
+/// Active rows off by more than this (relative to `|b| + sum |a_j u_j|`)
+/// trigger a step of iterative refinement.
+const REFINE_TOL: f64 = 1e-13;
+
 /// Outcome of trying to add a constraint to the working set.
 enum Add {
     /// Added; the factors are updated.
@@ -217,26 +221,31 @@ impl ActiveSet {
             self.factor_valid = false;
         }
         let m = qp.m();
-        let a = qp.a();
+        let ld = qp.row_capacity();
+        let a = qp.a_storage();
         let mut a_same = self.cache_valid && m == self.m;
-        if a_same {
-            'cmp: for i in 0..m {
-                let cached = &self.a[i * n..i * n + n];
-                for (j, &c) in cached.iter().enumerate() {
-                    if a[(i, j)] != c {
-                        a_same = false;
-                        break 'cmp;
-                    }
+        if a_same && m > 0 {
+            let mut diff = 0u64;
+            for (j, col) in a.chunks_exact(ld).enumerate() {
+                for (i, x) in col[..m].iter().enumerate() {
+                    diff |= x.to_bits() ^ self.a[i * n + j].to_bits();
                 }
             }
+            a_same = diff == 0;
         }
         if !a_same {
-            for i in 0..m {
-                let cached = &mut self.a[i * n..i * n + n];
-                for (j, c) in cached.iter_mut().enumerate() {
-                    *c = a[(i, j)];
+            for (j, col) in a
+                .chunks_exact(ld.max(1))
+                .enumerate()
+                .take(if m > 0 { n } else { 0 })
+            {
+                for (i, x) in col[..m].iter().enumerate() {
+                    self.a[i * n + j] = *x;
                 }
-                self.a_norm[i] = dot(cached, cached).sqrt();
+            }
+            for i in 0..m {
+                let row = &self.a[i * n..i * n + n];
+                self.a_norm[i] = dot(row, row).sqrt();
             }
             self.m = m;
             self.factor_valid = false;
@@ -497,6 +506,29 @@ impl ActiveSet {
         }
         let f = qp.f().as_slice();
         let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
+        // The computed (u, mu) satisfy stationarity to rounding (u comes from
+        // a backward-stable solve); the range-space error shows in the rows.
+        // Refine only if some active row is off by more than rounding.
+        let mut needed = false;
+        for c in 0..nr {
+            let i = self.rows_w[c];
+            let b = if self.row[i] == Active::Upper {
+                upper_a[i]
+            } else {
+                lower_a[i]
+            };
+            let a_i = &self.a[i * n..i * n + n];
+            let (ax, mag) = a_i
+                .iter()
+                .zip(&self.u)
+                .fold((0.0, 0.0), |(s, m), (x, y)| (s + x * y, m + (x * y).abs()));
+            let r2 = b - ax;
+            self.t2[c] = r2;
+            needed |= r2.abs() > REFINE_TOL * (b.abs() + mag);
+        }
+        if !needed {
+            return;
+        }
         self.g.copy_from_slice(f);
         for j in 0..n {
             axpy(self.u[j], &self.p[j * n..j * n + n], &mut self.g);
@@ -510,14 +542,7 @@ impl ActiveSet {
         }
         cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z);
         for c in 0..nr {
-            let i = self.rows_w[c];
-            let b = if self.row[i] == Active::Upper {
-                upper_a[i]
-            } else {
-                lower_a[i]
-            };
-            let r2 = b - dot(&self.a[i * n..i * n + n], &self.u);
-            self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]) - r2;
+            self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]) - self.t2[c];
         }
         cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
         cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);

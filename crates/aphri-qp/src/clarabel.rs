@@ -48,9 +48,11 @@ pub struct ClarabelSettings {
     pub tol_feas: f64,
     /// KT-ratio tolerance (default 1e-8).
     pub tol_ktratio: f64,
-    /// Ruiz equilibration of the data at set-up (default false: with it,
-    /// ill-conditioned and fully fixed problems stalled more often, and the
-    /// scaling computed at set-up goes stale as `P` changes).
+    /// Ruiz equilibration of the data in the primary solver (default true,
+    /// Clarabel's default). When a solve misses `kkt_tol` even at
+    /// `retry_tol`, a second solver with the opposite setting is tried: some
+    /// ill-conditioned or fully fixed problems stall with equilibration,
+    /// some benign ones without it.
     pub equilibrate: bool,
     /// A bound is reported active when `u` is within
     /// `active_tol * (1 + |bound|)` of it (default 1e-7).
@@ -71,7 +73,7 @@ impl Default for ClarabelSettings {
             tol_gap_rel: 1e-10,
             tol_feas: 1e-10,
             tol_ktratio: 1e-8,
-            equilibrate: false,
+            equilibrate: true,
             active_tol: 1e-7,
             kkt_tol: 1e-9,
             retry_tol: 1e-12,
@@ -168,7 +170,13 @@ pub struct Clarabel {
     q: Vec<f64>,
     ws: KktWorkspace,
     backup: Solution,
-    solver: Option<DefaultSolver<f64>>,
+    /// `[primary, fallback]`: built with equilibration on and off (the
+    /// primary as configured); the fallback is built only when needed.
+    solvers: [Option<DefaultSolver<f64>>; 2],
+    /// Whether each solver holds the current problem's data.
+    current: [bool; 2],
+    /// Which solver produced the last result.
+    last: usize,
 }
 
 impl std::fmt::Debug for Clarabel {
@@ -203,13 +211,15 @@ impl Clarabel {
             q: Vec::new(),
             ws: KktWorkspace::default(),
             backup: Solution::new(0, 0),
-            solver: None,
+            solvers: [None, None],
+            current: [false; 2],
+            last: 0,
         }
     }
 
     /// Clarabel's own status of the last solve (for diagnostics).
     pub fn raw_status(&self) -> Option<String> {
-        self.solver
+        self.solvers[self.last]
             .as_ref()
             .map(|s| format!("{:?}", s.solution.status))
     }
@@ -217,7 +227,7 @@ impl Clarabel {
     /// The structure of `qp` as seen by Clarabel.
     fn structure_matches(&self, qp: &InputQp) -> bool {
         let n = self.n;
-        if self.solver.is_none() || self.key.len() != n + qp.m() {
+        if self.solvers[0].is_none() || self.key.len() != n + qp.m() {
             return false;
         }
         let (lo, hi) = (qp.lower(), qp.upper());
@@ -316,11 +326,8 @@ impl Clarabel {
         }
     }
 
-    fn build(&mut self, qp: &InputQp) -> Result<(), QpError> {
-        self.layout(qp);
-        self.fill_p(qp);
-        self.fill_a(qp);
-        self.fill_b(qp);
+    /// Builds solver `which` (0 primary, 1 fallback) for the data filled in.
+    fn build(&mut self, qp: &InputQp, which: usize) -> Result<(), QpError> {
         let n = self.n;
         let mut p_colptr = vec![0];
         let mut p_rowval = Vec::with_capacity(self.p_vals.len());
@@ -338,28 +345,26 @@ impl Clarabel {
         if self.rows.len() > self.n_zero {
             cones.push(NonnegativeConeT(self.rows.len() - self.n_zero));
         }
-        let solver = DefaultSolver::new(
-            &p,
-            qp.f().as_slice(),
-            &a,
-            &self.b,
-            &cones,
-            self.settings.to_clarabel(),
-        )
-        .map_err(|e| QpError::Backend {
-            solver: "clarabel",
-            reason: e.to_string(),
-        })?;
-        self.solver = Some(solver);
+        let mut settings = self.settings.to_clarabel();
+        if which == 1 {
+            settings.equilibrate_enable = !settings.equilibrate_enable;
+        }
+        let solver = DefaultSolver::new(&p, qp.f().as_slice(), &a, &self.b, &cones, settings)
+            .map_err(|e| QpError::Backend {
+                solver: "clarabel",
+                reason: e.to_string(),
+            })?;
+        self.solvers[which] = Some(solver);
+        self.current[which] = true;
         Ok(())
     }
 
     /// Copies Clarabel's last result into `sol`; returns the mapped status
     /// (`Optimal` or `NumericalFailure` for Clarabel's solved and almost
     /// solved, judged afterwards by the KKT check).
-    fn read_result(&self, qp: &InputQp, sol: &mut Solution) -> Status {
+    fn read_result(&self, qp: &InputQp, sol: &mut Solution, which: usize) -> Status {
         let n = self.n;
-        let Some(solver) = self.solver.as_ref() else {
+        let Some(solver) = self.solvers[which].as_ref() else {
             return Status::NumericalFailure;
         };
         let res = &solver.solution;
@@ -417,16 +422,14 @@ impl Clarabel {
         status
     }
 
-    fn update(&mut self, qp: &InputQp) -> Result<(), QpError> {
-        self.fill_p(qp);
-        self.fill_a(qp);
-        self.fill_b(qp);
+    /// Refreshes solver `which` with the data filled in (`P`, `q`, `A`, `b`).
+    fn update(&mut self, qp: &InputQp, which: usize) -> Result<(), QpError> {
         let backend =
             |e: ::clarabel::solver::implementations::default::DataUpdateError| QpError::Backend {
                 solver: "clarabel",
                 reason: e.to_string(),
             };
-        if let Some(s) = self.solver.as_mut() {
+        if let Some(s) = self.solvers[which].as_mut() {
             s.update_P(&self.p_vals).map_err(backend)?;
             self.q.clear();
             self.q.extend_from_slice(qp.f().as_slice());
@@ -436,7 +439,46 @@ impl Clarabel {
                 s.update_b(&self.b).map_err(backend)?;
             }
         }
+        self.current[which] = true;
         Ok(())
+    }
+
+    /// Solves with solver `which` (built or refreshed as needed), at the
+    /// retry tolerance if `tight`; reads the result into `sol` and returns
+    /// Clarabel's mapped status and the scaled KKT residual.
+    fn attempt(
+        &mut self,
+        qp: &InputQp,
+        sol: &mut Solution,
+        which: usize,
+        tight: bool,
+    ) -> Result<(Status, f64), QpError> {
+        if self.solvers[which].is_none() {
+            self.build(qp, which)?;
+        } else if !self.current[which] {
+            self.update(qp, which)?;
+        }
+        let mut retry = self.settings.clone();
+        retry.equilibrate = self.settings.equilibrate != (which == 1);
+        if tight {
+            retry.tol_gap_abs = self.settings.retry_tol;
+            retry.tol_gap_rel = self.settings.retry_tol;
+            retry.tol_feas = self.settings.retry_tol;
+        }
+        if let Some(solver) = self.solvers[which].as_mut() {
+            let changed = tight && solver.update_settings(retry.to_clarabel()).is_ok();
+            solver.solve();
+            if changed {
+                retry.tol_gap_abs = self.settings.tol_gap_abs;
+                retry.tol_gap_rel = self.settings.tol_gap_rel;
+                retry.tol_feas = self.settings.tol_feas;
+                let _ = solver.update_settings(retry.to_clarabel());
+            }
+        }
+        self.last = which;
+        let status = self.read_result(qp, sol, which);
+        let r = kkt_residual_with(qp, sol, &mut self.ws).max();
+        Ok((status, if r.is_nan() { f64::INFINITY } else { r }))
     }
 }
 
@@ -461,7 +503,8 @@ impl InputSolver for Clarabel {
         self.settings.validate()?;
         self.n = n;
         self.cap = row_capacity;
-        self.solver = None;
+        self.solvers = [None, None];
+        self.current = [false; 2];
         self.key.clear();
         self.ws = KktWorkspace::new(n, row_capacity);
         self.backup = Solution::new(n, row_capacity);
@@ -484,55 +527,48 @@ impl InputSolver for Clarabel {
             });
         }
         check_solution(sol, n, qp.m())?;
-        if self.structure_matches(qp) {
-            self.update(qp)?;
-        } else {
-            self.build(qp)?;
+        if !self.structure_matches(qp) {
+            self.layout(qp);
+            self.solvers = [None, None];
         }
-        let Some(solver) = self.solver.as_mut() else {
-            return Err(QpError::Backend {
-                solver: "clarabel",
-                reason: "not built".to_string(),
-            });
-        };
-        solver.solve();
-        let mut status = self.read_result(qp, sol);
-        if status == Status::Optimal || status == Status::NumericalFailure {
-            // Accept only what passes our own unscaled KKT check; otherwise
-            // retry once with the tighter tolerances and keep the better one.
-            let r1 = kkt_residual_with(qp, sol, &mut self.ws).max();
-            let iterations = sol.iterations;
-            status = if r1 <= self.settings.kkt_tol {
-                Status::Optimal
-            } else if let Some(solver) = self.solver.as_mut() {
-                let tight = self.settings.retry_tol;
-                let mut retry = self.settings.clone();
-                retry.tol_gap_abs = tight;
-                retry.tol_gap_rel = tight;
-                retry.tol_feas = tight;
-                let base = self.settings.to_clarabel();
-                let changed = solver.update_settings(retry.to_clarabel()).is_ok();
-                solver.solve();
-                if changed {
-                    let _ = solver.update_settings(base);
+        self.fill_p(qp);
+        self.fill_a(qp);
+        self.fill_b(qp);
+        self.current = [false; 2];
+        // Accept only what passes our own unscaled KKT check. Otherwise try
+        // again at the tighter tolerance, then with the other equilibration
+        // setting (each helps on problems where the other stalls), and keep
+        // the best answer.
+        let kkt_tol = self.settings.kkt_tol;
+        let mut iterations = 0;
+        let mut best: Option<(Status, f64)> = None;
+        let mut infeasible = false;
+        for (which, tight) in [(0, false), (0, true), (1, false)] {
+            let (status, r) = self.attempt(qp, sol, which, tight)?;
+            iterations += sol.iterations;
+            if status == Status::Infeasible {
+                infeasible = true;
+                if which == 0 && !tight {
+                    break;
                 }
+            }
+            let ok = status == Status::Optimal && r <= kkt_tol;
+            if best.is_none_or(|(_, rb)| r < rb) {
                 self.backup.clone_from(sol);
-                let _ = self.read_result(qp, sol);
-                let r2 = kkt_residual_with(qp, sol, &mut self.ws).max();
-                if r2 > r1 {
-                    sol.clone_from(&self.backup);
-                }
-                sol.iterations += iterations;
-                if r1.min(r2) <= self.settings.kkt_tol {
-                    Status::Optimal
-                } else {
-                    Status::NumericalFailure
-                }
-            } else {
-                Status::NumericalFailure
-            };
+                best = Some((status, r));
+            }
+            if ok {
+                break;
+            }
         }
-        sol.status = status;
+        sol.clone_from(&self.backup);
+        sol.iterations = iterations;
+        sol.status = match best {
+            Some((Status::Optimal, r)) if r <= kkt_tol => Status::Optimal,
+            _ if infeasible => Status::Infeasible,
+            Some((Status::IterationLimit, _)) => Status::IterationLimit,
+            _ => Status::NumericalFailure,
+        };
         Ok(())
     }
 

@@ -114,6 +114,13 @@ impl InputQp {
         self.a.rows(0, self.m)
     }
 
+    /// The whole row buffer, column-major with leading dimension
+    /// `row_capacity` (rows `0..m` in use), for allocation- and
+    /// bounds-check-free copies by the solvers.
+    pub(crate) fn a_storage(&self) -> &[f64] {
+        self.a.as_slice()
+    }
+
     /// Lower row bounds in use, length `m`.
     pub fn lower_a(&self) -> &[f64] {
         &self.lower_a.as_slice()[..self.m]
