@@ -508,3 +508,32 @@ fn solver_names_settings_and_selection() {
     assert_eq!(c.kind(), None);
     assert_eq!(c.name(), "clarabel");
 }
+
+#[test]
+fn problem_capacity_may_exceed_the_solver_capacity() {
+    // An InputQp made with room for 5 rows but holding 2, solved by solvers
+    // set up for exactly 2 rows; then the rows change and shrink.
+    let mut rng = Rng(29);
+    let n = 4;
+    let p = spd(&mut rng, n, 10.0, 1.0);
+    let mut qp = InputQp::with_capacity(n, 5);
+    qp.set_objective(p.as_view(), &[1.0, -2.0, 0.5, 3.0])
+        .unwrap();
+    qp.set_bounds(&[-1.0; 4], &[1.0; 4]).unwrap();
+    let a = DMatrix::from_fn(2, n, |_, _| rng.normal());
+    qp.set_rows(a.as_view(), &[-0.1, -0.2], &[0.1, 0.2])
+        .unwrap();
+    for kind in [SolverKind::ActiveSet, SolverKind::Clarabel] {
+        let mut s = Solver::with_setup(kind, &SolverSettings::default(), n, 2).unwrap();
+        let mut sol = Solution::new(n, 2);
+        s.solve(&qp, &mut sol).unwrap();
+        assert_kkt(kind.name(), &qp, &sol, 1e-8);
+        let mut q2 = qp.clone();
+        q2.set_rows(a.rows(0, 1), &[-0.05], &[0.05]).unwrap();
+        s.solve(&q2, &mut sol).unwrap();
+        assert_kkt(kind.name(), &q2, &sol, 1e-8);
+        q2.clear_rows();
+        s.solve(&q2, &mut sol).unwrap();
+        assert_kkt(kind.name(), &q2, &sol, 1e-8);
+    }
+}

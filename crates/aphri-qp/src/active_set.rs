@@ -115,6 +115,7 @@ pub struct ActiveSet {
     /// Cached `P` (column-major) and rows (row-major, `m x n`) of the last solve.
     p: Vec<f64>,
     a: Vec<f64>,
+    a_cm: Vec<f64>,
     a_norm: Vec<f64>,
     m: usize,
     cache_valid: bool,
@@ -159,6 +160,7 @@ impl ActiveSet {
             cap: 0,
             p: Vec::new(),
             a: Vec::new(),
+            a_cm: Vec::new(),
             a_norm: Vec::new(),
             m: 0,
             cache_valid: false,
@@ -225,22 +227,21 @@ impl ActiveSet {
         let a = qp.a_storage();
         let mut a_same = self.cache_valid && m == self.m;
         if a_same && m > 0 {
-            let mut diff = 0u64;
-            for (j, col) in a.chunks_exact(ld).enumerate() {
-                for (i, x) in col[..m].iter().enumerate() {
-                    diff |= x.to_bits() ^ self.a[i * n + j].to_bits();
-                }
-            }
-            a_same = diff == 0;
+            // Column by column (contiguous in both), stopping at a change.
+            let cap = self.cap;
+            a_same = (0..n).all(|j| {
+                cholesky::same_bits(&a[j * ld..j * ld + m], &self.a_cm[j * cap..j * cap + m])
+            });
         }
         if !a_same {
-            for (j, col) in a
-                .chunks_exact(ld.max(1))
-                .enumerate()
-                .take(if m > 0 { n } else { 0 })
-            {
-                for (i, x) in col[..m].iter().enumerate() {
-                    self.a[i * n + j] = *x;
+            if m > 0 {
+                let cap = self.cap;
+                for (j, col) in a.chunks_exact(ld).enumerate() {
+                    let col = &col[..m];
+                    self.a_cm[j * cap..j * cap + m].copy_from_slice(col);
+                    for (i, x) in col.iter().enumerate() {
+                        self.a[i * n + j] = *x;
+                    }
                 }
             }
             for i in 0..m {
@@ -497,12 +498,12 @@ impl ActiveSet {
     /// rows only; the range-space solve loses accuracy when `P` is ill
     /// conditioned): solves the KKT system again for its residual and
     /// corrects `u`, the row multipliers in `lam` and the bound multipliers.
-    fn refine(&mut self, qp: &InputQp) {
+    fn refine(&mut self, qp: &InputQp) -> bool {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
         if nr == 0 {
-            return;
+            return false;
         }
         let f = qp.f().as_slice();
         let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
@@ -527,7 +528,7 @@ impl ActiveSet {
             needed |= r2.abs() > REFINE_TOL * (b.abs() + mag);
         }
         if !needed {
-            return;
+            return false;
         }
         self.g.copy_from_slice(f);
         for j in 0..n {
@@ -564,6 +565,7 @@ impl ActiveSet {
                 self.lam[j] = -grad;
             }
         }
+        true
     }
 
     /// Tries to fix variable `j` at `side`; `sgn` is the sign its multiplier
@@ -933,8 +935,7 @@ impl ActiveSet {
                 return Status::IterationLimit;
             }
             let Some((k, side, sgn)) = self.most_violated(qp) else {
-                if !refined && !self.rows_w.is_empty() {
-                    self.refine(qp);
+                if !refined && self.refine(qp) {
                     refined = true;
                     continue;
                 }
@@ -970,9 +971,11 @@ impl ActiveSet {
             }
             if recheck {
                 self.lam[k] = 0.0;
-                self.refine(qp);
-                refined = true;
-                continue;
+                if self.refine(qp) {
+                    refined = true;
+                    continue;
+                }
+                return Status::Infeasible;
             }
             *iterations += 1;
             // Walk toward the subproblem's multipliers, dropping blockers.
@@ -1118,6 +1121,7 @@ impl InputSolver for ActiveSet {
         self.cap = cap;
         self.p = vec![0.0; n * n];
         self.a = vec![0.0; cap * n];
+        self.a_cm = vec![0.0; cap * n];
         self.a_norm = vec![0.0; cap];
         self.m = 0;
         self.cache_valid = false;
