@@ -44,13 +44,18 @@ fn conform(solver: &mut Solver, qp: &InputQp, reference: &Solution, log_cond: f6
     match solver.kind() {
         Some(SolverKind::ActiveSet) | Some(SolverKind::Clarabel) => {
             assert_kkt(&name, qp, &sol, KKT_TOL);
-            // Equal to 1e-9, or else the active-set objective is the lower
-            // one (on unbounded, ill-conditioned boxes Clarabel's last digits
-            // go first; the active-set method is then the more accurate).
+            // Equal to 1e-9, or else the difference is Clarabel's own
+            // inaccuracy: a higher objective (the active-set answer is the
+            // better one), or a lower one by no more than its infeasibility
+            // allows: by convexity obj(u) >= obj* - sum |y*_i| viol_i(u).
             let d = rel_diff(sol.objective, reference.objective);
+            let slack = dual_weighted_violation(qp, &sol, reference);
             assert!(
-                d <= OBJ_TOL || sol.objective > reference.objective,
-                "{name}: objective {} vs active-set {} ({d:e})",
+                d <= OBJ_TOL
+                    || sol.objective > reference.objective
+                    || reference.objective - sol.objective
+                        <= OBJ_TOL * (1.0 + reference.objective.abs()) + slack,
+                "{name}: objective {} vs active-set {} ({d:e}, slack {slack:e})",
                 sol.objective,
                 reference.objective
             );
@@ -92,6 +97,25 @@ fn conform(solver: &mut Solver, qp: &InputQp, reference: &Solution, log_cond: f6
         }
         _ => unreachable!(),
     }
+}
+
+/// `sum |y_ref| * violation(sol)` over bounds and rows.
+fn dual_weighted_violation(qp: &InputQp, sol: &Solution, reference: &Solution) -> f64 {
+    let mut s = 0.0;
+    for j in 0..qp.n() {
+        let v = (qp.lower()[j] - sol.u[j])
+            .max(sol.u[j] - qp.upper()[j])
+            .max(0.0);
+        s += reference.y_box[j].abs() * v;
+    }
+    let au = qp.a() * &sol.u;
+    for i in 0..qp.m() {
+        let v = (qp.lower_a()[i] - au[i])
+            .max(au[i] - qp.upper_a()[i])
+            .max(0.0);
+        s += reference.y_rows[i].abs() * v;
+    }
+    s
 }
 
 fn shape_strategy(max_rows: usize) -> impl Strategy<Value = (u64, Shape)> {

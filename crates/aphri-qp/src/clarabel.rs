@@ -48,8 +48,9 @@ pub struct ClarabelSettings {
     pub tol_feas: f64,
     /// KT-ratio tolerance (default 1e-8).
     pub tol_ktratio: f64,
-    /// Ruiz equilibration of the data in the primary solver (default true,
-    /// Clarabel's default). When a solve misses `kkt_tol` even at
+    /// Ruiz equilibration of the data in the primary solver (default false:
+    /// on the recorded sequences it needed retries on about half of the
+    /// solves, while without it none did). When a solve misses `kkt_tol` even at
     /// `retry_tol`, a second solver with the opposite setting is tried: some
     /// ill-conditioned or fully fixed problems stall with equilibration,
     /// some benign ones without it.
@@ -73,7 +74,7 @@ impl Default for ClarabelSettings {
             tol_gap_rel: 1e-10,
             tol_feas: 1e-10,
             tol_ktratio: 1e-8,
-            equilibrate: true,
+            equilibrate: false,
             active_tol: 1e-7,
             kkt_tol: 1e-9,
             retry_tol: 1e-12,
