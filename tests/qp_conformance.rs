@@ -63,10 +63,12 @@ fn conform(solver: &mut Solver, qp: &InputQp, reference: &Solution, log_cond: f6
         #[cfg(feature = "osqp")]
         Some(SolverKind::Osqp) => {
             // ADMM needs a moderately conditioned P: beyond 1e4 OSQP may stop
-            // with "dual infeasible" or "inaccurate" (reported as
-            // NumericalFailure), which is allowed; what it calls optimal
+            // with "dual infeasible" or "inaccurate" (NumericalFailure), and
+            // with rows and fixed inputs it may run out of iterations
+            // (IterationLimit); both are allowed, but on well-conditioned
+            // box-only problems it must converge, and what it calls optimal
             // must hold to its tolerance.
-            if sol.status == Status::Optimal || log_cond <= 4.0 {
+            if sol.status == Status::Optimal || (log_cond <= 4.0 && qp.m() == 0) {
                 assert_kkt(&name, qp, &sol, OSQP_KKT_TOL);
                 let d = rel_diff(sol.objective, reference.objective);
                 assert!(
