@@ -11,7 +11,7 @@
 //!   y_B = -(P u + f + A_R' mu)_B,
 //! ```
 //!
-//! with `P_FF = L L'` (Cholesky of the free block), `V = L^{-1} A_RF'` and the
+//! with `P_FF = L L'` (Cholesky of the free block, stored by columns), `V = L^{-1} A_RF'` and the
 //! Schur complement `S = A_RF P_FF^{-1} A_RF' = V'V = Ls Ls'` (range-space
 //! factor). When a bound enters, its variable leaves `F`: `L` loses a row and
 //! column by Givens rotations, which also rotate `V` and downdate `Ls` by one
@@ -423,8 +423,7 @@ impl ActiveSet {
         let nr = self.rows_w.len();
         self.v[nr * n..nr * n + nf].copy_from_slice(&self.z[..nf]);
         let ld = self.cap;
-        self.ls[nr * ld..nr * ld + nr].copy_from_slice(&self.e[..nr]);
-        self.ls[nr * ld + nr] = self.w[0];
+        cholesky::set_last_row(&mut self.ls, ld, nr, &self.e, self.w[0]);
         self.ls_inv[nr] = 1.0 / self.w[0];
         self.rows_w.push(i);
     }
@@ -580,11 +579,7 @@ impl ActiveSet {
             let z = &mut self.z[..nf];
             z.fill(0.0);
             z[pos] = 1.0;
-            for i in pos..nf {
-                let row = &self.l[i * n..i * n + i + 1];
-                let s = dot(&row[pos..i], &z[pos..i]);
-                z[i] = (z[i] - s) * self.l_inv[i];
-            }
+            cholesky::forward_from(&self.l, n, &self.l_inv, pos, nf, z);
             let gg = dot(z, z);
             let d = self.project();
             if nr >= nf || d <= self.settings.dependency_tol * gg {
@@ -686,8 +681,7 @@ impl ActiveSet {
             return false;
         }
         let djj = d.sqrt();
-        self.l[nf * n..nf * n + nf].copy_from_slice(&self.z[..nf]);
-        self.l[nf * n + nf] = djj;
+        cholesky::set_last_row(&mut self.l, n, nf, &self.z, djj);
         self.l_inv[nf] = 1.0 / djj;
         if nr > 0 {
             for c in 0..nr {

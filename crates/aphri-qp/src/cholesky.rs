@@ -1,13 +1,18 @@
 //! Dense Cholesky kernels on flat, preallocated buffers.
 //!
-//! A factor `L` (lower triangular, `S = L L'`) of dimension `k` is stored row
-//! by row in a slice with leading dimension `ld >= k`: row `i` is
-//! `l[i * ld .. i * ld + i + 1]`, diagonal last. Rows are contiguous, so the
-//! forward solve and the factorization are dot products over slices and the
-//! backward solve is a sequence of `axpy`s: no per-element bounds checks in
-//! the inner loops and no allocation. The active-set solver updates these
-//! factors when a constraint enters or leaves ([`delete`], [`rank1_update`],
-//! [`rank1_downdate`], appending a row); PSFL uses [`factor`] and [`solve`].
+//! A factor `L` (lower triangular, `S = L L'`) of dimension `k` is stored by
+//! columns in a slice with leading dimension `ld >= k`: entry `(i, j)`,
+//! `i >= j`, is `l[j * ld + i]`, so the part of column `j` on and below the
+//! diagonal is the contiguous `l[j * ld + j .. j * ld + k]`. The
+//! factorization (left-looking, as in LAPACK's `potrf` "jki" form), the
+//! forward solve and the rank-one updates are `axpy`s over those contiguous
+//! column segments, which vectorize, and the backward solve is a dot product
+//! per column; there are no per-element bounds checks in the inner loops and
+//! no allocation. Reciprocals of the pivots (`dinv`) are kept next to the
+//! factor so that the triangular solves multiply instead of divide. The
+//! active-set solver updates these factors when a constraint enters or
+//! leaves ([`delete`], [`rank1_update`], [`rank1_downdate`], appending a
+//! row); PSFL uses [`factor`] and [`solve`].
 //!
 //! The kernels panic only on buffers smaller than the dimensions they are
 //! given, which callers size once at set-up.
@@ -15,19 +20,22 @@
 /// `sum_i a_i b_i` over the common length.
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    // Four partial sums break the dependency chain; the order is fixed, so
-    // results are deterministic.
-    let mut s = [0.0_f64; 4];
-    let (a4, a1) = a.split_at(a.len() & !3);
-    let (b4, b1) = b.split_at(a4.len().min(b.len()));
-    for (x, y) in a4.chunks_exact(4).zip(b4.chunks_exact(4)) {
-        s[0] += x[0] * y[0];
-        s[1] += x[1] * y[1];
-        s[2] += x[2] * y[2];
-        s[3] += x[3] * y[3];
+    // Short vectors (the usual case here): two interleaved partial sums,
+    // in a fixed order so that results are deterministic.
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut s0 = 0.0;
+    let mut s1 = 0.0;
+    let mut pa = a.chunks_exact(2);
+    let mut pb = b.chunks_exact(2);
+    for (x, y) in (&mut pa).zip(&mut pb) {
+        s0 += x[0] * y[0];
+        s1 += x[1] * y[1];
     }
-    let tail: f64 = a1.iter().zip(b1).map(|(x, y)| x * y).sum();
-    (s[0] + s[1]) + (s[2] + s[3]) + tail
+    if let (Some(x), Some(y)) = (pa.remainder().first(), pb.remainder().first()) {
+        s0 += x * y;
+    }
+    s0 + s1
 }
 
 /// Bitwise equality of two slices of the same length, without early exit so
@@ -63,28 +71,22 @@ pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
     }
 }
 
-/// Factors the symmetric `n x n` matrix `p` (column-major; by symmetry its
-/// columns are read as rows) into `l` (leading dimension `n`) and the
-/// reciprocals of the diagonal into `dinv`. Returns `false` if a pivot is not
-/// positive or not finite, i.e. `p` is not numerically positive definite.
+/// Factors the symmetric `n x n` column-major matrix `p` into `l` (leading
+/// dimension `n`) and the reciprocal pivots `dinv`. Only the lower triangle
+/// of `p` is read. Returns `false` if a pivot is not positive or not finite,
+/// i.e. `p` is not numerically positive definite.
 pub fn factor(p: &[f64], n: usize, l: &mut [f64], dinv: &mut [f64]) -> bool {
-    for i in 0..n {
-        // Column i of P equals row i by symmetry: contiguous.
-        let p_row = &p[i * n..i * n + n];
-        let (done, rest) = l.split_at_mut(i * n);
-        let row = &mut rest[..=i];
-        for j in 0..i {
-            let lj = &done[j * n..j * n + j];
-            let s = p_row[j] - dot(&row[..j], lj);
-            row[j] = s * dinv[j];
+    for j in 0..n {
+        let (done, rest) = l.split_at_mut(j * n);
+        let col = &mut rest[j..n];
+        col.copy_from_slice(&p[j * n + j..j * n + n]);
+        for c in 0..j {
+            let prev = &done[c * n + j..c * n + n];
+            axpy(-prev[0], prev, col);
         }
-        let d = p_row[i] - dot(&row[..i], &row[..i]);
-        if !(d > 0.0 && d.is_finite()) {
+        if !pivot(col, &mut dinv[j]) {
             return false;
         }
-        let r = d.sqrt();
-        row[i] = r;
-        dinv[i] = 1.0 / r;
     }
     true
 }
@@ -101,23 +103,39 @@ pub fn factor_gathered(
     ld: usize,
     dinv: &mut [f64],
 ) -> bool {
-    for (i, &gi) in idx.iter().enumerate() {
-        let p_col = &p[gi * n..gi * n + n];
-        let (done, rest) = l.split_at_mut(i * ld);
-        let row = &mut rest[..=i];
-        for (j, &gj) in idx[..i].iter().enumerate() {
-            let lj = &done[j * ld..j * ld + j];
-            let s = p_col[gj] - dot(&row[..j], lj);
-            row[j] = s * dinv[j];
+    let k = idx.len();
+    for (j, &gj) in idx.iter().enumerate() {
+        let p_col = &p[gj * n..gj * n + n];
+        let (done, rest) = l.split_at_mut(j * ld);
+        let col = &mut rest[j..k];
+        for (x, &gi) in col.iter_mut().zip(&idx[j..]) {
+            *x = p_col[gi];
         }
-        let d = p_col[gi] - dot(&row[..i], &row[..i]);
-        if !(d > 0.0 && d.is_finite()) {
+        for c in 0..j {
+            let prev = &done[c * ld + j..c * ld + k];
+            axpy(-prev[0], prev, col);
+        }
+        if !pivot(col, &mut dinv[j]) {
             return false;
         }
-        let r = d.sqrt();
-        row[i] = r;
-        dinv[i] = 1.0 / r;
     }
+    true
+}
+
+/// Finishes a column: square root of the pivot `col[0]`, scaling below it.
+#[inline]
+fn pivot(col: &mut [f64], dinv: &mut f64) -> bool {
+    let d = col[0];
+    if !(d > 0.0 && d.is_finite()) {
+        return false;
+    }
+    let r = d.sqrt();
+    let inv = 1.0 / r;
+    col[0] = r;
+    for x in &mut col[1..] {
+        *x *= inv;
+    }
+    *dinv = inv;
     true
 }
 
@@ -128,25 +146,29 @@ pub fn reciprocals(l: &[f64], ld: usize, from: usize, k: usize, dinv: &mut [f64]
     }
 }
 
-/// `x <- L^{-1} x` for the leading `k` entries of `x` (`dinv`: reciprocal diagonal).
+/// `x <- L^{-1} x` for the leading `k` entries of `x` (`dinv`: reciprocal pivots).
 #[inline]
 pub fn forward(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
-    for i in 0..k {
-        let row = &l[i * ld..i * ld + i];
-        let (head, tail) = x.split_at_mut(i);
-        tail[0] = (tail[0] - dot(row, head)) * dinv[i];
+    forward_from(l, ld, dinv, 0, k, x);
+}
+
+/// [`forward`] for a right-hand side that is zero before index `from`.
+#[inline]
+pub fn forward_from(l: &[f64], ld: usize, dinv: &[f64], from: usize, k: usize, x: &mut [f64]) {
+    for j in from..k {
+        let (head, tail) = x[..k].split_at_mut(j + 1);
+        let xj = head[j] * dinv[j];
+        head[j] = xj;
+        axpy(-xj, &l[j * ld + j + 1..j * ld + k], tail);
     }
 }
 
-/// `x <- L^{-T} x` for the leading `k` entries of `x` (`dinv`: reciprocal diagonal).
+/// `x <- L^{-T} x` for the leading `k` entries of `x` (`dinv`: reciprocal pivots).
 #[inline]
 pub fn backward(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
     for i in (0..k).rev() {
-        let row = &l[i * ld..i * ld + i];
-        let (head, tail) = x.split_at_mut(i);
-        let xi = tail[0] * dinv[i];
-        tail[0] = xi;
-        axpy(-xi, row, head);
+        let (head, tail) = x[..k].split_at_mut(i + 1);
+        head[i] = (head[i] - dot(&l[i * ld + i + 1..i * ld + k], tail)) * dinv[i];
     }
 }
 
@@ -156,9 +178,18 @@ pub fn solve(l: &[f64], dinv: &[f64], n: usize, x: &mut [f64]) {
     backward(l, n, dinv, n, x);
 }
 
+/// Sets row `k` of the factor (the last, when the dimension grows from `k`
+/// to `k + 1`): `L[k][0..k] = row`, `L[k][k] = diag`.
+pub fn set_last_row(l: &mut [f64], ld: usize, k: usize, row: &[f64], diag: f64) {
+    for (c, &x) in row[..k].iter().enumerate() {
+        l[c * ld + k] = x;
+    }
+    l[k * ld + k] = diag;
+}
+
 /// Removes index `p` from the factored matrix `S = L L'` (dimension `k`),
 /// leaving the factor of `S` without row and column `p` in the leading
-/// `k - 1` rows (O(k^2) Givens rotations, no refactorization).
+/// `k - 1` rows and columns (O(k^2) Givens rotations, no refactorization).
 ///
 /// If `v` is given as `(buffer, ld_v, ncols)`, the same rotations are applied
 /// to the rows `0..k` of the column-major matrix `V = L^{-1} X` (its columns
@@ -172,23 +203,32 @@ pub fn delete(
     p: usize,
     mut v: Option<(&mut [f64], usize, usize)>,
 ) {
-    // Drop row p: row i (old i + 1) now has entries 0..=i+1.
-    for i in p..k.saturating_sub(1) {
-        let src = (i + 1) * ld;
-        l.copy_within(src..src + i + 2, i * ld);
+    if k == 0 {
+        return;
     }
-    for i in p..k.saturating_sub(1) {
+    // Drop row p: in every column c, rows below p move up by one. Columns
+    // c > p then hold a super-diagonal entry at row c - 1 (their old pivot).
+    for c in 0..k {
+        let from = (c.max(p + 1)).min(k);
+        let to = if c > p { c - 1 } else { p };
+        if from < k {
+            l.copy_within(c * ld + from..c * ld + k, c * ld + to);
+        }
+    }
+    for i in p..k - 1 {
         let a = l[i * ld + i];
-        let b = l[i * ld + i + 1];
+        let b = l[(i + 1) * ld + i];
         let r = a.hypot(b);
         let (c, s) = if r > 0.0 { (a / r, b / r) } else { (1.0, 0.0) };
-        l[i * ld + i] = r;
-        l[i * ld + i + 1] = 0.0;
-        for q in (i + 1)..(k - 1) {
-            let row = &mut l[q * ld + i..q * ld + i + 2];
-            let (x, y) = (row[0], row[1]);
-            row[0] = c * x + s * y;
-            row[1] = c * y - s * x;
+        let (left, right) = l.split_at_mut((i + 1) * ld);
+        let col_i = &mut left[i * ld + i..i * ld + k - 1];
+        let col_j = &mut right[i..k - 1];
+        col_i[0] = r;
+        col_j[0] = 0.0;
+        for (x, y) in col_i[1..].iter_mut().zip(&mut col_j[1..]) {
+            let (xv, yv) = (*x, *y);
+            *x = c * xv + s * yv;
+            *y = c * yv - s * xv;
         }
         if let Some((vb, ldv, ncols)) = v.as_mut() {
             for col in vb.chunks_exact_mut(*ldv).take(*ncols) {
@@ -204,16 +244,18 @@ pub fn delete(
 /// `L <- chol(L L' + w w')` in place (dimension `k`); `w` is overwritten.
 pub fn rank1_update(l: &mut [f64], ld: usize, k: usize, w: &mut [f64]) {
     for j in 0..k {
-        let ljj = l[j * ld + j];
+        let col = &mut l[j * ld + j..j * ld + k];
+        let ljj = col[0];
         let wj = w[j];
         let r = ljj.hypot(wj);
         let c = r / ljj;
         let s = wj / ljj;
-        l[j * ld + j] = r;
-        for i in (j + 1)..k {
-            let lij = (l[i * ld + j] + s * w[i]) / c;
-            l[i * ld + j] = lij;
-            w[i] = c * w[i] - s * lij;
+        let cinv = 1.0 / c;
+        col[0] = r;
+        for (lij, wi) in col[1..].iter_mut().zip(&mut w[j + 1..k]) {
+            let v = (*lij + s * *wi) * cinv;
+            *lij = v;
+            *wi = c * *wi - s * v;
         }
     }
 }
@@ -223,7 +265,8 @@ pub fn rank1_update(l: &mut [f64], ld: usize, k: usize, w: &mut [f64]) {
 /// positive definite.
 pub fn rank1_downdate(l: &mut [f64], ld: usize, k: usize, w: &mut [f64]) -> bool {
     for j in 0..k {
-        let ljj = l[j * ld + j];
+        let col = &mut l[j * ld + j..j * ld + k];
+        let ljj = col[0];
         let wj = w[j];
         let d = (ljj - wj) * (ljj + wj);
         if d.is_nan() || d <= 0.0 {
@@ -232,11 +275,12 @@ pub fn rank1_downdate(l: &mut [f64], ld: usize, k: usize, w: &mut [f64]) -> bool
         let r = d.sqrt();
         let c = r / ljj;
         let s = wj / ljj;
-        l[j * ld + j] = r;
-        for i in (j + 1)..k {
-            let lij = (l[i * ld + j] - s * w[i]) / c;
-            l[i * ld + j] = lij;
-            w[i] = c * w[i] - s * lij;
+        let cinv = 1.0 / c;
+        col[0] = r;
+        for (lij, wi) in col[1..].iter_mut().zip(&mut w[j + 1..k]) {
+            let v = (*lij - s * *wi) * cinv;
+            *lij = v;
+            *wi = c * *wi - s * v;
         }
     }
     true
@@ -269,13 +313,14 @@ mod tests {
         p
     }
 
+    /// `L L'` from a column-major factor.
     fn reconstruct(l: &[f64], ld: usize, k: usize) -> Vec<f64> {
         let mut s = vec![0.0; k * k];
         for i in 0..k {
             for j in 0..k {
                 let mut acc = 0.0;
                 for r in 0..=i.min(j) {
-                    acc += l[i * ld + r] * l[j * ld + r];
+                    acc += l[r * ld + i] * l[r * ld + j];
                 }
                 s[j * k + i] = acc;
             }
@@ -316,9 +361,44 @@ mod tests {
         let mut l3 = l.clone();
         let w: Vec<f64> = (0..n).map(|i| 0.3 * i as f64).collect();
         rank1_update(&mut l3, n, n, &mut w.clone());
+        let up = reconstruct(&l3, n, n);
+        for i in 0..n {
+            for j in 0..n {
+                assert!((up[j * n + i] - p[j * n + i] - w[i] * w[j]).abs() < 1e-10);
+            }
+        }
         assert!(rank1_downdate(&mut l3, n, n, &mut w.clone()));
-        for (x, y) in l3.iter().zip(&l) {
+        let down = reconstruct(&l3, n, n);
+        for (x, y) in down.iter().zip(&p) {
             assert!((x - y).abs() < 1e-10);
+        }
+        // Deleting every position, with V rotated alongside.
+        for del in 0..n {
+            let mut ld = l.clone();
+            let x: Vec<f64> = (0..2 * n).map(|i| (i as f64 * 0.7).sin()).collect();
+            let mut v = x.clone();
+            for c in 0..2 {
+                forward(&l, n, &dinv, n, &mut v[c * n..c * n + n]);
+            }
+            delete(&mut ld, n, n, del, Some((&mut v, n, 2)));
+            let idx: Vec<usize> = (0..n).filter(|&i| i != del).collect();
+            let got = reconstruct(&ld, n, n - 1);
+            let mut lw = vec![0.0; n * n];
+            let mut dw = vec![0.0; n];
+            assert!(factor_gathered(&p, n, &idx, &mut lw, n, &mut dw));
+            let want = reconstruct(&lw, n, n - 1);
+            for (a, b) in got.iter().zip(&want) {
+                assert!((a - b).abs() < 1e-12, "delete {del}");
+            }
+            // V_new = L_new^{-1} X_new.
+            reciprocals(&ld, n, 0, n - 1, &mut dw);
+            for c in 0..2 {
+                let mut xn: Vec<f64> = idx.iter().map(|&i| x[c * n + i]).collect();
+                forward(&ld, n, &dw, n - 1, &mut xn);
+                for r in 0..n - 1 {
+                    assert!((xn[r] - v[c * n + r]).abs() < 1e-10, "delete {del} V");
+                }
+            }
         }
         // Not positive definite.
         let mut bad = p.clone();
