@@ -150,9 +150,17 @@ fn shape_strategy(max_rows: usize) -> impl Strategy<Value = (u64, Shape)> {
         )
 }
 
+/// 128 cases per property keep the suite at about a second in the debug
+/// profile; `PROPTEST_CASES=3000` was used while developing (all passed).
+/// Integration tests have no `lib.rs` for proptest's regression files, so
+/// persistence is off (a failure prints its minimal input instead).
 fn config() -> ProptestConfig {
     ProptestConfig {
-        cases: 128,
+        cases: std::env::var("PROPTEST_CASES")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(128),
+        failure_persistence: None,
         ..ProptestConfig::default()
     }
 }
