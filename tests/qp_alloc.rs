@@ -2,61 +2,15 @@
 //! PSFL (box only and with rows, cold and warm, P changing or not); reported
 //! (not asserted) for Clarabel and OSQP. Its own test binary because it
 //! installs a counting global allocator.
-#![allow(unsafe_code, clippy::unwrap_used, missing_docs)]
+#![allow(clippy::unwrap_used, missing_docs)]
 
+mod alloc_counter;
 mod qp_common;
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
 use aphri::qp::{InputQp, InputSolver, Solution, Solver, SolverKind, SolverSettings};
 use qp_common::*;
 
-struct Counting;
-
-thread_local! {
-    /// Allocations counted on this thread while enabled.
-    static COUNT: Cell<Option<usize>> = const { Cell::new(None) };
-}
-
-// SAFETY: forwards to the system allocator; the counter is a thread-local
-// `Cell` with a const initializer, which does not allocate.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        COUNT.with(|c| {
-            if let Some(k) = c.get() {
-                c.set(Some(k + 1));
-            }
-        });
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        COUNT.with(|c| {
-            if let Some(k) = c.get() {
-                c.set(Some(k + 1));
-            }
-        });
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations made by `f` on this thread.
-fn allocations(f: impl FnOnce()) -> usize {
-    COUNT.with(|c| c.set(Some(0)));
-    f();
-    COUNT.with(|c| c.replace(None)).unwrap_or(0)
-}
+use alloc_counter::allocations_in;
 
 /// A sequence of related problems: P and f drift, bounds fixed; `m` rows.
 fn sequence(m: usize, fixed_p: bool) -> Vec<InputQp> {
@@ -97,7 +51,7 @@ fn count(kind: SolverKind, seq: &[InputQp]) -> usize {
     s.solve(&seq[0], &mut sol).unwrap();
     let mut total = 0;
     for (k, qp) in seq.iter().enumerate().skip(1) {
-        total += allocations(|| {
+        total += allocations_in(|| {
             if k == 25 {
                 s.reset();
             }
@@ -127,7 +81,7 @@ fn solve_does_not_allocate_after_setup() {
 
 #[test]
 fn the_counter_counts() {
-    let n = allocations(|| {
+    let n = allocations_in(|| {
         let v = std::hint::black_box(vec![1u8; 10]);
         drop(v);
     });
