@@ -46,12 +46,21 @@ fn formulations() -> Vec<FormulationConfig> {
     ]
 }
 
+/// OSQP's ADMM stops at a residual tolerance, and the error in `u` is that
+/// residual amplified by the conditioning of P: the task-space Hessian
+/// (J B)'(J B) + mu B'B is conditioned like 1/mu. OSQP therefore runs at 1e-9
+/// here, and still lands about 1e-3 (relative) from the exact input on the
+/// task-space and prioritized formulations.
 fn config(formulation: FormulationConfig, solver: SolverKind) -> ControllerConfig {
+    let mut settings = SolverSettings::default();
+    settings.osqp.eps_abs = 1e-9;
+    settings.osqp.eps_rel = 1e-9;
+    settings.osqp.max_iter = 100_000;
     ControllerConfig {
         formulation,
         solver: SolverConfig {
             kind: solver,
-            settings: SolverSettings::default(),
+            settings,
         },
         ..Default::default()
     }
@@ -62,7 +71,7 @@ fn tolerance(kind: SolverKind) -> f64 {
     match kind {
         SolverKind::ActiveSet | SolverKind::Psfl => 1e-9,
         SolverKind::Clarabel => 1e-6,
-        SolverKind::Osqp => 1e-3,
+        SolverKind::Osqp => 5e-3,
     }
 }
 
