@@ -80,7 +80,8 @@ proptest! {
             dynamics.terms(&state.q, &state.nu, &mut terms).unwrap();
             let ctx = ObjectiveContext { q: &state.q, nu: &state.nu, terms: &terms, limits: m.limits() };
             let mut grad = DVector::zeros(9);
-            objective.add_gradient(&ctx, 1.0, &mut grad);
+            let value = objective.add_gradient(&ctx, 1.0, &mut grad);
+            prop_assert!((value - objective.value(&ctx)).abs() <= 1e-12 * (1.0 + value.abs()));
             let h = 1e-6;
             let mut fd = DVector::zeros(9);
             for i in 0..9 {

@@ -329,9 +329,9 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
             terms: &self.terms,
             limits: &self.limits,
         };
-        self.null_space
+        let objective = self
+            .null_space
             .acceleration(&objective_ctx, &mut self.report.a_z);
-        let objective = self.null_space.value(&objective_ctx);
         let weighting_ctx = WeightingContext {
             terms: &self.terms,
             prediction: &self.prediction,

@@ -22,7 +22,7 @@ use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, ControlError, check_each, check_non_negative, check_positive};
-use crate::linalg::matmul_into;
+use crate::linalg::{add_gram, matmul_into};
 use crate::objectives::{roll_pitch, roll_pitch_rate_rows};
 use crate::prediction::Prediction;
 
@@ -319,19 +319,32 @@ impl Common {
     /// Adds `weight/2 |E u + r|^2` with `E` = the first `k` rows of `self.e`
     /// and `r` = the first `k` entries of `self.r`.
     fn add_least_squares(&mut self, k: usize, weight: f64) {
-        let e = self.e.rows(0, k);
-        let r = self.r.rows(0, k);
-        self.p.gemm_tr(weight, &e, &e, 1.0);
-        self.f.gemv_tr(weight, &e, &r, 1.0);
+        let ld = self.e.nrows();
+        add_gram(
+            &mut self.p,
+            &mut self.f,
+            self.e.as_slice(),
+            ld,
+            k,
+            self.r.as_slice(),
+            weight,
+        );
     }
 
     /// Adds the joint-space term `weight/2 |B u + h - a_q|^2`.
     fn add_joint_space(&mut self, input: &FormulationInput<'_>, weight: f64) {
-        let nv = input.a_q.len();
-        self.e.copy_from(&input.prediction.b);
+        let b = &input.prediction.b;
         self.r.copy_from(&input.prediction.h);
         self.r -= input.a_q;
-        self.add_least_squares(nv, weight);
+        add_gram(
+            &mut self.p,
+            &mut self.f,
+            b.as_slice(),
+            b.nrows(),
+            b.nrows(),
+            self.r.as_slice(),
+            weight,
+        );
     }
 
     /// Adds the task-space term `1/2 |J (B u + h) + Jdot nu - a_e|^2`.
@@ -340,8 +353,15 @@ impl Common {
         let mut r6 = Vector6::zeros();
         matmul_into(&input.terms.jacobian, &input.prediction.h, &mut r6);
         r6 += input.terms.jdot_nu - input.a_e;
-        self.p.gemm_tr(1.0, &self.jb, &self.jb, 1.0);
-        self.f.gemv_tr(1.0, &self.jb, &r6, 1.0);
+        add_gram(
+            &mut self.p,
+            &mut self.f,
+            self.jb.as_slice(),
+            6,
+            6,
+            r6.as_slice(),
+            1.0,
+        );
     }
 
     /// Adds `lambda/2 |u - u_prev|^2`.
@@ -416,14 +436,7 @@ impl Common {
         m: usize,
         guard: usize,
     ) -> Result<(Status, bool), ControlError> {
-        // Exact symmetry for the QP's check: gemm_tr sums in one order per entry.
-        for c in 0..self.p.ncols() {
-            for r in (c + 1)..self.p.nrows() {
-                let v = 0.5 * (self.p[(r, c)] + self.p[(c, r)]);
-                self.p[(r, c)] = v;
-                self.p[(c, r)] = v;
-            }
-        }
+        // P is exactly symmetric: add_gram mirrors its upper triangle.
         self.qp.set_objective(self.p.as_view(), self.f.as_slice())?;
         self.load_rows(m)?;
         solver.solve(&self.qp, &mut self.solution)?;

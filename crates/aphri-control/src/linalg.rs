@@ -1,7 +1,17 @@
 //! Small dense kernels on preallocated nalgebra buffers: an in-place Cholesky
-//! factorization and its solves. They never allocate.
+//! factorization and its solves, products and Gram updates. They never
+//! allocate and run down contiguous columns.
+//!
+//! Each kernel has one implementation, `#[inline(always)]` and written for a
+//! run-time size; for the sizes of the control loop (6 to 12) it is also
+//! instantiated with the size as a compile-time constant (`with_size!`), so
+//! that the compiler unrolls the short loops and drops their bounds checks.
+//! Other sizes take the run-time version (same results, slower).
 
-use nalgebra::{DMatrix, DVector, Dim, Matrix, RawStorage, RawStorageMut};
+// The kernels index several arrays with one loop variable, as the equations do.
+#![allow(clippy::needless_range_loop)]
+
+use nalgebra::{DMatrix, DVector, Dim, IsContiguous, Matrix, RawStorage, RawStorageMut};
 
 /// `A` is not (numerically) positive definite: pivot `index` was `pivot`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -12,74 +22,297 @@ pub struct NotPositiveDefinite {
     pub pivot: f64,
 }
 
-/// Overwrites the lower triangle of the square matrix `a` with its Cholesky
-/// factor `L` (`A = L L'`); the strict upper triangle is left untouched.
+/// Calls `$kernel::<N>(args)` with `N = $n` for sizes 6 to 12, else `$fallback`.
+macro_rules! with_size {
+    ($n:expr, $kernel:ident ( $($arg:expr),* ), $fallback:expr) => {
+        match $n {
+            6 => $kernel::<6>($($arg),*),
+            7 => $kernel::<7>($($arg),*),
+            8 => $kernel::<8>($($arg),*),
+            9 => $kernel::<9>($($arg),*),
+            10 => $kernel::<10>($($arg),*),
+            11 => $kernel::<11>($($arg),*),
+            12 => $kernel::<12>($($arg),*),
+            _ => $fallback,
+        }
+    };
+}
+
+/// Overwrites the square matrix `a` with its Cholesky factor `A = L L'`:
+/// the strict lower triangle holds `L`, the strict upper triangle `L'` (so
+/// that both triangular solves run down contiguous columns) and the diagonal
+/// `1 / L_jj` (so that the solves multiply instead of dividing on their
+/// critical path).
 pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> Result<(), NotPositiveDefinite> {
     let n = a.nrows();
     debug_assert_eq!(n, a.ncols());
     let data = a.as_mut_slice();
-    for j in 0..n {
-        // Column j of L: a[j.., j] -= L[j.., 0..j] * L[j, 0..j]'.
+    with_size!(n, cholesky_sized(data), cholesky_impl(data, n))
+}
+
+/// [`cholesky_impl`] on a local `N x N` array (column-major, `a[col][row]`):
+/// with every index a compile-time bound, the loops unroll and keep the
+/// factor in registers and L1.
+fn cholesky_sized<const N: usize>(data: &mut [f64]) -> Result<(), NotPositiveDefinite> {
+    let data = &mut data[..N * N];
+    let mut a = [[0.0; N]; N];
+    for (col, chunk) in a.iter_mut().zip(data.chunks_exact(N)) {
+        col.copy_from_slice(chunk);
+    }
+    // Left-looking (measured fewer instructions than right-looking here).
+    for j in 0..N {
         for k in 0..j {
-            let ljk = data[k * n + j];
-            if ljk != 0.0 {
-                let (left, right) = data.split_at_mut(j * n);
-                let col_k = &left[k * n + j..k * n + n];
-                let col_j = &mut right[j..n];
-                for (x, &l) in col_j.iter_mut().zip(col_k) {
-                    *x -= l * ljk;
-                }
+            let ljk = a[k][j];
+            for i in j..N {
+                a[j][i] -= ljk * a[k][i];
             }
         }
-        let pivot = data[j * n + j];
+        let pivot = a[j][j];
         if pivot.is_nan() || pivot <= 0.0 || pivot == f64::INFINITY {
             return Err(NotPositiveDefinite { index: j, pivot });
         }
-        let d = pivot.sqrt();
-        let inv = 1.0 / d;
-        data[j * n + j] = d;
-        for x in &mut data[j * n + j + 1..j * n + n] {
-            *x *= inv;
+        let inv = 1.0 / pivot.sqrt();
+        a[j][j] = inv;
+        for i in (j + 1)..N {
+            a[j][i] *= inv;
+        }
+    }
+    for (c, chunk) in data.chunks_exact_mut(N).enumerate() {
+        for (r, v) in chunk.iter_mut().enumerate() {
+            *v = if r >= c { a[c][r] } else { a[r][c] };
         }
     }
     Ok(())
 }
 
-/// Solves `L L' x = b` in place for a vector `b`, with `L` from [`cholesky_in_place`].
-pub fn cholesky_solve_vector(l: &DMatrix<f64>, b: &mut DVector<f64>) {
-    solve_column(l, b.as_mut_slice());
+#[inline(always)]
+fn cholesky_impl(data: &mut [f64], n: usize) -> Result<(), NotPositiveDefinite> {
+    let data = &mut data[..n * n];
+    for j in 0..n {
+        // Column j of L: a[j.., j] -= L[j.., 0..j] * L[j, 0..j]' (left-looking).
+        let (left, right) = data.split_at_mut(j * n);
+        let col_j = &mut right[j..n];
+        for k in 0..j {
+            let ljk = left[k * n + j];
+            axpy(-ljk, &left[k * n + j..k * n + n], col_j);
+        }
+        let pivot = col_j[0];
+        if pivot.is_nan() || pivot <= 0.0 || pivot == f64::INFINITY {
+            return Err(NotPositiveDefinite { index: j, pivot });
+        }
+        let inv = 1.0 / pivot.sqrt();
+        col_j[0] = inv;
+        for x in &mut col_j[1..] {
+            *x *= inv;
+        }
+        // Mirror column j of L into row j of the upper triangle.
+        for i in (j + 1)..n {
+            data[i * n + j] = data[j * n + i];
+        }
+    }
+    Ok(())
 }
 
-/// Solves `L L' X = B` in place, column by column.
+/// Solves `L L' x = b` in place for a vector `b`, with the factor of [`cholesky_in_place`].
+pub fn cholesky_solve_vector(l: &DMatrix<f64>, b: &mut DVector<f64>) {
+    let n = l.nrows();
+    let (l, x) = (l.as_slice(), b.as_mut_slice());
+    with_size!(n, solve_sized(l, x), solve_impl(l, x, n))
+}
+
+/// Solves `L L' X = B` in place. The right-hand sides advance together, so
+/// their independent substitution chains overlap.
 pub fn cholesky_solve_matrix(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
     let n = l.nrows();
-    for col in b.as_mut_slice().chunks_exact_mut(n) {
-        solve_column(l, col);
+    let (l, x) = (l.as_slice(), b.as_mut_slice());
+    with_size!(n, solve_sized(l, x), solve_impl(l, x, n))
+}
+
+/// [`solve_impl`] with the factor in a local array and one right-hand side
+/// at a time in registers. (Blocks of four right-hand sides side by side were
+/// measured slower: the gathers cost more than the overlap gains.)
+fn solve_sized<const N: usize>(l: &[f64], x: &mut [f64]) {
+    let mut f = [[0.0; N]; N];
+    for (col, chunk) in f.iter_mut().zip(l[..N * N].chunks_exact(N)) {
+        col.copy_from_slice(chunk);
+    }
+    for chunk in x.chunks_exact_mut(N) {
+        let mut v = [0.0; N];
+        v.copy_from_slice(chunk);
+        for j in 0..N {
+            let xj = v[j] * f[j][j];
+            v[j] = xj;
+            for i in (j + 1)..N {
+                v[i] -= f[j][i] * xj;
+            }
+        }
+        for j in (0..N).rev() {
+            let xj = v[j] * f[j][j];
+            v[j] = xj;
+            for i in 0..j {
+                v[i] -= f[j][i] * xj;
+            }
+        }
+        chunk.copy_from_slice(&v);
     }
 }
 
-fn solve_column(l: &DMatrix<f64>, x: &mut [f64]) {
-    let n = l.nrows();
-    let data = l.as_slice();
-    // Forward: L y = b (column-oriented).
+#[inline(always)]
+fn solve_impl(l: &[f64], x: &mut [f64], n: usize) {
+    let l = &l[..n * n];
+    // Forward, L y = b: column j of L below the diagonal.
     for j in 0..n {
-        let yj = x[j] / data[j * n + j];
-        x[j] = yj;
-        if yj != 0.0 {
-            for (xi, &lij) in x[j + 1..].iter_mut().zip(&data[j * n + j + 1..j * n + n]) {
-                *xi -= lij * yj;
+        let inv = l[j * n + j];
+        let below = &l[j * n + j + 1..j * n + n];
+        for col in x.chunks_exact_mut(n) {
+            let xj = col[j] * inv;
+            col[j] = xj;
+            // Right-hand sides often start with zeros (the joint columns of G).
+            if xj != 0.0 {
+                axpy(-xj, below, &mut col[j + 1..]);
             }
         }
     }
-    // Backward: L' x = y (row-oriented on L').
+    // Backward, L' x = y: column j of L' above the diagonal.
     for j in (0..n).rev() {
-        let col = &data[j * n + j + 1..j * n + n];
-        let dot: f64 = col.iter().zip(&x[j + 1..]).map(|(a, b)| a * b).sum();
-        x[j] = (x[j] - dot) / data[j * n + j];
+        let inv = l[j * n + j];
+        let above = &l[j * n..j * n + j];
+        for col in x.chunks_exact_mut(n) {
+            let xj = col[j] * inv;
+            col[j] = xj;
+            axpy(-xj, above, &mut col[..j]);
+        }
     }
 }
 
-/// `C = A B` for any shapes of nalgebra matrices, without allocating.
+/// `trace(A^-1)` from the factor of [`cholesky_in_place`]: with
+/// `A^-1 = L^-T L^-1` it is the squared Frobenius norm of `L^-1`, computed
+/// column by column by forward substitution in `work` (at least `n` long).
+pub fn cholesky_inverse_trace(l: &DMatrix<f64>, work: &mut [f64]) -> f64 {
+    let n = l.nrows();
+    let l = l.as_slice();
+    with_size!(
+        n,
+        inverse_trace_sized(l, work),
+        inverse_trace_impl(l, work, n)
+    )
+}
+
+fn inverse_trace_sized<const N: usize>(l: &[f64], _work: &mut [f64]) -> f64 {
+    let mut f = [[0.0; N]; N];
+    for (col, chunk) in f.iter_mut().zip(l[..N * N].chunks_exact(N)) {
+        col.copy_from_slice(chunk);
+    }
+    let mut total = 0.0;
+    for i in 0..N {
+        let mut x = [0.0; N];
+        x[i] = 1.0;
+        for j in i..N {
+            let xj = x[j] * f[j][j];
+            x[j] = xj;
+            total += xj * xj;
+            for r in (j + 1)..N {
+                x[r] -= f[j][r] * xj;
+            }
+        }
+    }
+    total
+}
+
+#[inline(always)]
+fn inverse_trace_impl(l: &[f64], work: &mut [f64], n: usize) -> f64 {
+    let l = &l[..n * n];
+    let x = &mut work[..n];
+    let mut total = 0.0;
+    for i in 0..n {
+        x.fill(0.0);
+        x[i] = 1.0;
+        for j in i..n {
+            let xj = x[j] * l[j * n + j];
+            x[j] = xj;
+            axpy(-xj, &l[j * n + j + 1..j * n + n], &mut x[j + 1..]);
+        }
+        total += x[i..].iter().map(|v| v * v).sum::<f64>();
+    }
+    total
+}
+
+/// `y += alpha x` on slices of equal length.
+#[inline(always)]
+fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, &xi) in y.iter_mut().zip(x) {
+        *yi += alpha * xi;
+    }
+}
+
+/// Dot product of two slices of equal length, four partial sums.
+#[inline(always)]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// `P += w E'E` and `f += w E'r`, where `E` is the first `k` rows of the
+/// column-major matrix `e` (leading dimension `ld`, as many columns as `P`)
+/// and `r` has at least `k` entries. Only the upper triangle is computed,
+/// then mirrored, so `P` stays exactly symmetric.
+pub fn add_gram(
+    p: &mut DMatrix<f64>,
+    f: &mut DVector<f64>,
+    e: &[f64],
+    ld: usize,
+    k: usize,
+    r: &[f64],
+    w: f64,
+) {
+    let n = p.ncols();
+    assert!(e.len() >= ld * n && k <= ld && r.len() >= k && f.len() == n);
+    let (p, f) = (p.as_mut_slice(), f.as_mut_slice());
+    with_size!(
+        k,
+        gram_sized(p, f, e, ld, r, w),
+        gram_impl(p, f, e, ld, k, r, w)
+    )
+}
+
+fn gram_sized<const K: usize>(
+    p: &mut [f64],
+    f: &mut [f64],
+    e: &[f64],
+    ld: usize,
+    r: &[f64],
+    w: f64,
+) {
+    gram_impl(p, f, e, ld, K, r, w)
+}
+
+#[inline(always)]
+fn gram_impl(p: &mut [f64], f: &mut [f64], e: &[f64], ld: usize, k: usize, r: &[f64], w: f64) {
+    let n = f.len();
+    let r = &r[..k];
+    for a in 0..n {
+        let col_a = &e[a * ld..a * ld + k];
+        f[a] += w * dot(col_a, r);
+        for b in a..n {
+            let v = w * dot(col_a, &e[b * ld..b * ld + k]);
+            p[b * n + a] += v;
+            if b != a {
+                p[a * n + b] += v;
+            }
+        }
+    }
+}
+
+/// `C = A B` for contiguous (column-major) nalgebra matrices of any
+/// shapes, without allocating.
 ///
 /// nalgebra's `mul_to` hands dynamic products to `matrixmultiply`, which
 /// allocates packing buffers on each call; at the sizes of the control loop
@@ -95,22 +328,32 @@ pub fn matmul_into<R1, C1, S1, R2, C2, S2, R3, C3, S3>(
     C2: Dim,
     R3: Dim,
     C3: Dim,
-    S1: RawStorage<f64, R1, C1>,
-    S2: RawStorage<f64, R2, C2>,
-    S3: RawStorageMut<f64, R3, C3>,
+    S1: RawStorage<f64, R1, C1> + IsContiguous,
+    S2: RawStorage<f64, R2, C2> + IsContiguous,
+    S3: RawStorageMut<f64, R3, C3> + IsContiguous,
 {
-    debug_assert_eq!(a.ncols(), b.nrows());
-    debug_assert_eq!((c.nrows(), c.ncols()), (a.nrows(), b.ncols()));
-    for j in 0..b.ncols() {
-        for i in 0..c.nrows() {
-            c[(i, j)] = 0.0;
-        }
-        for k in 0..a.ncols() {
-            let bkj = b[(k, j)];
+    let (m, inner, cols) = (a.nrows(), a.ncols(), b.ncols());
+    assert_eq!(inner, b.nrows());
+    assert_eq!((c.nrows(), c.ncols()), (m, cols));
+    let (a, b, c) = (a.as_slice(), b.as_slice(), c.as_mut_slice());
+    with_size!(
+        m,
+        matmul_sized(a, b, c, inner),
+        matmul_impl(a, b, c, m, inner)
+    )
+}
+
+fn matmul_sized<const M: usize>(a: &[f64], b: &[f64], c: &mut [f64], inner: usize) {
+    matmul_impl(a, b, c, M, inner)
+}
+
+#[inline(always)]
+fn matmul_impl(a: &[f64], b: &[f64], c: &mut [f64], m: usize, inner: usize) {
+    for (cj, bj) in c.chunks_exact_mut(m).zip(b.chunks_exact(inner)) {
+        cj.fill(0.0);
+        for (k, &bkj) in bj.iter().enumerate() {
             if bkj != 0.0 {
-                for i in 0..c.nrows() {
-                    c[(i, j)] += a[(i, k)] * bkj;
-                }
+                axpy(bkj, &a[k * m..(k + 1) * m], cj);
             }
         }
     }
@@ -156,6 +399,36 @@ mod tests {
         let mut small = nalgebra::Matrix6x4::<f64>::zeros();
         matmul_into(&a, &b, &mut small);
         assert!((small - &a * &b).norm() < 1e-13);
+    }
+
+    #[test]
+    fn gram_update_matches_the_definition() {
+        let e = DMatrix::from_fn(7, 5, |i, j| ((i * 5 + j) as f64 * 0.37).sin());
+        let r = DVector::from_fn(7, |i, _| (i as f64).cos());
+        let mut p = DMatrix::from_element(5, 5, 1.0);
+        let mut f = DVector::from_element(5, 2.0);
+        add_gram(&mut p, &mut f, e.as_slice(), 7, 4, r.as_slice(), 0.5);
+        let e4 = e.rows(0, 4);
+        let expect_p = DMatrix::from_element(5, 5, 1.0) + e4.transpose() * e4 * 0.5;
+        let expect_f = DVector::from_element(5, 2.0) + e4.transpose() * r.rows(0, 4) * 0.5;
+        assert!((p.clone() - expect_p).norm() < 1e-13);
+        assert!((f - expect_f).norm() < 1e-13);
+        assert_eq!(p.clone(), p.transpose());
+        let a: Vec<f64> = (0..11).map(|i| i as f64 * 0.5).collect();
+        let b: Vec<f64> = (0..11).map(|i| 1.0 - i as f64).collect();
+        let naive: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+        assert!((dot(&a, &b) - naive).abs() < 1e-12);
+    }
+
+    #[test]
+    fn inverse_trace_matches_the_explicit_inverse() {
+        let a = spd(6, &[0.3, -1.0, 0.7, 1.5, 0.1, -0.4, 0.9, 0.2]);
+        let mut l = a.clone();
+        cholesky_in_place(&mut l).unwrap();
+        let mut work = [0.0; 6];
+        let trace = cholesky_inverse_trace(&l, &mut work);
+        let expect = a.try_inverse().unwrap().trace();
+        assert!((trace - expect).abs() < 1e-10 * expect);
     }
 
     #[test]

@@ -34,9 +34,10 @@ pub trait Objective: Send {
     /// The weighted value `k H(q)`.
     fn value(&self, ctx: &ObjectiveContext<'_>) -> f64;
 
-    /// Adds `scale * grad (k H)` in velocity coordinates to `grad` (length `nv`).
-    /// Must not allocate.
-    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>);
+    /// Adds `scale * grad (k H)` in velocity coordinates to `grad` (length
+    /// `nv`) and returns `k H`, so that one evaluation serves both. Must not
+    /// allocate.
+    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) -> f64;
 }
 
 /// `H_r(x) = 1/2 ((x - xbar) / (x_u - x_l))^2` of eq. (15) and its derivative.
@@ -184,15 +185,18 @@ impl Objective for JointMidRange {
             .sum()
     }
 
-    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) {
+    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) -> f64 {
+        let mut value = 0.0;
         for i in 0..self.gains.len() {
-            let (_, dh) = mid_range(
+            let (h, dh) = mid_range(
                 ctx.q.q_a[i],
                 ctx.limits.joint_lower[i],
                 ctx.limits.joint_upper[i],
             );
             grad[6 + i] += scale * self.gains[i] * dh;
+            value += self.gains[i] * h;
         }
+        value
     }
 }
 
@@ -252,15 +256,16 @@ impl Objective for BaseTilt {
     /// `dH/dt = dH/dphi phi_dot + dH/dtheta theta_dot`, and the Euler rates are
     /// linear in `omega_b` ([`roll_pitch_rate_rows`]), so the gradient in the
     /// body angular-velocity coordinates is `dH/dphi a + dH/dtheta b`.
-    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) {
+    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) -> f64 {
         let (roll, pitch) = roll_pitch(ctx.q.quat_b.to_rotation_matrix().matrix());
         let (a, b) = roll_pitch_rate_rows(roll, pitch);
-        let dr = self.gain_roll * mid_range(roll, self.lower, self.upper).1;
-        let dp = self.gain_pitch * mid_range(pitch, self.lower, self.upper).1;
-        let g = (a * dr + b * dp) * scale;
+        let (hr, dr) = mid_range(roll, self.lower, self.upper);
+        let (hp, dp) = mid_range(pitch, self.lower, self.upper);
+        let g = (a * (self.gain_roll * dr) + b * (self.gain_pitch * dp)) * scale;
         for k in 0..3 {
             grad[3 + k] += g[k];
         }
+        self.gain_roll * hr + self.gain_pitch * hp
     }
 }
 
@@ -309,18 +314,21 @@ impl Objective for RotorClearance {
     /// With `g = dH/dr_E`, `dr_E/dt = R_b' (J_v nu - v_b) + [r_E]x omega_b`, so
     /// `grad H = J_v' R_b g - (R_b g, 0, 0) + (0, g x r_E, 0)`; the base terms
     /// cancel exactly, leaving only joint components.
-    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) {
+    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) -> f64 {
         let (r, rel) = Self::ee_in_base(ctx);
         let mut g = Vector3::zeros();
+        let mut value = 0.0;
         for c in &self.centres {
             let d = rel - c;
             let dist = d.norm();
-            if dist < self.radius && dist > 0.0 {
-                g -= d * (self.gain * (self.radius - dist) / dist);
+            let gap = (self.radius - dist).max(0.0);
+            value += 0.5 * self.gain * gap * gap;
+            if gap > 0.0 && dist > 0.0 {
+                g -= d * (self.gain * gap / dist);
             }
         }
         if g == Vector3::zeros() {
-            return;
+            return value;
         }
         let world = r * g;
         let j = &ctx.terms.jacobian;
@@ -333,6 +341,7 @@ impl Objective for RotorClearance {
             grad[k] -= scale * world[k];
             grad[3 + k] += scale * twist[k];
         }
+        value
     }
 }
 
@@ -430,7 +439,7 @@ impl Objective for NullSpaceObjective {
         }
     }
 
-    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) {
+    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) -> f64 {
         match self {
             Self::JointMidRange(o) => o.add_gradient(ctx, scale, grad),
             Self::BaseTilt(o) => o.add_gradient(ctx, scale, grad),
@@ -509,14 +518,17 @@ impl NullSpace {
         self.objectives.iter().map(|o| o.value(ctx)).sum()
     }
 
-    /// `a_z = -s sum_i grad (k_i H_i) - K_n nu` (eq. 16), into `a_z`.
-    pub fn acceleration(&self, ctx: &ObjectiveContext<'_>, a_z: &mut DVector<f64>) {
+    /// `a_z = -s sum_i grad (k_i H_i) - K_n nu` (eq. 16), into `a_z`;
+    /// returns the total weighted objective `sum_i k_i H_i`.
+    pub fn acceleration(&self, ctx: &ObjectiveContext<'_>, a_z: &mut DVector<f64>) -> f64 {
         a_z.fill(0.0);
+        let mut value = 0.0;
         for o in &self.objectives {
-            o.add_gradient(ctx, -self.scale, a_z);
+            value += o.add_gradient(ctx, -self.scale, a_z);
         }
         for ((a, k), v) in a_z.iter_mut().zip(self.damping.iter()).zip(ctx.nu.iter()) {
             *a -= k * v;
         }
+        value
     }
 }

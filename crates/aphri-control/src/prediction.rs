@@ -11,7 +11,7 @@ use crate::linalg::{cholesky_in_place, cholesky_solve_matrix, cholesky_solve_vec
 /// `B`, `h` and the Cholesky factor of `M` at one state; reused every step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Prediction {
-    /// Lower Cholesky factor `L` of `M = L L'` (strict upper triangle holds stale data).
+    /// Cholesky factor of `M = L L'` in the layout of [`crate::linalg::cholesky_in_place`].
     pub mass_factor: DMatrix<f64>,
     /// `B = M^-1 G`, `nv x n_u`.
     pub b: DMatrix<f64>,

@@ -2,17 +2,21 @@
 //! `a_q = J_W^+ (a_e - Jdot nu) + (I - J_W^+ J) a_z`,
 //! with `J_W^+ = W^-1 J' (J W^-1 J')^-1`.
 //!
-//! Implemented without forming the projector:
-//! `a_q = a_z + J_W^+ (a_e - Jdot nu - J a_z)`, which is the same expression.
+//! Implemented without forming the projector or the pseudoinverse:
+//! `a_q = a_z + W^-1 J' y` with `(J W^-1 J') y = a_e - Jdot nu - J a_z`,
+//! which is the same expression.
 //! Near a singular `J W^-1 J'` the inverse is damped (damped least squares,
 //! `(J W^-1 J' + lambda^2 I)^-1`) and the step reports it.
 
 use aphri_model::Dims;
-use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
+use nalgebra::{DMatrix, DVector, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, ControlError, check_non_negative, check_positive};
-use crate::linalg::matmul_into;
+use crate::linalg::{
+    cholesky_in_place, cholesky_inverse_trace, cholesky_solve_matrix, cholesky_solve_vector,
+    matmul_into,
+};
 use crate::weighting::{JointWeighting, Weighting, WeightingConfig, WeightingContext};
 
 /// Settings of the redundancy resolution.
@@ -72,6 +76,12 @@ pub struct Redundancy {
     wjt: DMatrix<f64>,
     /// `J_W^+`, `nv x 6`.
     pinv: DMatrix<f64>,
+    /// `J W^-1 J'`, its factor and (on demand) its inverse, `6 x 6`.
+    a: DMatrix<f64>,
+    factor: DMatrix<f64>,
+    inverse: DMatrix<f64>,
+    /// `(J W^-1 J')^-1 r`.
+    y: DVector<f64>,
 }
 
 impl Redundancy {
@@ -96,11 +106,20 @@ impl Redundancy {
             max_damping_sq: settings.max_damping * settings.max_damping,
             wjt: DMatrix::zeros(nv, 6),
             pinv: DMatrix::zeros(nv, 6),
+            a: DMatrix::zeros(6, 6),
+            factor: DMatrix::zeros(6, 6),
+            inverse: DMatrix::zeros(6, 6),
+            y: DVector::zeros(6),
         }
     }
 
-    /// The weighted pseudoinverse `J_W^+` of the last call to [`Self::resolve`].
-    pub fn pseudoinverse(&self) -> &DMatrix<f64> {
+    /// The weighted (possibly damped) pseudoinverse `J_W^+` of the last call
+    /// to [`Self::resolve`]. `resolve` never forms it; this computes it, for
+    /// tests and diagnostics.
+    pub fn pseudoinverse(&mut self) -> &DMatrix<f64> {
+        self.inverse.fill_with_identity();
+        cholesky_solve_matrix(&self.factor, &mut self.inverse);
+        matmul_into(&self.wjt, &self.inverse, &mut self.pinv);
         &self.pinv
     }
 
@@ -116,41 +135,46 @@ impl Redundancy {
         let j = &ctx.terms.jacobian;
         j.transpose_to(&mut self.wjt);
         self.weighting.apply_inverse(ctx, &mut self.wjt)?;
-        let mut a = Matrix6::zeros();
-        matmul_into(j, &self.wjt, &mut a);
-        let a = 0.5 * (a + a.transpose());
+        matmul_into(j, &self.wjt, &mut self.a);
         let mut report = RedundancyReport::default();
-        let inverse = match a.cholesky() {
-            Some(chol) => {
-                let inverse = chol.inverse();
-                report.min_eigenvalue_bound = 1.0 / inverse.trace();
-                inverse
+        // Exact symmetry (a user weighting may round asymmetrically).
+        for c in 0..6 {
+            for r in (c + 1)..6 {
+                let v = 0.5 * (self.a[(r, c)] + self.a[(c, r)]);
+                self.a[(r, c)] = v;
+                self.a[(c, r)] = v;
             }
-            None => Matrix6::zeros(),
-        };
-        let inverse = if report.min_eigenvalue_bound < self.threshold_sq {
+        }
+        self.factor.copy_from(&self.a);
+        if cholesky_in_place(&mut self.factor).is_ok() {
+            let work = self.inverse.as_mut_slice();
+            report.min_eigenvalue_bound = 1.0 / cholesky_inverse_trace(&self.factor, work);
+        }
+        if report.min_eigenvalue_bound < self.threshold_sq {
             let ratio = (report.min_eigenvalue_bound / self.threshold_sq).max(0.0);
             report.damping = self.max_damping_sq * (1.0 - ratio);
             report.damped = true;
-            (a + Matrix6::identity() * report.damping)
-                .cholesky()
-                .map(|c| c.inverse())
-                .ok_or(ControlError::NotPositiveDefinite {
+            self.factor.copy_from(&self.a);
+            for i in 0..6 {
+                self.factor[(i, i)] += report.damping;
+            }
+            if cholesky_in_place(&mut self.factor).is_err() {
+                return Err(ControlError::NotPositiveDefinite {
                     what: "J W^-1 J' + lambda^2 I",
                     index: 0,
                     pivot: report.damping,
-                })?
-        } else {
-            inverse
-        };
-        matmul_into(&self.wjt, &inverse, &mut self.pinv);
+                });
+            }
+        }
 
-        // r = a_e - Jdot nu - J a_z; a_q = a_z + J_W^+ r.
+        // r = a_e - Jdot nu - J a_z; a_q = a_z + W^-1 J' (J W^-1 J')^-1 r.
         let mut j_az = Vector6::zeros();
         matmul_into(j, a_z, &mut j_az);
         let r = a_e - ctx.terms.jdot_nu - j_az;
+        self.y.as_mut_slice().copy_from_slice(r.as_slice());
+        cholesky_solve_vector(&self.factor, &mut self.y);
         a_q.copy_from(a_z);
-        a_q.gemv(1.0, &self.pinv, &r, 1.0);
+        a_q.gemv(1.0, &self.wjt, &self.y, 1.0);
         if a_q.iter().all(|v| v.is_finite()) {
             Ok(report)
         } else {

@@ -89,13 +89,14 @@ impl Objective for YawHold {
         0.5 * self.k * psi * psi
     }
 
-    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) {
+    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) -> f64 {
         let r = ctx.q.quat_b.to_rotation_matrix();
         let (roll, pitch) = roll_pitch(r.matrix());
         let psi = yaw(r.matrix());
         let c = scale * self.k * psi / pitch.cos();
         grad[4] += c * roll.sin();
         grad[5] += c * roll.cos();
+        0.5 * self.k * psi * psi
     }
 }
 
@@ -117,7 +118,8 @@ fn custom_objective_gradient_matches_finite_differences() {
         limits: &limits,
     };
     let mut grad = DVector::zeros(9);
-    objective.add_gradient(&ctx, 1.0, &mut grad);
+    let value = objective.add_gradient(&ctx, 1.0, &mut grad);
+    assert_eq!(value, objective.value(&ctx));
     // Central differences along body rotations R exp([e_k h]).
     let h = 1e-6;
     for k in 0..3 {

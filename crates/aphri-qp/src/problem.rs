@@ -11,9 +11,12 @@ use crate::QpError;
 /// capacity, then refreshed in place at every control step by the `set_*`
 /// methods, which validate what they are given and never allocate. Box bounds
 /// and row bounds may be infinite on one side; everything else must be finite.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct InputQp {
     p: DMatrix<f64>,
+    /// Where `set_quadratic` validates a new `P` before swapping it in, so
+    /// that a refused `P` leaves the problem unchanged.
+    p_next: DMatrix<f64>,
     f: DVector<f64>,
     lower: DVector<f64>,
     upper: DVector<f64>,
@@ -64,6 +67,7 @@ impl InputQp {
     pub fn with_capacity(n: usize, row_capacity: usize) -> Self {
         Self {
             p: DMatrix::zeros(n, n),
+            p_next: DMatrix::zeros(n, n),
             f: DVector::zeros(n),
             lower: DVector::from_element(n, f64::NEG_INFINITY),
             upper: DVector::from_element(n, f64::INFINITY),
@@ -147,17 +151,17 @@ impl InputQp {
                 got: format!("{} x {}", p.nrows(), p.ncols()),
             });
         }
-        check_finite("P", p.iter())?;
-        let scale = p.iter().fold(1.0_f64, |s, v| s.max(v.abs()));
-        for col in 0..n {
-            for row in (col + 1)..n {
-                let (a, b) = (p[(row, col)], p[(col, row)]);
-                if (a - b).abs() > SYMMETRY_TOL * scale {
-                    return Err(QpError::NotSymmetric { row, col, a, b });
-                }
-            }
+        // Column by column: each column of the view is a contiguous slice.
+        for (col, dst) in self
+            .p_next
+            .as_mut_slice()
+            .chunks_exact_mut(n.max(1))
+            .enumerate()
+        {
+            dst.copy_from_slice(p.column(col).as_slice());
         }
-        self.p.copy_from(&p);
+        check_square(self.p_next.as_slice(), n)?;
+        std::mem::swap(&mut self.p, &mut self.p_next);
         Ok(())
     }
 
@@ -240,6 +244,43 @@ impl InputQp {
     pub fn objective(&self, u: &DVector<f64>) -> f64 {
         0.5 * u.dot(&(&self.p * u)) + self.f.dot(u)
     }
+}
+
+impl PartialEq for InputQp {
+    /// Equal problems: same `P`, `f`, box, rows in use and row capacity.
+    fn eq(&self, other: &Self) -> bool {
+        self.p == other.p
+            && self.f == other.f
+            && self.lower == other.lower
+            && self.upper == other.upper
+            && self.m == other.m
+            && self.row_capacity() == other.row_capacity()
+            && self.a() == other.a()
+            && self.lower_a() == other.lower_a()
+            && self.upper_a() == other.upper_a()
+    }
+}
+
+/// Checks a column-major `n x n` matrix: finite entries, then symmetric to
+/// [`SYMMETRY_TOL`] relative to its largest entry (at least 1).
+fn check_square(p: &[f64], n: usize) -> Result<(), QpError> {
+    // Branch-free finiteness and scale, so the pass vectorizes.
+    let (finite, scale) = p.iter().fold((true, 1.0_f64), |(ok, s), v| {
+        (ok & v.is_finite(), s.max(v.abs()))
+    });
+    if !finite {
+        check_finite("P", p.iter())?;
+    }
+    let tol = SYMMETRY_TOL * scale;
+    for col in 0..n {
+        for row in (col + 1)..n {
+            let (a, b) = (p[col * n + row], p[row * n + col]);
+            if (a - b).abs() > tol {
+                return Err(QpError::NotSymmetric { row, col, a, b });
+            }
+        }
+    }
+    Ok(())
 }
 
 fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), QpError> {
