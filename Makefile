@@ -22,8 +22,18 @@ $(CMAKE):
 $(MDBOOK):
 	cargo install mdbook --locked --root $(TOOLS)
 
+# The main job (until the experiments land): what the loader understood of
+# the bundled model, its dynamics at the home state, and every inner-loop
+# solver on the QP sequence recorded from a closed loop of the controller.
+HOME_STATE := {"p_b":[0,0,1.5],"quat_b":[1,0,0,0],"q_a":[0,-0.7853981633974483,-0.7853981633974483],"v_b":[0,0,0],"omega_b":[0,0,0],"dq_a":[0,0,0]}
+
 reproduce: tools
-	cargo run --release --features osqp -- inspect models/hexarotor_arm.toml --describe
+	cargo build --release --features osqp
+	target/release/aphri inspect models/hexarotor_arm.toml --describe
+	echo '$(HOME_STATE)' | target/release/aphri inspect models/hexarotor_arm.toml
+	for solver in active-set clarabel osqp psfl; do \
+		target/release/aphri qp replay benches/data/qp_pf.jsonl --solver $$solver || exit 1; \
+	done
 
 test: tools
 	cargo test --workspace --all-features

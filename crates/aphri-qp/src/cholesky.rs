@@ -103,6 +103,71 @@ pub fn factor_gathered(
     ld: usize,
     dinv: &mut [f64],
 ) -> bool {
+    // Sizes of the inner loop get a copy with the dimension fixed at compile
+    // time (fully unrolled, on a stack array); others the run-time loop.
+    macro_rules! sized {
+        ($($k:literal)*) => {
+            match idx.len() {
+                $($k => factor_gathered_sized::<$k>(p, n, idx, l, ld, dinv),)*
+                _ => factor_gathered_any(p, n, idx, l, ld, dinv),
+            }
+        };
+    }
+    sized!(1 2 3 4 5 6 7 8 9 10 11 12)
+}
+
+/// [`factor_gathered`] for dimension `K` on a local `K x K` array
+/// (`a[col][row]`); on failure `l` is left as it was.
+fn factor_gathered_sized<const K: usize>(
+    p: &[f64],
+    n: usize,
+    idx: &[usize],
+    l: &mut [f64],
+    ld: usize,
+    dinv: &mut [f64],
+) -> bool {
+    let idx = &idx[..K];
+    let mut a = [[0.0; K]; K];
+    for j in 0..K {
+        let col = &p[idx[j] * n..idx[j] * n + n];
+        for i in j..K {
+            a[j][i] = col[idx[i]];
+        }
+    }
+    let mut inv = [0.0; K];
+    for j in 0..K {
+        for c in 0..j {
+            let ljc = a[c][j];
+            for i in j..K {
+                a[j][i] -= ljc * a[c][i];
+            }
+        }
+        let d = a[j][j];
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let r = d.sqrt();
+        inv[j] = 1.0 / r;
+        a[j][j] = r;
+        for i in (j + 1)..K {
+            a[j][i] *= inv[j];
+        }
+    }
+    for j in 0..K {
+        l[j * ld + j..j * ld + K].copy_from_slice(&a[j][j..]);
+    }
+    dinv[..K].copy_from_slice(&inv);
+    true
+}
+
+fn factor_gathered_any(
+    p: &[f64],
+    n: usize,
+    idx: &[usize],
+    l: &mut [f64],
+    ld: usize,
+    dinv: &mut [f64],
+) -> bool {
     let k = idx.len();
     for (j, &gj) in idx.iter().enumerate() {
         let p_col = &p[gj * n..gj * n + n];
@@ -155,6 +220,34 @@ pub fn forward(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
 /// [`forward`] for a right-hand side that is zero before index `from`.
 #[inline]
 pub fn forward_from(l: &[f64], ld: usize, dinv: &[f64], from: usize, k: usize, x: &mut [f64]) {
+    macro_rules! sized {
+        ($($k:literal)*) => {
+            match k {
+                $($k => forward_sized::<$k>(l, ld, dinv, from, x),)*
+                _ => forward_any(l, ld, dinv, from, k, x),
+            }
+        };
+    }
+    sized!(1 2 3 4 5 6 7 8 9 10 11 12)
+}
+
+/// [`forward_from`] for dimension `K`, `x` held in a local array.
+fn forward_sized<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], from: usize, x: &mut [f64]) {
+    let mut v = [0.0; K];
+    v.copy_from_slice(&x[..K]);
+    let dinv = &dinv[..K];
+    for j in from..K {
+        let xj = v[j] * dinv[j];
+        v[j] = xj;
+        let col = &l[j * ld..j * ld + K];
+        for i in (j + 1)..K {
+            v[i] -= col[i] * xj;
+        }
+    }
+    x[..K].copy_from_slice(&v);
+}
+
+fn forward_any(l: &[f64], ld: usize, dinv: &[f64], from: usize, k: usize, x: &mut [f64]) {
     for j in from..k {
         let (head, tail) = x[..k].split_at_mut(j + 1);
         let xj = head[j] * dinv[j];
@@ -166,6 +259,34 @@ pub fn forward_from(l: &[f64], ld: usize, dinv: &[f64], from: usize, k: usize, x
 /// `x <- L^{-T} x` for the leading `k` entries of `x` (`dinv`: reciprocal pivots).
 #[inline]
 pub fn backward(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
+    macro_rules! sized {
+        ($($k:literal)*) => {
+            match k {
+                $($k => backward_sized::<$k>(l, ld, dinv, x),)*
+                _ => backward_any(l, ld, dinv, k, x),
+            }
+        };
+    }
+    sized!(1 2 3 4 5 6 7 8 9 10 11 12)
+}
+
+/// [`backward`] for dimension `K`, `x` held in a local array.
+fn backward_sized<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], x: &mut [f64]) {
+    let mut v = [0.0; K];
+    v.copy_from_slice(&x[..K]);
+    let dinv = &dinv[..K];
+    for i in (0..K).rev() {
+        let col = &l[i * ld..i * ld + K];
+        let mut s = v[i];
+        for r in (i + 1)..K {
+            s -= col[r] * v[r];
+        }
+        v[i] = s * dinv[i];
+    }
+    x[..K].copy_from_slice(&v);
+}
+
+fn backward_any(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
     for i in (0..k).rev() {
         let (head, tail) = x[..k].split_at_mut(i + 1);
         head[i] = (head[i] - dot(&l[i * ld + i + 1..i * ld + k], tail)) * dinv[i];
