@@ -276,11 +276,55 @@ pub fn add_gram(
     let n = p.ncols();
     assert!(e.len() >= ld * n && k <= ld && r.len() >= k && f.len() == n);
     let (p, f) = (p.as_mut_slice(), f.as_mut_slice());
-    with_size!(
-        k,
-        gram_sized(p, f, e, ld, r, w),
-        gram_impl(p, f, e, ld, k, r, w)
-    )
+    // The square case (joint-space terms) and six rows (task-space terms,
+    // base rows) get a copy with both sizes fixed; others fix the row count.
+    macro_rules! square_or_six {
+        ($($n:literal)*; $($m:literal)*) => {
+            match (n, k) {
+                $(($n, $n) => gram_fixed::<$n, $n>(p, f, e, ld, r, w),)*
+                $(($m, 6) => gram_fixed::<$m, 6>(p, f, e, ld, r, w),)*
+                _ => with_size!(k, gram_sized(p, f, e, ld, r, w), gram_impl(p, f, e, ld, k, r, w)),
+            }
+        };
+    }
+    square_or_six!(6 7 8 9 10 11 12; 7 8 9 10 11 12)
+}
+
+/// [`gram_impl`] with `E` (`K x N`) copied into a local array, so every dot
+/// product is a fixed-length, fully unrolled loop.
+fn gram_fixed<const N: usize, const K: usize>(
+    p: &mut [f64],
+    f: &mut [f64],
+    e: &[f64],
+    ld: usize,
+    r: &[f64],
+    w: f64,
+) {
+    let mut a = [[0.0; K]; N];
+    for (c, col) in a.iter_mut().enumerate() {
+        col.copy_from_slice(&e[c * ld..c * ld + K]);
+    }
+    let mut rr = [0.0; K];
+    rr.copy_from_slice(&r[..K]);
+    let (p, f) = (&mut p[..N * N], &mut f[..N]);
+    for i in 0..N {
+        let mut s = 0.0;
+        for q in 0..K {
+            s += a[i][q] * rr[q];
+        }
+        f[i] += w * s;
+        for j in i..N {
+            let mut s = 0.0;
+            for q in 0..K {
+                s += a[i][q] * a[j][q];
+            }
+            let v = w * s;
+            p[j * N + i] += v;
+            if j != i {
+                p[i * N + j] += v;
+            }
+        }
+    }
 }
 
 fn gram_sized<const K: usize>(
