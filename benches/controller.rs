@@ -42,7 +42,7 @@ fn record(config: &ControllerConfig) -> Run {
         let push = if (0.5..1.0).contains(&t) { 7.0 } else { 0.0 };
         let w_h = Vector6::new(push, 0.0, 0.0, 0.0, 0.0, 0.0);
         let report = controller.step(&state, &w_h, &desired, 1e-3).unwrap();
-        saturated += usize::from(report.active_bounds > 0);
+        saturated += usize::from(report.inner.active_bounds > 0);
         let u = report.u.clone();
         qps.push(controller.last_qp(0).unwrap().clone());
         states.push((state.clone(), w_h));

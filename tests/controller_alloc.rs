@@ -7,7 +7,7 @@ mod alloc_counter;
 mod controller_common;
 
 use alloc_counter::allocations_in;
-use aphri::control::formulation::{FormulationConfig, TiltGuardSettings, WeightRows};
+use aphri::control::formulation::{FormulationConfig, TiltGuardSettings};
 use aphri::control::redundancy::RedundancySettings;
 use aphri::control::weighting::WeightingConfig;
 use aphri::control::{Controller, ControllerConfig, SolverConfig};
@@ -23,34 +23,11 @@ fn controller_step_does_not_allocate() {
         threshold: 0.05,
         ..Default::default()
     };
-    let formulations = [
-        FormulationConfig::JointSpace {
-            tilt_guard: guard.clone(),
-            regularization: 0.0,
-        },
-        FormulationConfig::WeightedJointSpace {
-            weights: WeightRows {
-                base_translation: 1.0,
-                base_rotation: 5.0,
-                arm: 1.0,
-            },
-            tilt_guard: guard.clone(),
-            regularization: 1e-6,
-        },
-        FormulationConfig::TaskSpace {
-            mu: 1e-3,
-            tilt_guard: guard.clone(),
-            regularization: 0.0,
-        },
-        FormulationConfig::Prioritized {
-            stage1_weights: [0.0, 0.0, 0.0, 1.0, 1.0, 1.0],
-            mu1: 1e-3,
-            mu2: 1e-3,
-            hold_tolerance: 1e-6,
-            tilt_guard: guard,
-            regularization: 0.0,
-        },
-    ];
+    let mut formulations = FormulationConfig::builtins(&guard);
+    // Exercise the regularization path too.
+    if let FormulationConfig::WeightedJointSpace { regularization, .. } = &mut formulations[1] {
+        *regularization = 1e-6;
+    }
     let m = model();
     for formulation in formulations {
         for kind in [SolverKind::ActiveSet, SolverKind::Psfl] {
@@ -87,7 +64,7 @@ fn controller_step_does_not_allocate() {
                         total += n;
                     }
                     let report = controller.report();
-                    guard_used |= report.guard_rows > 0;
+                    guard_used |= report.inner.guard_rows > 0;
                     let u = report.u.clone();
                     state = plant.step(&state, &u, &push, 1e-3);
                 }

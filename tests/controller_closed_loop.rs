@@ -6,7 +6,7 @@
 
 mod controller_common;
 
-use aphri::control::formulation::{FormulationConfig, TiltGuardSettings, WeightRows};
+use aphri::control::formulation::{FormulationConfig, TiltGuardSettings};
 use aphri::control::objectives::{Gains, NullSpaceSettings, ObjectiveConfig, roll_pitch};
 use aphri::control::{Controller, ControllerConfig, SolverConfig};
 use aphri::model::{RigidBodyDynamics, State};
@@ -15,35 +15,7 @@ use controller_common::{Plant, ee_sample, hover_state, model, solvers};
 use nalgebra::{DVector, UnitQuaternion, Vector3, Vector6};
 
 fn formulations() -> Vec<FormulationConfig> {
-    let guard = TiltGuardSettings::default();
-    vec![
-        FormulationConfig::JointSpace {
-            tilt_guard: guard.clone(),
-            regularization: 0.0,
-        },
-        FormulationConfig::WeightedJointSpace {
-            weights: WeightRows {
-                base_translation: 1.0,
-                base_rotation: 10.0,
-                arm: 0.5,
-            },
-            tilt_guard: guard.clone(),
-            regularization: 0.0,
-        },
-        FormulationConfig::TaskSpace {
-            mu: 1e-3,
-            tilt_guard: guard.clone(),
-            regularization: 0.0,
-        },
-        FormulationConfig::Prioritized {
-            stage1_weights: [0.0, 0.0, 0.0, 1.0, 1.0, 1.0],
-            mu1: 1e-3,
-            mu2: 1e-3,
-            hold_tolerance: 1e-6,
-            tilt_guard: guard,
-            regularization: 0.0,
-        },
-    ]
+    FormulationConfig::builtins(&TiltGuardSettings::default()).to_vec()
 }
 
 /// OSQP's ADMM stops at a residual tolerance, and the error in `u` is that
@@ -118,9 +90,9 @@ fn unsaturated_step_is_feedback_linearization_for_every_formulation_and_solver()
                 assert!(
                     err < tolerance(kind),
                     "{formulation:?} / {kind}: relative error {err:e}, status {:?}",
-                    report.qp_status
+                    report.inner.status
                 );
-                assert!(matches!(report.qp_status, Status::Optimal));
+                assert!(matches!(report.inner.status, Status::Optimal));
             }
         }
     }
@@ -159,7 +131,10 @@ fn closed_loop_position_error_follows_the_analytic_pd_response() {
             for k in 0..steps {
                 let t = k as f64 * dt;
                 let report = controller.step(&state, &w_h, &desired, dt).unwrap();
-                assert_eq!(report.active_bounds, 0, "{kind}: saturated at t = {t}");
+                assert_eq!(
+                    report.inner.active_bounds, 0,
+                    "{kind}: saturated at t = {t}"
+                );
                 let e = report.pose_error.fixed_rows::<3>(0).into_owned();
                 let analytic = e0 * ((1.0 + 6.0 * t) * (-6.0 * t).exp());
                 worst = worst.max((e - analytic).norm());
@@ -197,7 +172,7 @@ fn run_hold(
             .step(&state, &Vector6::zeros(), &desired, 1e-3)
             .unwrap();
         assert_eq!(
-            report.active_bounds, 0,
+            report.inner.active_bounds, 0,
             "saturated at step {k}: u = {}",
             report.u
         );

@@ -4,14 +4,16 @@
 use std::time::Instant;
 
 use aphri_model::{Dims, Dynamics, Limits, State, Terms};
-use aphri_qp::{InputSolver, Solver, Status};
+use aphri_qp::{InputSolver, Solver};
 use nalgebra::{DVector, Matrix3, Vector3, Vector6};
 
 use crate::TrajectorySample;
 use crate::admittance::Admittance;
 use crate::config::ControllerConfig;
 use crate::error::{ConfigError, ControlError};
-use crate::formulation::{BuiltinFormulation, Formulation, FormulationInput, InnerSolution};
+use crate::formulation::{
+    BuiltinFormulation, Formulation, FormulationInput, InnerSolution, InnerStats,
+};
 use crate::objectives::{NullSpace, Objective, ObjectiveContext};
 use crate::outer_loop::{EeMeasurement, OuterLoop};
 use crate::prediction::Prediction;
@@ -81,20 +83,9 @@ pub struct StepReport {
     pub redundancy: RedundancyReport,
     /// Total weighted null-space objective `sum k_i H_i`.
     pub objective: f64,
-    /// Status of the final inner-loop solve.
-    pub qp_status: Status,
-    /// Status of each stage.
-    pub stage_status: [Status; 2],
-    /// Solver iterations summed over stages.
-    pub iterations: usize,
-    /// Active input bounds.
-    pub active_bounds: usize,
-    /// Tilt-guard rows used.
-    pub guard_rows: usize,
-    /// The tilt guard was dropped because it made a stage infeasible.
-    pub guard_dropped: bool,
-    /// A later stage failed and an earlier stage's input was used.
-    pub fallback: bool,
+    /// How the inner-loop solves went (statuses, iterations, active bounds,
+    /// tilt-guard rows, fallback).
+    pub inner: InnerStats,
     /// Wall time of the formulation and its solves, ns.
     pub solve_time_ns: u64,
 }
@@ -371,13 +362,7 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
         r.supervisor = supervisor;
         r.redundancy = redundancy;
         r.objective = objective;
-        r.qp_status = self.inner.status;
-        r.stage_status = self.inner.stage_status;
-        r.iterations = self.inner.iterations;
-        r.active_bounds = self.inner.active_bounds;
-        r.guard_rows = self.inner.guard_rows;
-        r.guard_dropped = self.inner.guard_dropped;
-        r.fallback = self.inner.fallback;
+        r.inner = self.inner.stats;
         r.solve_time_ns = solve_time_ns;
         Ok(&self.report)
     }
@@ -408,13 +393,7 @@ fn empty_report(dims: Dims) -> StepReport {
         },
         redundancy: RedundancyReport::default(),
         objective: 0.0,
-        qp_status: Status::Unsolved,
-        stage_status: [Status::Unsolved; 2],
-        iterations: 0,
-        active_bounds: 0,
-        guard_rows: 0,
-        guard_dropped: false,
-        fallback: false,
+        inner: InnerStats::default(),
         solve_time_ns: 0,
     }
 }

@@ -45,11 +45,9 @@ pub struct FormulationInput<'a> {
     pub limits: &'a Limits,
 }
 
-/// The inputs a formulation chose and how its solves went.
-#[derive(Debug, Clone, PartialEq)]
-pub struct InnerSolution {
-    /// Inputs `u = (rotor thrusts, joint efforts)`.
-    pub u: DVector<f64>,
+/// How the inner loop's solves went at one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InnerStats {
     /// Status of the last stage solved.
     pub status: Status,
     /// Status of each stage (unused stages stay `Unsolved`).
@@ -66,11 +64,9 @@ pub struct InnerSolution {
     pub fallback: bool,
 }
 
-impl InnerSolution {
-    /// Zeroed, for `n_u` inputs.
-    pub fn new(n_u: usize) -> Self {
+impl Default for InnerStats {
+    fn default() -> Self {
         Self {
-            u: DVector::zeros(n_u),
             status: Status::Unsolved,
             stage_status: [Status::Unsolved; 2],
             iterations: 0,
@@ -78,6 +74,25 @@ impl InnerSolution {
             guard_rows: 0,
             guard_dropped: false,
             fallback: false,
+        }
+    }
+}
+
+/// The inputs a formulation chose and how its solves went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InnerSolution {
+    /// Inputs `u = (rotor thrusts, joint efforts)`.
+    pub u: DVector<f64>,
+    /// How the solves went.
+    pub stats: InnerStats,
+}
+
+impl InnerSolution {
+    /// Zeroed, for `n_u` inputs.
+    pub fn new(n_u: usize) -> Self {
+        Self {
+            u: DVector::zeros(n_u),
+            stats: InnerStats::default(),
         }
     }
 }
@@ -208,6 +223,42 @@ fn default_stage1() -> [f64; 6] {
 
 fn default_hold() -> f64 {
     1e-6
+}
+
+impl FormulationConfig {
+    /// One of each built-in with its documented defaults (weighted
+    /// joint-space: base rotation weighted 10, the rest 1) and the given tilt
+    /// guard: the set an experiment sweeps to compare formulations.
+    pub fn builtins(tilt_guard: &TiltGuardSettings) -> [Self; 4] {
+        [
+            Self::JointSpace {
+                tilt_guard: tilt_guard.clone(),
+                regularization: 0.0,
+            },
+            Self::WeightedJointSpace {
+                weights: WeightRows {
+                    base_translation: 1.0,
+                    base_rotation: 10.0,
+                    arm: 1.0,
+                },
+                tilt_guard: tilt_guard.clone(),
+                regularization: 0.0,
+            },
+            Self::TaskSpace {
+                mu: default_mu(),
+                tilt_guard: tilt_guard.clone(),
+                regularization: 0.0,
+            },
+            Self::Prioritized {
+                stage1_weights: default_stage1(),
+                mu1: default_mu(),
+                mu2: default_mu(),
+                hold_tolerance: default_hold(),
+                tilt_guard: tilt_guard.clone(),
+                regularization: 0.0,
+            },
+        ]
+    }
 }
 
 impl Default for FormulationConfig {
@@ -478,7 +529,7 @@ impl Common {
             return Err(ControlError::Diverged { what: "u" });
         }
         out.u.copy_from(&self.solution.u);
-        out.active_bounds = self.solution.active_bounds();
+        out.stats.active_bounds = self.solution.active_bounds();
         self.u_prev.copy_from(&self.solution.u);
         Ok(())
     }
@@ -537,12 +588,12 @@ impl SingleStage {
         c.add_regularization();
         let guard = c.write_guard_rows(input, 0);
         let (status, dropped) = c.solve_stage(solver, guard, guard)?;
-        out.status = status;
-        out.stage_status = [status, Status::Unsolved];
-        out.iterations = c.solution.iterations;
-        out.guard_rows = guard;
-        out.guard_dropped = dropped;
-        out.fallback = false;
+        out.stats.status = status;
+        out.stats.stage_status = [status, Status::Unsolved];
+        out.stats.iterations = c.solution.iterations;
+        out.stats.guard_rows = guard;
+        out.stats.guard_dropped = dropped;
+        out.stats.fallback = false;
         c.finish(out)
     }
 }
@@ -586,12 +637,12 @@ impl Prioritized {
         c.add_regularization();
         let guard = c.write_guard_rows(input, 0);
         let (status1, dropped1) = c.solve_stage(&mut solver1[0], guard, guard)?;
-        out.stage_status = [status1, Status::Unsolved];
-        out.iterations = c.solution.iterations;
-        out.guard_rows = guard;
-        out.guard_dropped = dropped1;
-        out.fallback = false;
-        out.status = status1;
+        out.stats.stage_status = [status1, Status::Unsolved];
+        out.stats.iterations = c.solution.iterations;
+        out.stats.guard_rows = guard;
+        out.stats.guard_dropped = dropped1;
+        out.stats.fallback = false;
+        out.stats.status = status1;
         c.finish(out)?;
         if !Common::usable(status1) {
             return Ok(());
@@ -626,15 +677,15 @@ impl Prioritized {
             c2.write_guard_rows(input, m)
         };
         let (status2, dropped2) = c2.solve_stage(&mut solver2[0], m + guard2, guard2)?;
-        out.stage_status[1] = status2;
-        out.iterations += c2.solution.iterations;
-        out.guard_dropped |= dropped2;
+        out.stats.stage_status[1] = status2;
+        out.stats.iterations += c2.solution.iterations;
+        out.stats.guard_dropped |= dropped2;
         if Common::usable(status2) {
-            out.status = status2;
+            out.stats.status = status2;
             c2.finish(out)
         } else {
             // Stage 2 failed (it should not: u_1 is feasible); out keeps stage 1's input.
-            out.fallback = true;
+            out.stats.fallback = true;
             Ok(())
         }
     }

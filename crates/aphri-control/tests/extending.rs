@@ -13,7 +13,7 @@ use aphri_control::redundancy::{Redundancy, RedundancySettings};
 use aphri_control::weighting::{JointWeighting, Weighting, WeightingContext};
 use aphri_model::{Configuration, Dims};
 use aphri_qp::{InputQp, InputSolver, Solution};
-use common::{DIMS, Unconstrained, limits, seeded, synthetic_terms};
+use common::{DIMS, Unconstrained, feedback_linearizing_input, limits, seeded, synthetic_terms};
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
 
 // --- A weighting: W = M + k I ------------------------------------------------
@@ -219,9 +219,9 @@ impl<S: InputSolver> Formulation<S> for PositionFirst {
         self.qp.set_objective(self.p.as_view(), self.f.as_slice())?;
         solvers[0].solve(&self.qp, &mut self.solution)?;
         out.u.copy_from(&self.solution.u);
-        out.status = self.solution.status;
-        out.iterations = self.solution.iterations;
-        out.active_bounds = self.solution.active_bounds();
+        out.stats.status = self.solution.status;
+        out.stats.iterations = self.solution.iterations;
+        out.stats.active_bounds = self.solution.active_bounds();
         Ok(())
     }
 }
@@ -262,8 +262,6 @@ fn custom_formulation_returns_feedback_linearization_when_unsaturated() {
     formulation
         .solve(&input, &mut [Unconstrained], &mut out)
         .unwrap();
-    let rhs =
-        &terms.mass * &a_q + &terms.coriolis + &terms.gravity - terms.jacobian.transpose() * w_h;
-    let u_fl = terms.input_map.clone().lu().solve(&rhs).unwrap();
+    let u_fl = feedback_linearizing_input(&terms, &a_q, &w_h);
     assert!((&out.u - &u_fl).norm() < 1e-7 * (1.0 + u_fl.norm()));
 }

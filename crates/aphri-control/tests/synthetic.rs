@@ -5,7 +5,7 @@
 
 use aphri_control::formulation::{
     BuiltinFormulation, Formulation, FormulationConfig, FormulationInput, InnerSolution,
-    TiltGuardSettings, WeightRows,
+    TiltGuardSettings,
 };
 use aphri_control::prediction::Prediction;
 use aphri_control::redundancy::{Redundancy, RedundancySettings};
@@ -15,7 +15,7 @@ use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
 use proptest::prelude::*;
 
 mod common;
-use common::{DIMS, Unconstrained, limits, seeded, synthetic_terms};
+use common::{DIMS, Unconstrained, feedback_linearizing_input, limits, seeded, synthetic_terms};
 
 fn weightings() -> Vec<WeightingConfig> {
     vec![
@@ -139,36 +139,8 @@ fn near_singular_task_is_damped_and_reported() {
     );
 }
 
-fn all_formulations() -> Vec<FormulationConfig> {
-    let guard = TiltGuardSettings::default();
-    vec![
-        FormulationConfig::JointSpace {
-            tilt_guard: guard.clone(),
-            regularization: 0.0,
-        },
-        FormulationConfig::WeightedJointSpace {
-            weights: WeightRows {
-                base_translation: 1.0,
-                base_rotation: 10.0,
-                arm: 0.3,
-            },
-            tilt_guard: guard.clone(),
-            regularization: 0.0,
-        },
-        FormulationConfig::TaskSpace {
-            mu: 1e-3,
-            tilt_guard: guard.clone(),
-            regularization: 0.0,
-        },
-        FormulationConfig::Prioritized {
-            stage1_weights: [0.0, 0.0, 0.0, 1.0, 1.0, 1.0],
-            mu1: 1e-3,
-            mu2: 1e-3,
-            hold_tolerance: 1e-6,
-            tilt_guard: guard,
-            regularization: 0.0,
-        },
-    ]
+fn all_formulations() -> [FormulationConfig; 4] {
+    FormulationConfig::builtins(&TiltGuardSettings::default())
 }
 
 proptest! {
@@ -190,9 +162,7 @@ proptest! {
         let mut red = Redundancy::new(&RedundancySettings::default(), DIMS).unwrap();
         let mut a_q = DVector::zeros(9);
         red.resolve(&ctx, &a_e, &DVector::zeros(9), &mut a_q).unwrap();
-        let rhs = &terms.mass * &a_q + &terms.coriolis + &terms.gravity
-            - terms.jacobian.transpose() * w_h;
-        let u_fl = terms.input_map.clone().lu().solve(&rhs).unwrap();
+        let u_fl = feedback_linearizing_input(&terms, &a_q, &w_h);
         let limits = limits(-1e6, 1e6);
         let q = Configuration {
             p_b: Vector3::zeros(),

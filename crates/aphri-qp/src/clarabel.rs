@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::active_set::{check_solution, objective};
 use crate::kkt::{KktWorkspace, kkt_residual_with};
-use crate::{Active, InputQp, InputSolver, QpError, Solution, Status};
+use crate::{InputQp, InputSolver, QpError, Solution, Status};
 
 /// Settings of [`Clarabel`]. The tolerances are tighter than Clarabel's
 /// defaults (1e-8). Clarabel measures them on its equilibrated data: with
@@ -391,31 +391,7 @@ impl Clarabel {
         } else if status != Status::Infeasible {
             status = Status::NumericalFailure;
         }
-        let tol = self.settings.active_tol;
-        let side = |x: f64, l: f64, h: f64| {
-            if l == h {
-                Active::Equal
-            } else if h - x <= tol * (1.0 + h.abs()) {
-                Active::Upper
-            } else if x - l <= tol * (1.0 + l.abs()) {
-                Active::Lower
-            } else {
-                Active::Inactive
-            }
-        };
-        for j in 0..n {
-            sol.box_active[j] = side(sol.u[j], lo[j], hi[j]);
-        }
-        let a = qp.a();
-        let (lo_a, hi_a) = (qp.lower_a(), qp.upper_a());
-        for (i, r) in sol.rows_active.iter_mut().enumerate() {
-            *r = if i < qp.m() {
-                let ax = (0..n).map(|j| a[(i, j)] * sol.u[j]).sum::<f64>();
-                side(ax, lo_a[i], hi_a[i])
-            } else {
-                Active::Inactive
-            };
-        }
+        sol.classify_active(qp, self.settings.active_tol);
         sol.objective = objective(qp.p().as_slice(), qp.f().as_slice(), sol.u.as_slice());
         sol.iterations = res.iterations as usize;
         sol.rows_ignored = false;

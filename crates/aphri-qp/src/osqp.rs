@@ -88,7 +88,7 @@ mod solver {
 
     use super::OsqpSettings;
     use crate::active_set::{check_solution, objective};
-    use crate::{Active, InputQp, InputSolver, QpError, Solution, Status};
+    use crate::{InputQp, InputSolver, QpError, Solution, Status};
 
     /// OSQP's infinity.
     const INFTY: f64 = 1e30;
@@ -364,31 +364,7 @@ mod solver {
                     sol.y_box.fill(0.0);
                 }
             }
-            let tol = self.settings.active_tol;
-            let side = |x: f64, l: f64, h: f64| {
-                if l == h {
-                    Active::Equal
-                } else if h - x <= tol * (1.0 + h.abs()) {
-                    Active::Upper
-                } else if x - l <= tol * (1.0 + l.abs()) {
-                    Active::Lower
-                } else {
-                    Active::Inactive
-                }
-            };
-            for j in 0..n {
-                sol.box_active[j] = side(sol.u[j], lo[j], hi[j]);
-            }
-            let a = qp.a();
-            let (lo_a, hi_a) = (qp.lower_a(), qp.upper_a());
-            for (i, r) in sol.rows_active.iter_mut().enumerate() {
-                *r = if i < m {
-                    let ax = (0..n).map(|j| a[(i, j)] * sol.u[j]).sum::<f64>();
-                    side(ax, lo_a[i], hi_a[i])
-                } else {
-                    Active::Inactive
-                };
-            }
+            sol.classify_active(qp, self.settings.active_tol);
             sol.objective = objective(qp.p().as_slice(), qp.f().as_slice(), sol.u.as_slice());
             sol.rows_ignored = false;
             sol.status = status;

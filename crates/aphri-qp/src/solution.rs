@@ -74,6 +74,38 @@ impl Solution {
         }
     }
 
+    /// Sets `box_active` and `rows_active` from `u` for solvers that do not
+    /// keep a working set (interior-point, ADMM): a side is active when `u`
+    /// (or `A u`) is within `tol * (1 + |bound|)` of it; `lower == upper` is
+    /// [`Active::Equal`].
+    pub fn classify_active(&mut self, qp: &crate::InputQp, tol: f64) {
+        let side = |x: f64, l: f64, h: f64| {
+            if l == h {
+                Active::Equal
+            } else if h - x <= tol * (1.0 + h.abs()) {
+                Active::Upper
+            } else if x - l <= tol * (1.0 + l.abs()) {
+                Active::Lower
+            } else {
+                Active::Inactive
+            }
+        };
+        let (lo, hi) = (qp.lower(), qp.upper());
+        for j in 0..qp.n() {
+            self.box_active[j] = side(self.u[j], lo[j], hi[j]);
+        }
+        let a = qp.a();
+        let (lo_a, hi_a) = (qp.lower_a(), qp.upper_a());
+        for (i, r) in self.rows_active.iter_mut().enumerate() {
+            *r = if i < qp.m() {
+                let ax = (0..qp.n()).map(|j| a[(i, j)] * self.u[j]).sum::<f64>();
+                side(ax, lo_a[i], hi_a[i])
+            } else {
+                Active::Inactive
+            };
+        }
+    }
+
     /// Number of active box bounds.
     pub fn active_bounds(&self) -> usize {
         self.box_active

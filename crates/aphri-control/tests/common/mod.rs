@@ -86,3 +86,15 @@ pub fn seeded(seed: u64) -> Vec<f64> {
         })
         .collect()
 }
+
+/// `G^-1 (M a_q + c + g - J' w_h)`, by an LU solve (an independent route to
+/// what every formulation must return when nothing saturates).
+pub fn feedback_linearizing_input(
+    terms: &Terms,
+    a_q: &DVector<f64>,
+    w_h: &Vector6<f64>,
+) -> DVector<f64> {
+    let rhs =
+        &terms.mass * a_q + &terms.coriolis + &terms.gravity - terms.jacobian.transpose() * w_h;
+    terms.input_map.clone().lu().solve(&rhs).unwrap()
+}
