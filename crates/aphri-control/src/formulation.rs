@@ -363,8 +363,9 @@ impl Common {
     }
 
     fn clear_objective(&mut self) {
-        self.p.fill(0.0);
-        self.f.fill(0.0);
+        // On the slices: nalgebra's element iterator does not vectorize.
+        self.p.as_mut_slice().fill(0.0);
+        self.f.as_mut_slice().fill(0.0);
     }
 
     /// Adds `weight/2 |E u + r|^2` with `E` = the first `k` rows of `self.e`
@@ -525,7 +526,7 @@ impl Common {
     }
 
     fn finish(&mut self, out: &mut InnerSolution) -> Result<(), ControlError> {
-        if !self.solution.u.iter().all(|v| v.is_finite()) {
+        if !self.solution.u.as_slice().iter().all(|v| v.is_finite()) {
             return Err(ControlError::Diverged { what: "u" });
         }
         out.u.copy_from(&self.solution.u);

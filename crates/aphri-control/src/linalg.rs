@@ -60,11 +60,19 @@ fn cholesky_sized<const N: usize>(data: &mut [f64]) -> Result<(), NotPositiveDef
         col.copy_from_slice(chunk);
     }
     // Left-looking (measured fewer instructions than right-looking here).
+    // The column updates run over the whole column, not only rows `j..N`:
+    // constant-length loops vectorize without remainders, and entry `i` of
+    // a column only ever combines entries `i` of earlier columns, so the
+    // extra work above the diagonal never reaches the factor (it is
+    // overwritten by the mirror below). The factor is bit for bit the one of
+    // the triangular loops.
     for j in 0..N {
         for k in 0..j {
             let ljk = a[k][j];
-            for i in j..N {
-                a[j][i] -= ljk * a[k][i];
+            let (done, rest) = a.split_at_mut(j);
+            let (col_k, col_j) = (&done[k], &mut rest[0]);
+            for i in 0..N {
+                col_j[i] -= ljk * col_k[i];
             }
         }
         let pivot = a[j][j];
@@ -72,10 +80,10 @@ fn cholesky_sized<const N: usize>(data: &mut [f64]) -> Result<(), NotPositiveDef
             return Err(NotPositiveDefinite { index: j, pivot });
         }
         let inv = 1.0 / pivot.sqrt();
-        a[j][j] = inv;
-        for i in (j + 1)..N {
+        for i in 0..N {
             a[j][i] *= inv;
         }
+        a[j][j] = inv;
     }
     for (c, chunk) in data.chunks_exact_mut(N).enumerate() {
         for (r, v) in chunk.iter_mut().enumerate() {
@@ -290,8 +298,12 @@ pub fn add_gram(
     square_or_six!(6 7 8 9 10 11 12; 7 8 9 10 11 12)
 }
 
-/// [`gram_impl`] with `E` (`K x N`) copied into a local array, so every dot
-/// product is a fixed-length, fully unrolled loop.
+/// [`gram_impl`] with both sizes fixed: `E` (`K x N`) is transposed into a
+/// local array so that column `j` of `E'E` is a sum over `q` of rows of `E`
+/// scaled by `E[q][j]`, vectorized across the column. Every entry is the same
+/// sum, in the same order, as the dot product of [`gram_impl`] (products
+/// commute exactly), so the results agree bit for bit and `P_ij = P_ji`
+/// exactly without mirroring.
 fn gram_fixed<const N: usize, const K: usize>(
     p: &mut [f64],
     f: &mut [f64],
@@ -300,29 +312,34 @@ fn gram_fixed<const N: usize, const K: usize>(
     r: &[f64],
     w: f64,
 ) {
-    let mut a = [[0.0; K]; N];
-    for (c, col) in a.iter_mut().enumerate() {
-        col.copy_from_slice(&e[c * ld..c * ld + K]);
-    }
-    let mut rr = [0.0; K];
-    rr.copy_from_slice(&r[..K]);
-    let (p, f) = (&mut p[..N * N], &mut f[..N]);
+    let mut t = [[0.0; N]; K];
     for i in 0..N {
-        let mut s = 0.0;
+        let col = &e[i * ld..i * ld + K];
         for q in 0..K {
-            s += a[i][q] * rr[q];
+            t[q][i] = col[q];
         }
-        f[i] += w * s;
-        for j in i..N {
-            let mut s = 0.0;
-            for q in 0..K {
-                s += a[i][q] * a[j][q];
+    }
+    let r = &r[..K];
+    let (p, f) = (&mut p[..N * N], &mut f[..N]);
+    let mut s = [0.0; N];
+    for q in 0..K {
+        for i in 0..N {
+            s[i] += t[q][i] * r[q];
+        }
+    }
+    for i in 0..N {
+        f[i] += w * s[i];
+    }
+    for (j, p_j) in p.chunks_exact_mut(N).enumerate() {
+        let mut s = [0.0; N];
+        for q in 0..K {
+            let e_qj = t[q][j];
+            for i in 0..N {
+                s[i] += t[q][i] * e_qj;
             }
-            let v = w * s;
-            p[j * N + i] += v;
-            if j != i {
-                p[i * N + j] += v;
-            }
+        }
+        for i in 0..N {
+            p_j[i] += w * s[i];
         }
     }
 }
@@ -380,11 +397,42 @@ pub fn matmul_into<R1, C1, S1, R2, C2, S2, R3, C3, S3>(
     assert_eq!(inner, b.nrows());
     assert_eq!((c.nrows(), c.ncols()), (m, cols));
     let (a, b, c) = (a.as_slice(), b.as_slice(), c.as_mut_slice());
-    with_size!(
-        m,
-        matmul_sized(a, b, c, inner),
-        matmul_impl(a, b, c, m, inner)
-    )
+    // Six rows (J times something, the usual case) get a copy with both the
+    // row count and the inner dimension fixed.
+    match (m, inner) {
+        (6, 6) => matmul_fixed::<6, 6>(a, b, c),
+        (6, 7) => matmul_fixed::<6, 7>(a, b, c),
+        (6, 8) => matmul_fixed::<6, 8>(a, b, c),
+        (6, 9) => matmul_fixed::<6, 9>(a, b, c),
+        (6, 10) => matmul_fixed::<6, 10>(a, b, c),
+        (6, 11) => matmul_fixed::<6, 11>(a, b, c),
+        (6, 12) => matmul_fixed::<6, 12>(a, b, c),
+        _ => with_size!(
+            m,
+            matmul_sized(a, b, c, inner),
+            matmul_impl(a, b, c, m, inner)
+        ),
+    }
+}
+
+/// [`matmul_impl`] with `A` (`M x K`) in a local array: each column of `C`
+/// is a fully unrolled sum of the columns of `A` in the order of `k` (the
+/// same sums as [`matmul_impl`], which only skips exact zeros).
+fn matmul_fixed<const M: usize, const K: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
+    let mut cols = [[0.0; M]; K];
+    for (col, chunk) in cols.iter_mut().zip(a[..M * K].chunks_exact(M)) {
+        col.copy_from_slice(chunk);
+    }
+    for (cj, bj) in c.chunks_exact_mut(M).zip(b.chunks_exact(K)) {
+        let mut s = [0.0; M];
+        for k in 0..K {
+            let bkj = bj[k];
+            for i in 0..M {
+                s[i] += bkj * cols[k][i];
+            }
+        }
+        cj.copy_from_slice(&s);
+    }
 }
 
 fn matmul_sized<const M: usize>(a: &[f64], b: &[f64], c: &mut [f64], inner: usize) {
@@ -433,6 +481,23 @@ mod tests {
         }
     }
 
+    proptest! {
+        /// The size-fixed factorization (whole-column updates) gives the
+        /// run-time one's factor bit for bit.
+        #[test]
+        fn fixed_and_generic_cholesky_agree_bitwise(
+            n in 6usize..=12,
+            seed in proptest::collection::vec(-2.0f64..2.0, 144),
+        ) {
+            let a = spd(n, &seed);
+            let mut fixed = a.clone();
+            cholesky_in_place(&mut fixed).unwrap();
+            let mut generic = a.clone();
+            cholesky_impl(generic.as_mut_slice(), n).unwrap();
+            prop_assert_eq!(fixed, generic);
+        }
+    }
+
     #[test]
     fn matmul_into_matches_nalgebra() {
         let a = DMatrix::from_fn(6, 9, |i, j| (i as f64 * 0.3 - j as f64 * 0.7).sin());
@@ -443,6 +508,53 @@ mod tests {
         let mut small = nalgebra::Matrix6x4::<f64>::zeros();
         matmul_into(&a, &b, &mut small);
         assert!((small - &a * &b).norm() < 1e-13);
+        // Every fixed (6, inner) copy and a run-time size, against nalgebra.
+        for inner in 5..=13 {
+            let a = DMatrix::from_fn(6, inner, |i, j| ((i * inner + j) as f64 * 0.41).cos());
+            let b = DMatrix::from_fn(inner, 3, |i, j| (i as f64 - j as f64 * 0.3).sin());
+            let mut c = DMatrix::from_element(6, 3, f64::NAN);
+            matmul_into(&a, &b, &mut c);
+            assert!((c - &a * &b).norm() < 1e-13, "inner {inner}");
+        }
+    }
+
+    proptest! {
+        /// The size-fixed Gram kernel (column sums, vectorized across the
+        /// column) adds each entry's terms in index order, like a plain
+        /// sequential dot product: equal to that bit for bit, hence exactly
+        /// symmetric, and equal to the run-time kernel (two partial sums) to
+        /// rounding.
+        #[test]
+        fn fixed_gram_is_the_sequential_sum(
+            n in 6usize..=12,
+            six in proptest::bool::ANY,
+            seed in proptest::collection::vec(-3.0f64..3.0, 144),
+            w in 0.1f64..10.0,
+        ) {
+            let k = if six { 6 } else { n };
+            let e: Vec<f64> = seed.iter().copied().cycle().take(k * n).collect();
+            let r: Vec<f64> = seed.iter().rev().copied().take(k).collect();
+            let start = DMatrix::from_fn(n, n, |i, j| ((i + j) as f64).sin());
+            let mut p_fixed = start.clone();
+            let mut f_fixed = DVector::from_element(n, 0.25);
+            add_gram(&mut p_fixed, &mut f_fixed, &e, k, k, &r, w);
+            let sequential = |a: usize, b: &[f64]| {
+                (0..k).fold(0.0, |s, q| s + e[a * k + q] * b[q])
+            };
+            let p_seq = DMatrix::from_fn(n, n, |i, j| {
+                start[(i, j)] + w * sequential(i, &e[j * k..j * k + k])
+            });
+            let f_seq = DVector::from_fn(n, |i, _| 0.25 + w * sequential(i, &r));
+            prop_assert_eq!(&p_fixed, &p_seq);
+            prop_assert_eq!(&f_fixed, &f_seq);
+            prop_assert_eq!(&p_fixed, &p_fixed.transpose());
+            let mut p_any = start.clone();
+            let mut f_any = DVector::from_element(n, 0.25);
+            gram_impl(p_any.as_mut_slice(), f_any.as_mut_slice(), &e, k, k, &r, w);
+            let scale = 1.0 + p_any.norm() + f_any.norm();
+            prop_assert!((&p_fixed - &p_any).norm() < 1e-13 * scale);
+            prop_assert!((&f_fixed - &f_any).norm() < 1e-13 * scale);
+        }
     }
 
     #[test]

@@ -521,12 +521,13 @@ impl NullSpace {
     /// `a_z = -s sum_i grad (k_i H_i) - K_n nu` (eq. 16), into `a_z`;
     /// returns the total weighted objective `sum_i k_i H_i`.
     pub fn acceleration(&self, ctx: &ObjectiveContext<'_>, a_z: &mut DVector<f64>) -> f64 {
-        a_z.fill(0.0);
+        a_z.as_mut_slice().fill(0.0);
         let mut value = 0.0;
         for o in &self.objectives {
             value += o.add_gradient(ctx, -self.scale, a_z);
         }
-        for ((a, k), v) in a_z.iter_mut().zip(self.damping.iter()).zip(ctx.nu.iter()) {
+        let (damping, nu) = (self.damping.as_slice(), ctx.nu.as_slice());
+        for ((a, k), v) in a_z.as_mut_slice().iter_mut().zip(damping).zip(nu) {
             *a -= k * v;
         }
         value

@@ -175,7 +175,7 @@ impl Redundancy {
         cholesky_solve_vector(&self.factor, &mut self.y);
         a_q.copy_from(a_z);
         a_q.gemv(1.0, &self.wjt, &self.y, 1.0);
-        if a_q.iter().all(|v| v.is_finite()) {
+        if a_q.as_slice().iter().all(|v| v.is_finite()) {
             Ok(report)
         } else {
             Err(ControlError::Diverged { what: "a_q" })

@@ -28,7 +28,8 @@ pub(crate) fn input_map_with_rotation(
     rot: &nalgebra::Matrix3<f64>,
     g: &mut DMatrix<f64>,
 ) {
-    g.fill(0.0);
+    // On the slice: nalgebra's element iterator does not vectorize.
+    g.as_mut_slice().fill(0.0);
     let gw = &model.allocation;
     let n_p = gw.ncols();
     for c in 0..n_p {

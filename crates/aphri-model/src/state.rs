@@ -49,7 +49,7 @@ pub fn check_vector(
             got: v.len(),
         });
     }
-    if v.iter().any(|x| !x.is_finite()) {
+    if v.as_slice().iter().any(|x| !x.is_finite()) {
         return Err(ModelError::NotFinite { what });
     }
     Ok(())

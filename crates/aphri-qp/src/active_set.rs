@@ -123,6 +123,13 @@ pub struct ActiveSet {
     factor_valid: bool,
     /// The next solve starts cold.
     cold: bool,
+    /// Box bounds (`lower` then `upper`) and row bounds (`lower_A` then
+    /// `upper_A`, `2 m` entries) the working set was last prepared for.
+    bounds: Vec<f64>,
+    bounds_a: Vec<f64>,
+    /// `bounds` and `bounds_a` hold the bounds of a prepared working set.
+    bounds_valid: bool,
+    bounds_m: usize,
     bound: Vec<Active>,
     row: Vec<Active>,
     free: Vec<usize>,
@@ -166,6 +173,10 @@ impl ActiveSet {
             cache_valid: false,
             factor_valid: false,
             cold: true,
+            bounds: Vec::new(),
+            bounds_a: Vec::new(),
+            bounds_valid: false,
+            bounds_m: 0,
             bound: Vec::new(),
             row: Vec::new(),
             free: Vec::new(),
@@ -269,8 +280,29 @@ impl ActiveSet {
         if self.cold || !self.settings.warm_start {
             self.clear_working_set();
             self.cold = false;
+            self.bounds_valid = false;
         }
         let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
+        let n = self.n;
+        let m = qp.m();
+        let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
+        // Same bounds as when the working set was last prepared: the solve
+        // since then added members only at finite bounds, so it is still valid.
+        if self.bounds_valid
+            && m == self.bounds_m
+            && cholesky::same_bits(lower, &self.bounds[..n])
+            && cholesky::same_bits(upper, &self.bounds[n..])
+            && cholesky::same_bits(&lower_a[..m], &self.bounds_a[..m])
+            && cholesky::same_bits(&upper_a[..m], &self.bounds_a[m..2 * m])
+        {
+            return;
+        }
+        self.bounds[..n].copy_from_slice(lower);
+        self.bounds[n..].copy_from_slice(upper);
+        self.bounds_a[..m].copy_from_slice(&lower_a[..m]);
+        self.bounds_a[m..2 * m].copy_from_slice(&upper_a[..m]);
+        self.bounds_valid = true;
+        self.bounds_m = m;
         let mut changed = false;
         for (j, state) in self.bound.iter_mut().enumerate() {
             let (lo, hi) = (lower[j], upper[j]);
@@ -289,8 +321,6 @@ impl ActiveSet {
             }
             *state = new;
         }
-        let m = qp.m();
-        let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
         for (i, state) in self.row.iter_mut().enumerate() {
             let new = if i >= m {
                 Active::Inactive
@@ -437,19 +467,17 @@ impl ActiveSet {
         let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
         let f = qp.f().as_slice();
         self.g.copy_from_slice(f);
-        for j in 0..n {
-            match self.bound[j] {
-                Active::Inactive => self.u[j] = 0.0,
+        let vars = self.bound.iter().zip(self.u.iter_mut());
+        let cols = self.p.chunks_exact(n).zip(lower.iter().zip(upper));
+        for ((&state, u), (p_j, (&lo, &hi))) in vars.zip(cols) {
+            *u = match state {
+                Active::Inactive => 0.0,
                 side => {
-                    let b = if side == Active::Upper {
-                        upper[j]
-                    } else {
-                        lower[j]
-                    };
-                    self.u[j] = b;
-                    axpy(b, &self.p[j * n..j * n + n], &mut self.g);
+                    let b = if side == Active::Upper { hi } else { lo };
+                    axpy(b, p_j, &mut self.g);
+                    b
                 }
-            }
+            };
         }
         for (zq, &j) in self.z.iter_mut().zip(&self.free) {
             *zq = self.g[j];
@@ -482,6 +510,9 @@ impl ActiveSet {
             self.u[j] = -zq;
         }
         // Bound multipliers from stationarity on B (P is symmetric: row j = column j).
+        if nf == n {
+            return;
+        }
         for j in 0..n {
             if self.bound[j] != Active::Inactive {
                 let mut grad = dot(&self.p[j * n..j * n + n], &self.u) + f[j];
@@ -860,9 +891,12 @@ impl ActiveSet {
         let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
         let mut best: Option<(usize, Active, f64)> = None;
         let mut best_v = 0.0;
-        for &j in &self.free {
-            let x = self.u[j];
-            let (lo, hi) = (lower[j], upper[j]);
+        // Over all variables in index order (zipped: no bounds checks).
+        let vars = self.bound.iter().zip(&self.u).zip(lower.iter().zip(upper));
+        for (j, ((&state, &x), (&lo, &hi))) in vars.enumerate() {
+            if state != Active::Inactive {
+                continue;
+            }
             if lo - x > tol * (1.0 + lo.abs()) && lo - x > best_v {
                 best_v = lo - x;
                 best = Some((j, Active::Lower, -1.0));
@@ -1121,6 +1155,10 @@ impl InputSolver for ActiveSet {
         self.cache_valid = false;
         self.factor_valid = false;
         self.cold = true;
+        self.bounds = vec![0.0; 2 * n];
+        self.bounds_a = vec![0.0; 2 * cap];
+        self.bounds_valid = false;
+        self.bounds_m = 0;
         self.bound = vec![Active::Inactive; n];
         self.row = vec![Active::Inactive; cap];
         self.free = Vec::with_capacity(n);
@@ -1169,6 +1207,7 @@ impl InputSolver for ActiveSet {
 
     fn reset(&mut self) {
         self.cold = true;
+        self.bounds_valid = false;
         self.factor_valid = false;
     }
 }

@@ -130,16 +130,22 @@ fn factor_gathered_sized<const K: usize>(
     let mut a = [[0.0; K]; K];
     for j in 0..K {
         let col = &p[idx[j] * n..idx[j] * n + n];
-        for i in j..K {
+        for i in 0..K {
             a[j][i] = col[idx[i]];
         }
     }
+    // Whole-column updates (constant length, so they vectorize without
+    // remainders): entry `i` of a column only combines entries `i` of
+    // earlier columns, so the extra work above the diagonal never reaches
+    // the factor, which is bit for bit that of the triangular loops.
     let mut inv = [0.0; K];
     for j in 0..K {
         for c in 0..j {
             let ljc = a[c][j];
-            for i in j..K {
-                a[j][i] -= ljc * a[c][i];
+            let (done, rest) = a.split_at_mut(j);
+            let (col_c, col_j) = (&done[c], &mut rest[0]);
+            for i in 0..K {
+                col_j[i] -= ljc * col_c[i];
             }
         }
         let d = a[j][j];
@@ -148,10 +154,10 @@ fn factor_gathered_sized<const K: usize>(
         }
         let r = d.sqrt();
         inv[j] = 1.0 / r;
-        a[j][j] = r;
-        for i in (j + 1)..K {
+        for i in 0..K {
             a[j][i] *= inv[j];
         }
+        a[j][j] = r;
     }
     for j in 0..K {
         l[j * ld + j..j * ld + K].copy_from_slice(&a[j][j..]);
@@ -236,12 +242,23 @@ fn forward_sized<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], from: usize
     let mut v = [0.0; K];
     v.copy_from_slice(&x[..K]);
     let dinv = &dinv[..K];
-    for j in from..K {
+    // The loop over `j` unrolls fully only with a constant start: the full
+    // solve (the usual case) gets its own copy.
+    let step = |v: &mut [f64; K], j: usize| {
         let xj = v[j] * dinv[j];
         v[j] = xj;
         let col = &l[j * ld..j * ld + K];
         for i in (j + 1)..K {
             v[i] -= col[i] * xj;
+        }
+    };
+    if from == 0 {
+        for j in 0..K {
+            step(&mut v, j);
+        }
+    } else {
+        for j in from..K {
+            step(&mut v, j);
         }
     }
     x[..K].copy_from_slice(&v);
@@ -447,6 +464,43 @@ mod tests {
             }
         }
         s
+    }
+
+    /// The size-specialized kernels (whole-column factor updates, unrolled
+    /// solves) give the run-time kernels' factor and forward solve bit for
+    /// bit, for every size they cover and a gathered, permuted subset of the
+    /// variables.
+    #[test]
+    fn sized_kernels_agree_bitwise_with_the_general_ones() {
+        for k in 1..=12 {
+            let n = k + 2;
+            let p = spd(n, k as u64);
+            let idx: Vec<usize> = (0..n).rev().filter(|&i| i != 1 && i != n / 2).collect();
+            let idx = &idx[..k];
+            let (mut l1, mut l2) = (vec![0.0; n * n], vec![0.0; n * n]);
+            let (mut d1, mut d2) = (vec![0.0; n], vec![0.0; n]);
+            assert!(factor_gathered(&p, n, idx, &mut l1, n, &mut d1));
+            assert!(factor_gathered_any(&p, n, idx, &mut l2, n, &mut d2));
+            for j in 0..k {
+                assert_eq!(l1[j * n + j..j * n + k], l2[j * n + j..j * n + k], "k {k}");
+            }
+            assert_eq!(d1[..k], d2[..k]);
+            for from in [0, k / 2] {
+                let mut x: Vec<f64> = (0..k).map(|i| (i as f64 * 0.9).cos()).collect();
+                x[..from].fill(0.0);
+                let mut y = x.clone();
+                forward_from(&l1, n, &d1, from, k, &mut x);
+                forward_any(&l1, n, &d1, from, k, &mut y);
+                assert_eq!(x, y, "forward k {k} from {from}");
+                // The general backward solve sums in two interleaved
+                // halves: equal to rounding, not bit for bit.
+                backward(&l1, n, &d1, k, &mut x);
+                backward_any(&l1, n, &d1, k, &mut y);
+                for (a, b) in x.iter().zip(&y) {
+                    assert!((a - b).abs() <= 1e-14 * (1.0 + b.abs()), "backward k {k}");
+                }
+            }
+        }
     }
 
     #[test]
