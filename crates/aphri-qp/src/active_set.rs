@@ -130,6 +130,10 @@ pub struct ActiveSet {
     /// `bounds` and `bounds_a` hold the bounds of a prepared working set.
     bounds_valid: bool,
     bounds_m: usize,
+    /// A free variable violates its bounds below `viol_lo` or above
+    /// `viol_hi` (the bounds widened by the primal tolerance), from `bounds`.
+    viol_lo: Vec<f64>,
+    viol_hi: Vec<f64>,
     bound: Vec<Active>,
     row: Vec<Active>,
     free: Vec<usize>,
@@ -177,6 +181,8 @@ impl ActiveSet {
             bounds_a: Vec::new(),
             bounds_valid: false,
             bounds_m: 0,
+            viol_lo: Vec::new(),
+            viol_hi: Vec::new(),
             bound: Vec::new(),
             row: Vec::new(),
             free: Vec::new(),
@@ -303,6 +309,17 @@ impl ActiveSet {
         self.bounds_a[m..2 * m].copy_from_slice(&upper_a[..m]);
         self.bounds_valid = true;
         self.bounds_m = m;
+        let tol = self.settings.primal_tol;
+        for (((vl, vh), &lo), &hi) in self
+            .viol_lo
+            .iter_mut()
+            .zip(&mut self.viol_hi)
+            .zip(lower)
+            .zip(upper)
+        {
+            *vl = lo - tol * (1.0 + lo.abs());
+            *vh = hi + tol * (1.0 + hi.abs());
+        }
         let mut changed = false;
         for (j, state) in self.bound.iter_mut().enumerate() {
             let (lo, hi) = (lower[j], upper[j]);
@@ -479,35 +496,11 @@ impl ActiveSet {
                 }
             };
         }
-        for (zq, &j) in self.z.iter_mut().zip(&self.free) {
-            *zq = self.g[j];
-        }
-        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z);
-        if nr > 0 {
-            let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
-            for c in 0..nr {
-                let i = self.rows_w[c];
-                let b = if self.row[i] == Active::Upper {
-                    upper_a[i]
-                } else {
-                    lower_a[i]
-                };
-                // u holds u_B and zeros on F here.
-                let a_b = dot(&self.a[i * n..i * n + n], &self.u);
-                self.e[c] = b - a_b + dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
-            }
-            cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
-            cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
-            for c in 0..nr {
-                let mu = -self.e[c];
-                self.e[c] = mu;
-                self.lam_star[n + self.rows_w[c]] = mu;
-                axpy(mu, &self.v[c * n..c * n + nf], &mut self.z[..nf]);
-            }
-        }
-        cholesky::backward(&self.l, n, &self.l_inv, nf, &mut self.z);
-        for (zq, &j) in self.z.iter().zip(&self.free) {
-            self.u[j] = -zq;
+        if nr == 0 {
+            // Box only: u_F = -P_FF^{-1} g_F in one fused pass.
+            cholesky::solve_gathered_neg(&self.l, n, &self.l_inv, &self.free, &self.g, &mut self.u);
+        } else {
+            self.eqp_rows(qp);
         }
         // Bound multipliers from stationarity on B (P is symmetric: row j = column j).
         if nf == n {
@@ -521,6 +514,43 @@ impl ActiveSet {
                 }
                 self.lam_star[j] = -grad;
             }
+        }
+    }
+
+    /// The free-block part of [`Self::eqp`] with rows in the working set:
+    /// `u_F` and the row multipliers (into `e` and `lam_star`) from the
+    /// range-space factor, for the gradient `g` at `u = (u_B, 0)`.
+    fn eqp_rows(&mut self, qp: &InputQp) {
+        let n = self.n;
+        let nf = self.free.len();
+        let nr = self.rows_w.len();
+        for (zq, &j) in self.z.iter_mut().zip(&self.free) {
+            *zq = self.g[j];
+        }
+        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z);
+        let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
+        for c in 0..nr {
+            let i = self.rows_w[c];
+            let b = if self.row[i] == Active::Upper {
+                upper_a[i]
+            } else {
+                lower_a[i]
+            };
+            // u holds u_B and zeros on F here.
+            let a_b = dot(&self.a[i * n..i * n + n], &self.u);
+            self.e[c] = b - a_b + dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
+        }
+        cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
+        cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
+        for c in 0..nr {
+            let mu = -self.e[c];
+            self.e[c] = mu;
+            self.lam_star[n + self.rows_w[c]] = mu;
+            axpy(mu, &self.v[c * n..c * n + nf], &mut self.z[..nf]);
+        }
+        cholesky::backward(&self.l, n, &self.l_inv, nf, &mut self.z);
+        for (zq, &j) in self.z.iter().zip(&self.free) {
+            self.u[j] = -zq;
         }
     }
 
@@ -770,9 +800,11 @@ impl ActiveSet {
                 best = Some((id, sigma));
             }
         };
-        for (j, &side) in self.bound.iter().enumerate() {
-            if side != Active::Inactive {
-                consider(j, side);
+        if self.free.len() < n {
+            for (j, &side) in self.bound.iter().enumerate() {
+                if side != Active::Inactive {
+                    consider(j, side);
+                }
             }
         }
         for &i in &self.rows_w {
@@ -873,9 +905,12 @@ impl ActiveSet {
     /// `lam <- lam_star` on the members.
     fn accept_star(&mut self) {
         let n = self.n;
-        for j in 0..n {
-            if self.bound[j] != Active::Inactive {
-                self.lam[j] = self.lam_star[j];
+        if self.free.len() < n {
+            let pairs = self.lam[..n].iter_mut().zip(&self.lam_star[..n]);
+            for ((lam, &star), &side) in pairs.zip(&self.bound) {
+                if side != Active::Inactive {
+                    *lam = star;
+                }
             }
         }
         for &i in &self.rows_w {
@@ -891,16 +926,22 @@ impl ActiveSet {
         let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
         let mut best: Option<(usize, Active, f64)> = None;
         let mut best_v = 0.0;
-        // Over all variables in index order (zipped: no bounds checks).
-        let vars = self.bound.iter().zip(&self.u).zip(lower.iter().zip(upper));
-        for (j, ((&state, &x), (&lo, &hi))) in vars.enumerate() {
+        // Over all variables in index order (zipped: no bounds checks),
+        // against the widened bounds cached by `prepare_working_set`.
+        let vars = self.bound.iter().zip(&self.u);
+        let limits = self
+            .viol_lo
+            .iter()
+            .zip(&self.viol_hi)
+            .zip(lower.iter().zip(upper));
+        for (j, ((&state, &x), ((&vl, &vh), (&lo, &hi)))) in vars.zip(limits).enumerate() {
             if state != Active::Inactive {
                 continue;
             }
-            if lo - x > tol * (1.0 + lo.abs()) && lo - x > best_v {
+            if x < vl && lo - x > best_v {
                 best_v = lo - x;
                 best = Some((j, Active::Lower, -1.0));
-            } else if x - hi > tol * (1.0 + hi.abs()) && x - hi > best_v {
+            } else if x > vh && x - hi > best_v {
                 best_v = x - hi;
                 best = Some((j, Active::Upper, 1.0));
             }
@@ -1159,6 +1200,8 @@ impl InputSolver for ActiveSet {
         self.bounds_a = vec![0.0; 2 * cap];
         self.bounds_valid = false;
         self.bounds_m = 0;
+        self.viol_lo = vec![0.0; n];
+        self.viol_hi = vec![0.0; n];
         self.bound = vec![Active::Inactive; n];
         self.row = vec![Active::Inactive; cap];
         self.free = Vec::with_capacity(n);

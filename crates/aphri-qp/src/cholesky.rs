@@ -310,6 +310,98 @@ fn backward_any(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
     }
 }
 
+/// `out[idx[q]] = -((L L')^{-1} rhs[idx])_q` for the factor `L` of the
+/// principal submatrix on `idx` (dimension `idx.len()`): the gather, both
+/// triangular solves and the scatter in one pass, with the same arithmetic
+/// as [`forward`] followed by [`backward`].
+#[inline]
+pub fn solve_gathered_neg(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    idx: &[usize],
+    rhs: &[f64],
+    out: &mut [f64],
+) {
+    macro_rules! sized {
+        ($($k:literal)*) => {
+            match idx.len() {
+                $($k => solve_gathered_sized::<$k>(l, ld, dinv, idx, rhs, out),)*
+                _ => solve_gathered_any(l, ld, dinv, idx, rhs, out),
+            }
+        };
+    }
+    sized!(1 2 3 4 5 6 7 8 9 10 11 12)
+}
+
+fn solve_gathered_sized<const K: usize>(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    idx: &[usize],
+    rhs: &[f64],
+    out: &mut [f64],
+) {
+    let idx = &idx[..K];
+    let dinv = &dinv[..K];
+    let mut v = [0.0; K];
+    for (x, &j) in v.iter_mut().zip(idx) {
+        *x = rhs[j];
+    }
+    for j in 0..K {
+        let xj = v[j] * dinv[j];
+        v[j] = xj;
+        let col = &l[j * ld..j * ld + K];
+        for i in (j + 1)..K {
+            v[i] -= col[i] * xj;
+        }
+    }
+    for i in (0..K).rev() {
+        let col = &l[i * ld..i * ld + K];
+        let mut s = v[i];
+        for r in (i + 1)..K {
+            s -= col[r] * v[r];
+        }
+        v[i] = s * dinv[i];
+    }
+    for (x, &j) in v.iter().zip(idx) {
+        out[j] = -x;
+    }
+}
+
+/// [`solve_gathered_neg`] for any size, without a local array: the solves
+/// run on `out` indexed through `idx`.
+fn solve_gathered_any(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    idx: &[usize],
+    rhs: &[f64],
+    out: &mut [f64],
+) {
+    let k = idx.len();
+    for &j in idx {
+        out[j] = rhs[j];
+    }
+    for j in 0..k {
+        let xj = out[idx[j]] * dinv[j];
+        out[idx[j]] = xj;
+        for i in (j + 1)..k {
+            out[idx[i]] -= l[j * ld + i] * xj;
+        }
+    }
+    for i in (0..k).rev() {
+        let mut s = out[idx[i]];
+        for r in (i + 1)..k {
+            s -= l[i * ld + r] * out[idx[r]];
+        }
+        out[idx[i]] = s * dinv[i];
+    }
+    for &j in idx {
+        out[j] = -out[j];
+    }
+}
+
 /// `x <- (L L')^{-1} x` with a factor of dimension `n`, leading dimension `n`.
 pub fn solve(l: &[f64], dinv: &[f64], n: usize, x: &mut [f64]) {
     forward(l, n, dinv, n, x);
@@ -492,6 +584,22 @@ mod tests {
                 forward_from(&l1, n, &d1, from, k, &mut x);
                 forward_any(&l1, n, &d1, from, k, &mut y);
                 assert_eq!(x, y, "forward k {k} from {from}");
+                if from == 0 {
+                    // The fused gather-solve-scatter against the two solves.
+                    let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.9).sin()).collect();
+                    let mut fused = vec![7.0; n];
+                    solve_gathered_neg(&l1, n, &d1, idx, &rhs, &mut fused);
+                    let mut any = vec![7.0; n];
+                    solve_gathered_any(&l1, n, &d1, idx, &rhs, &mut any);
+                    let mut z: Vec<f64> = idx.iter().map(|&j| rhs[j]).collect();
+                    forward(&l1, n, &d1, k, &mut z);
+                    backward(&l1, n, &d1, k, &mut z);
+                    for (q, &j) in idx.iter().enumerate() {
+                        assert_eq!(fused[j], -z[q], "fused k {k}");
+                        assert!((any[j] + z[q]).abs() <= 1e-14 * (1.0 + z[q].abs()));
+                    }
+                    assert!((0..n).filter(|j| !idx.contains(j)).all(|j| fused[j] == 7.0));
+                }
                 // The general backward solve sums in two interleaved
                 // halves: equal to rounding, not bit for bit.
                 backward(&l1, n, &d1, k, &mut x);
