@@ -193,6 +193,19 @@ fn factor_gathered_any(
     true
 }
 
+/// `sqrt(a^2 + b^2)`: directly when the squares can neither overflow nor
+/// lose precision to underflow (the usual case, a few instructions), else by
+/// the careful `hypot`.
+#[inline]
+fn norm2(a: f64, b: f64) -> f64 {
+    let r = (a * a + b * b).sqrt();
+    if r.is_finite() && r > 1e-150 {
+        r
+    } else {
+        a.hypot(b)
+    }
+}
+
 /// Finishes a column: square root of the pivot `col[0]`, scaling below it.
 #[inline]
 fn pivot(col: &mut [f64], dinv: &mut f64) -> bool {
@@ -448,7 +461,7 @@ pub fn delete(
     for i in p..k - 1 {
         let a = l[i * ld + i];
         let b = l[(i + 1) * ld + i];
-        let r = a.hypot(b);
+        let r = norm2(a, b);
         let (c, s) = if r > 0.0 { (a / r, b / r) } else { (1.0, 0.0) };
         let (left, right) = l.split_at_mut((i + 1) * ld);
         let col_i = &mut left[i * ld + i..i * ld + k - 1];
@@ -477,7 +490,7 @@ pub fn rank1_update(l: &mut [f64], ld: usize, k: usize, w: &mut [f64]) {
         let col = &mut l[j * ld + j..j * ld + k];
         let ljj = col[0];
         let wj = w[j];
-        let r = ljj.hypot(wj);
+        let r = norm2(ljj, wj);
         let c = r / ljj;
         let s = wj / ljj;
         let cinv = 1.0 / c;
