@@ -407,6 +407,26 @@ fn bad_input_returns_the_right_error() {
         v(1.0, 1.0),
     );
     assert!(matches!(e, Err(QpError::NotSymmetric { .. })));
+    // P from a column-major slice: wrong length, asymmetry located (on the
+    // size-specialized path, n = 9, and the general one, n = 3), and the
+    // previous P kept on error.
+    for n in [3, 9] {
+        let mut qp = InputQp::with_capacity(n, 0);
+        let e = qp.set_quadratic_columns(&vec![0.0; n * n - 1]);
+        assert!(matches!(e, Err(QpError::Dimension { .. })), "n {n}");
+        let mut p = DMatrix::<f64>::identity(n, n) * 2.0;
+        qp.set_quadratic_columns(p.as_slice()).unwrap();
+        p[(n - 1, 1)] = 1e-3;
+        let e = qp.set_quadratic_columns(p.as_slice());
+        assert!(
+            matches!(e, Err(QpError::NotSymmetric { row, col: 1, .. }) if row == n - 1),
+            "n {n}: {e:?}"
+        );
+        assert_eq!(qp.p(), &(DMatrix::<f64>::identity(n, n) * 2.0), "n {n}");
+        p[(1, n - 1)] = 1e-3;
+        qp.set_quadratic_columns(p.as_slice()).unwrap();
+        assert_eq!(qp.p(), &p);
+    }
     let mut qp = InputQp::with_capacity(2, 1);
     let e = qp.set_rows(DMatrix::zeros(2, 2).as_view(), &[0.0, 0.0], &[1.0, 1.0]);
     assert!(matches!(e, Err(QpError::RowCapacity { m: 2, capacity: 1 })));

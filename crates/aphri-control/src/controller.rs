@@ -351,7 +351,7 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
         let solve_time_ns = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
 
         let r = &mut self.report;
-        r.u.copy_from(&self.inner.u);
+        crate::linalg::copy_into(&mut r.u, &self.inner.u);
         r.a_e = outer.a_e;
         r.desired.clone_from(desired);
         r.reference.clone_from(reference);

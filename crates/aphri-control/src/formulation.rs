@@ -22,7 +22,7 @@ use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, ControlError, check_each, check_non_negative, check_positive};
-use crate::linalg::{add_gram, matmul_into};
+use crate::linalg::{add_gram, copy_into, matmul_into};
 use crate::objectives::{roll_pitch, roll_pitch_rate_rows};
 use crate::prediction::Prediction;
 
@@ -386,7 +386,7 @@ impl Common {
     /// Adds the joint-space term `weight/2 |B u + h - a_q|^2`.
     fn add_joint_space(&mut self, input: &FormulationInput<'_>, weight: f64) {
         let b = &input.prediction.b;
-        self.r.copy_from(&input.prediction.h);
+        copy_into(&mut self.r, &input.prediction.h);
         self.r -= input.a_q;
         add_gram(
             &mut self.p,
@@ -488,8 +488,9 @@ impl Common {
         m: usize,
         guard: usize,
     ) -> Result<(Status, bool), ControlError> {
-        // P is exactly symmetric: add_gram mirrors its upper triangle.
-        self.qp.set_objective(self.p.as_view(), self.f.as_slice())?;
+        // P is exactly symmetric (add_gram's entries are order-independent).
+        self.qp.set_quadratic_columns(self.p.as_slice())?;
+        self.qp.set_linear(self.f.as_slice())?;
         self.load_rows(m)?;
         solver.solve(&self.qp, &mut self.solution)?;
         let mut dropped = false;
@@ -529,9 +530,9 @@ impl Common {
         if !self.solution.u.as_slice().iter().all(|v| v.is_finite()) {
             return Err(ControlError::Diverged { what: "u" });
         }
-        out.u.copy_from(&self.solution.u);
+        copy_into(&mut out.u, &self.solution.u);
         out.stats.active_bounds = self.solution.active_bounds();
-        self.u_prev.copy_from(&self.solution.u);
+        copy_into(&mut self.u_prev, &self.solution.u);
         Ok(())
     }
 }
@@ -571,8 +572,8 @@ impl SingleStage {
         match &self.objective {
             SingleObjective::Joint => c.add_joint_space(input, 1.0),
             SingleObjective::Weighted(w) => {
-                c.e.copy_from(&input.prediction.b);
-                c.r.copy_from(&input.prediction.h);
+                copy_into(&mut c.e, &input.prediction.b);
+                copy_into(&mut c.r, &input.prediction.h);
                 c.r -= input.a_q;
                 for (i, wi) in w.iter().enumerate() {
                     c.e.row_mut(i).scale_mut(*wi);
@@ -625,8 +626,8 @@ impl Prioritized {
         // Stage 1: sum_i w_i/2 ((B u + h - a_q)_i)^2 over the base rows, + mu_1 joint-space.
         let c = &mut self.first;
         c.clear_objective();
-        c.e.copy_from(&pred.b);
-        c.r.copy_from(&pred.h);
+        copy_into(&mut c.e, &pred.b);
+        copy_into(&mut c.r, &pred.h);
         c.r -= input.a_q;
         for i in 0..6 {
             let w = self.stage1_weights[i].sqrt();

@@ -121,6 +121,24 @@ fn cholesky_impl(data: &mut [f64], n: usize) -> Result<(), NotPositiveDefinite> 
     Ok(())
 }
 
+/// `dst <- src` for contiguous matrices of the same shape, as one slice copy
+/// (nalgebra's `copy_from` goes element by element).
+#[inline]
+pub fn copy_into<R1, C1, S1, R2, C2, S2>(
+    dst: &mut Matrix<f64, R1, C1, S1>,
+    src: &Matrix<f64, R2, C2, S2>,
+) where
+    R1: Dim,
+    C1: Dim,
+    R2: Dim,
+    C2: Dim,
+    S1: RawStorageMut<f64, R1, C1> + IsContiguous,
+    S2: RawStorage<f64, R2, C2> + IsContiguous,
+{
+    assert_eq!(dst.shape(), src.shape(), "copy_into: shapes differ");
+    dst.as_mut_slice().copy_from_slice(src.as_slice());
+}
+
 /// Solves `L L' x = b` in place for a vector `b`, with the factor of [`cholesky_in_place`].
 pub fn cholesky_solve_vector(l: &DMatrix<f64>, b: &mut DVector<f64>) {
     let n = l.nrows();
@@ -136,29 +154,28 @@ pub fn cholesky_solve_matrix(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
     with_size!(n, solve_sized(l, x), solve_impl(l, x, n))
 }
 
-/// [`solve_impl`] with the factor in a local array and one right-hand side
-/// at a time in registers. (Blocks of four right-hand sides side by side were
-/// measured slower: the gathers cost more than the overlap gains.)
+/// [`solve_impl`] with the dimension fixed and one right-hand side at a time
+/// in registers; the factor is read in place (its indices are constants
+/// after unrolling, so no bounds checks remain). (Blocks of four right-hand
+/// sides side by side were measured slower: the gathers cost more than the
+/// overlap gains.)
 fn solve_sized<const N: usize>(l: &[f64], x: &mut [f64]) {
-    let mut f = [[0.0; N]; N];
-    for (col, chunk) in f.iter_mut().zip(l[..N * N].chunks_exact(N)) {
-        col.copy_from_slice(chunk);
-    }
+    let f = &l[..N * N];
     for chunk in x.chunks_exact_mut(N) {
         let mut v = [0.0; N];
         v.copy_from_slice(chunk);
         for j in 0..N {
-            let xj = v[j] * f[j][j];
+            let xj = v[j] * f[j * N + j];
             v[j] = xj;
             for i in (j + 1)..N {
-                v[i] -= f[j][i] * xj;
+                v[i] -= f[j * N + i] * xj;
             }
         }
         for j in (0..N).rev() {
-            let xj = v[j] * f[j][j];
+            let xj = v[j] * f[j * N + j];
             v[j] = xj;
             for i in 0..j {
-                v[i] -= f[j][i] * xj;
+                v[i] -= f[j * N + i] * xj;
             }
         }
         chunk.copy_from_slice(&v);

@@ -6,7 +6,7 @@ use aphri_model::{Dims, Terms};
 use nalgebra::{DMatrix, DVector, Vector6};
 
 use crate::error::ControlError;
-use crate::linalg::{cholesky_in_place, cholesky_solve_matrix, cholesky_solve_vector};
+use crate::linalg::{cholesky_in_place, cholesky_solve_matrix, cholesky_solve_vector, copy_into};
 
 /// `B`, `h` and the Cholesky factor of `M` at one state; reused every step.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,7 +36,7 @@ impl Prediction {
     /// Factors `M` and computes `B`, `h` and `w_ext` for the human wrench `w_h`
     /// (force, torque at the EE, world frame).
     pub fn update(&mut self, terms: &Terms, w_h: &Vector6<f64>) -> Result<(), ControlError> {
-        self.mass_factor.copy_from(&terms.mass);
+        copy_into(&mut self.mass_factor, &terms.mass);
         cholesky_in_place(&mut self.mass_factor).map_err(|e| {
             ControlError::NotPositiveDefinite {
                 what: "M",
@@ -44,10 +44,10 @@ impl Prediction {
                 pivot: e.pivot,
             }
         })?;
-        self.b.copy_from(&terms.input_map);
+        copy_into(&mut self.b, &terms.input_map);
         cholesky_solve_matrix(&self.mass_factor, &mut self.b);
         self.w_ext.gemv_tr(1.0, &terms.jacobian, w_h, 0.0);
-        self.h.copy_from(&self.w_ext);
+        copy_into(&mut self.h, &self.w_ext);
         self.h -= &terms.coriolis;
         self.h -= &terms.gravity;
         cholesky_solve_vector(&self.mass_factor, &mut self.h);
@@ -56,7 +56,7 @@ impl Prediction {
 
     /// The acceleration `B u + h` that input `u` produces, into `qdd`.
     pub fn acceleration(&self, u: &DVector<f64>, qdd: &mut DVector<f64>) {
-        qdd.copy_from(&self.h);
+        copy_into(qdd, &self.h);
         qdd.gemv(1.0, &self.b, u, 1.0);
     }
 }

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{ConfigError, ControlError, check_non_negative, check_positive};
 use crate::linalg::{
     cholesky_in_place, cholesky_inverse_trace, cholesky_solve_matrix, cholesky_solve_vector,
-    matmul_into,
+    copy_into, matmul_into,
 };
 use crate::weighting::{JointWeighting, Weighting, WeightingConfig, WeightingContext};
 
@@ -145,7 +145,7 @@ impl Redundancy {
                 self.a[(c, r)] = v;
             }
         }
-        self.factor.copy_from(&self.a);
+        copy_into(&mut self.factor, &self.a);
         if cholesky_in_place(&mut self.factor).is_ok() {
             let work = self.inverse.as_mut_slice();
             report.min_eigenvalue_bound = 1.0 / cholesky_inverse_trace(&self.factor, work);
@@ -154,7 +154,7 @@ impl Redundancy {
             let ratio = (report.min_eigenvalue_bound / self.threshold_sq).max(0.0);
             report.damping = self.max_damping_sq * (1.0 - ratio);
             report.damped = true;
-            self.factor.copy_from(&self.a);
+            copy_into(&mut self.factor, &self.a);
             for i in 0..6 {
                 self.factor[(i, i)] += report.damping;
             }
@@ -173,7 +173,7 @@ impl Redundancy {
         let r = a_e - ctx.terms.jdot_nu - j_az;
         self.y.as_mut_slice().copy_from_slice(r.as_slice());
         cholesky_solve_vector(&self.factor, &mut self.y);
-        a_q.copy_from(a_z);
+        copy_into(a_q, a_z);
         a_q.gemv(1.0, &self.wjt, &self.y, 1.0);
         if a_q.as_slice().iter().all(|v| v.is_finite()) {
             Ok(report)

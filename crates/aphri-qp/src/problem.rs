@@ -165,6 +165,18 @@ impl InputQp {
         Ok(())
     }
 
+    /// Replaces `P` only from its `n x n` entries in column-major order
+    /// (symmetric, finite): one copy, for callers that hold `P` in a
+    /// contiguous buffer.
+    pub fn set_quadratic_columns(&mut self, p: &[f64]) -> Result<(), QpError> {
+        let n = self.n();
+        check_len("P (entries)", n * n, p.len())?;
+        self.p_next.as_mut_slice().copy_from_slice(p);
+        check_square(self.p_next.as_slice(), n)?;
+        std::mem::swap(&mut self.p, &mut self.p_next);
+        Ok(())
+    }
+
     /// Replaces `f` only (finite).
     pub fn set_linear(&mut self, f: &[f64]) -> Result<(), QpError> {
         check_len("f", self.n(), f.len())?;
@@ -272,6 +284,19 @@ fn check_square(p: &[f64], n: usize) -> Result<(), QpError> {
         check_finite("P", p.iter())?;
     }
     let tol = SYMMETRY_TOL * scale;
+    // The inner-loop sizes get a branch-free pass with the size fixed (no
+    // bounds checks); the location is searched for only on failure.
+    macro_rules! sized {
+        ($($k:literal)*) => {
+            match n {
+                $($k => asymmetry_sized::<$k>(p),)*
+                _ => tol + 1.0,
+            }
+        };
+    }
+    if sized!(6 7 8 9 10 11 12) <= tol {
+        return Ok(());
+    }
     for col in 0..n {
         for row in (col + 1)..n {
             let (a, b) = (p[col * n + row], p[row * n + col]);
@@ -281,6 +306,18 @@ fn check_square(p: &[f64], n: usize) -> Result<(), QpError> {
         }
     }
     Ok(())
+}
+
+/// `max |P_ij - P_ji|` for a finite column-major `N x N` matrix.
+fn asymmetry_sized<const N: usize>(p: &[f64]) -> f64 {
+    let p = &p[..N * N];
+    let mut worst = 0.0_f64;
+    for col in 0..N {
+        for row in (col + 1)..N {
+            worst = worst.max((p[col * N + row] - p[row * N + col]).abs());
+        }
+    }
+    worst
 }
 
 fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), QpError> {
