@@ -207,3 +207,24 @@ fn shipped_sequences_are_realistic() {
         }
     }
 }
+
+/// OSQP with the default settings is deterministic: two fresh solvers give
+/// the same iterates on the recorded sequence (with OSQP's automatic,
+/// time-based `rho` interval they did not: 67 or 82 mean iterations).
+#[cfg(feature = "osqp")]
+#[test]
+fn osqp_runs_are_reproducible() {
+    use aphri::qp::{Solver, SolverKind, SolverSettings};
+    let [pf, _, _] = shipped();
+    let run = || {
+        let mut s = Solver::with_setup(SolverKind::Osqp, &SolverSettings::default(), 9, 0).unwrap();
+        let mut sol = Solution::new(9, 0);
+        let mut out = Vec::new();
+        for qp in pf.iter().take(200) {
+            s.solve(qp, &mut sol).unwrap();
+            out.push((sol.iterations, sol.u.clone()));
+        }
+        out
+    };
+    assert_eq!(run(), run());
+}

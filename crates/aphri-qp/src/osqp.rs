@@ -32,6 +32,11 @@ pub struct OsqpSettings {
     pub warm_start: bool,
     /// Adaptive step `rho` (default true).
     pub adaptive_rho: bool,
+    /// ADMM iterations between adaptations of `rho` (default 25). `0` is
+    /// OSQP's automatic choice, a fraction of the measured set-up time: the
+    /// iterates then depend on the machine's speed and load, and the same
+    /// sequence of problems gave 67 or 82 mean iterations in two runs.
+    pub adaptive_rho_interval: u32,
     /// A bound is reported active when `u` is within
     /// `active_tol * (1 + |bound|)` of it (default 1e-6).
     pub active_tol: f64,
@@ -46,6 +51,7 @@ impl Default for OsqpSettings {
             polish: true,
             warm_start: true,
             adaptive_rho: true,
+            adaptive_rho_interval: 25,
             active_tol: 1e-6,
         }
     }
@@ -160,6 +166,10 @@ mod solver {
                 .polish(self.settings.polish)
                 .warm_start(self.settings.warm_start)
                 .adaptive_rho(self.settings.adaptive_rho)
+                .adaptive_rho_interval(match self.settings.adaptive_rho_interval {
+                    0 => None,
+                    k => Some(k),
+                })
                 .verbose(false)
         }
 
