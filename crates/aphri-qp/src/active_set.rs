@@ -531,11 +531,7 @@ impl ActiveSet {
         let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
         for c in 0..nr {
             let i = self.rows_w[c];
-            let b = if self.row[i] == Active::Upper {
-                upper_a[i]
-            } else {
-                lower_a[i]
-            };
+            let b = row_bound(self.row[i], lower_a, upper_a, i);
             // u holds u_B and zeros on F here.
             let a_b = dot(&self.a[i * n..i * n + n], &self.u);
             self.e[c] = b - a_b + dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
@@ -573,11 +569,7 @@ impl ActiveSet {
         let mut needed = false;
         for c in 0..nr {
             let i = self.rows_w[c];
-            let b = if self.row[i] == Active::Upper {
-                upper_a[i]
-            } else {
-                lower_a[i]
-            };
+            let b = row_bound(self.row[i], lower_a, upper_a, i);
             let a_i = &self.a[i * n..i * n + n];
             let (ax, mag) = a_i
                 .iter()
@@ -1111,11 +1103,7 @@ impl ActiveSet {
                 }
             }
             for &i in &self.rows_w {
-                let b = if self.row[i] == Active::Upper {
-                    upper_a[i]
-                } else {
-                    lower_a[i]
-                };
+                let b = row_bound(self.row[i], lower_a, upper_a, i);
                 yb += self.lam[n + i] * b;
             }
             0.5 * (dot(qp.f().as_slice(), &self.u) - yb)
@@ -1125,6 +1113,17 @@ impl ActiveSet {
         sol.status = status;
         sol.iterations = iterations;
         sol.rows_ignored = false;
+    }
+}
+
+/// The bound an active row `i` holds: upper at [`Active::Upper`], else lower
+/// (equal to upper for an equality).
+#[inline]
+fn row_bound(side: Active, lower_a: &[f64], upper_a: &[f64], i: usize) -> f64 {
+    if side == Active::Upper {
+        upper_a[i]
+    } else {
+        lower_a[i]
     }
 }
 

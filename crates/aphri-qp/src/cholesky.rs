@@ -17,6 +17,29 @@
 //! The kernels panic only on buffers smaller than the dimensions they are
 //! given, which callers size once at set-up.
 
+/// Calls `$kernel::<K>(args)` with `K = $k` for the sizes of the inner loop
+/// (1 to 12: fully unrolled copies on stack arrays), else `$fallback` (the
+/// run-time loops, same arithmetic).
+macro_rules! with_size {
+    ($k:expr, $kernel:ident ( $($arg:expr),* ), $fallback:expr) => {
+        match $k {
+            1 => $kernel::<1>($($arg),*),
+            2 => $kernel::<2>($($arg),*),
+            3 => $kernel::<3>($($arg),*),
+            4 => $kernel::<4>($($arg),*),
+            5 => $kernel::<5>($($arg),*),
+            6 => $kernel::<6>($($arg),*),
+            7 => $kernel::<7>($($arg),*),
+            8 => $kernel::<8>($($arg),*),
+            9 => $kernel::<9>($($arg),*),
+            10 => $kernel::<10>($($arg),*),
+            11 => $kernel::<11>($($arg),*),
+            12 => $kernel::<12>($($arg),*),
+            _ => $fallback,
+        }
+    };
+}
+
 /// `sum_i a_i b_i` over the common length.
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -103,17 +126,11 @@ pub fn factor_gathered(
     ld: usize,
     dinv: &mut [f64],
 ) -> bool {
-    // Sizes of the inner loop get a copy with the dimension fixed at compile
-    // time (fully unrolled, on a stack array); others the run-time loop.
-    macro_rules! sized {
-        ($($k:literal)*) => {
-            match idx.len() {
-                $($k => factor_gathered_sized::<$k>(p, n, idx, l, ld, dinv),)*
-                _ => factor_gathered_any(p, n, idx, l, ld, dinv),
-            }
-        };
-    }
-    sized!(1 2 3 4 5 6 7 8 9 10 11 12)
+    with_size!(
+        idx.len(),
+        factor_gathered_sized(p, n, idx, l, ld, dinv),
+        factor_gathered_any(p, n, idx, l, ld, dinv)
+    )
 }
 
 /// [`factor_gathered`] for dimension `K` on a local `K x K` array
@@ -239,15 +256,11 @@ pub fn forward(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
 /// [`forward`] for a right-hand side that is zero before index `from`.
 #[inline]
 pub fn forward_from(l: &[f64], ld: usize, dinv: &[f64], from: usize, k: usize, x: &mut [f64]) {
-    macro_rules! sized {
-        ($($k:literal)*) => {
-            match k {
-                $($k => forward_sized::<$k>(l, ld, dinv, from, x),)*
-                _ => forward_any(l, ld, dinv, from, k, x),
-            }
-        };
-    }
-    sized!(1 2 3 4 5 6 7 8 9 10 11 12)
+    with_size!(
+        k,
+        forward_sized(l, ld, dinv, from, x),
+        forward_any(l, ld, dinv, from, k, x)
+    )
 }
 
 /// [`forward_from`] for dimension `K`, `x` held in a local array.
@@ -289,15 +302,11 @@ fn forward_any(l: &[f64], ld: usize, dinv: &[f64], from: usize, k: usize, x: &mu
 /// `x <- L^{-T} x` for the leading `k` entries of `x` (`dinv`: reciprocal pivots).
 #[inline]
 pub fn backward(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
-    macro_rules! sized {
-        ($($k:literal)*) => {
-            match k {
-                $($k => backward_sized::<$k>(l, ld, dinv, x),)*
-                _ => backward_any(l, ld, dinv, k, x),
-            }
-        };
-    }
-    sized!(1 2 3 4 5 6 7 8 9 10 11 12)
+    with_size!(
+        k,
+        backward_sized(l, ld, dinv, x),
+        backward_any(l, ld, dinv, k, x)
+    )
 }
 
 /// [`backward`] for dimension `K`, `x` held in a local array.
@@ -336,15 +345,11 @@ pub fn solve_gathered_neg(
     rhs: &[f64],
     out: &mut [f64],
 ) {
-    macro_rules! sized {
-        ($($k:literal)*) => {
-            match idx.len() {
-                $($k => solve_gathered_sized::<$k>(l, ld, dinv, idx, rhs, out),)*
-                _ => solve_gathered_any(l, ld, dinv, idx, rhs, out),
-            }
-        };
-    }
-    sized!(1 2 3 4 5 6 7 8 9 10 11 12)
+    with_size!(
+        idx.len(),
+        solve_gathered_sized(l, ld, dinv, idx, rhs, out),
+        solve_gathered_any(l, ld, dinv, idx, rhs, out)
+    )
 }
 
 fn solve_gathered_sized<const K: usize>(
