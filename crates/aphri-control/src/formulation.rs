@@ -488,7 +488,7 @@ impl Common {
         m: usize,
         guard: usize,
     ) -> Result<(Status, bool), ControlError> {
-        // P is exactly symmetric (add_gram's entries are order-independent).
+        // P is exactly symmetric: add_gram gives P_ij and P_ji the same value.
         self.qp.set_quadratic_columns(self.p.as_slice())?;
         self.qp.set_linear(self.f.as_slice())?;
         self.load_rows(m)?;

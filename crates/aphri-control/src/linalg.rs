@@ -317,10 +317,10 @@ pub fn add_gram(
 
 /// [`gram_impl`] with both sizes fixed: `E` (`K x N`) is transposed into a
 /// local array so that column `j` of `E'E` is a sum over `q` of rows of `E`
-/// scaled by `E[q][j]`, vectorized across the column. Every entry is the same
-/// sum, in the same order, as the dot product of [`gram_impl`] (products
-/// commute exactly), so the results agree bit for bit and `P_ij = P_ji`
-/// exactly without mirroring.
+/// scaled by `E[q][j]`, vectorized across the column. Every entry is a plain
+/// sequential sum over `q` (products commute exactly), so `P_ij = P_ji`
+/// exactly without mirroring; it equals [`gram_impl`]'s dot products (four
+/// partial sums) to rounding.
 fn gram_fixed<const N: usize, const K: usize>(
     p: &mut [f64],
     f: &mut [f64],

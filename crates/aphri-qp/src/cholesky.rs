@@ -267,6 +267,20 @@ pub fn forward_from(l: &[f64], ld: usize, dinv: &[f64], from: usize, k: usize, x
 fn forward_sized<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], from: usize, x: &mut [f64]) {
     let mut v = [0.0; K];
     v.copy_from_slice(&x[..K]);
+    forward_local(l, ld, dinv, from, &mut v);
+    x[..K].copy_from_slice(&v);
+}
+
+/// `v <- L^{-1} v` on a local array, `v` zero before index `from`: the one
+/// forward substitution of the size-fixed kernels.
+#[inline(always)]
+fn forward_local<const K: usize>(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    from: usize,
+    v: &mut [f64; K],
+) {
     let dinv = &dinv[..K];
     // The loop over `j` unrolls fully only with a constant start: the full
     // solve (the usual case) gets its own copy.
@@ -280,14 +294,13 @@ fn forward_sized<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], from: usize
     };
     if from == 0 {
         for j in 0..K {
-            step(&mut v, j);
+            step(v, j);
         }
     } else {
         for j in from..K {
-            step(&mut v, j);
+            step(v, j);
         }
     }
-    x[..K].copy_from_slice(&v);
 }
 
 fn forward_any(l: &[f64], ld: usize, dinv: &[f64], from: usize, k: usize, x: &mut [f64]) {
@@ -313,6 +326,14 @@ pub fn backward(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
 fn backward_sized<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], x: &mut [f64]) {
     let mut v = [0.0; K];
     v.copy_from_slice(&x[..K]);
+    backward_local(l, ld, dinv, &mut v);
+    x[..K].copy_from_slice(&v);
+}
+
+/// `v <- L^{-T} v` on a local array: the one backward substitution of the
+/// size-fixed kernels.
+#[inline(always)]
+fn backward_local<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], v: &mut [f64; K]) {
     let dinv = &dinv[..K];
     for i in (0..K).rev() {
         let col = &l[i * ld..i * ld + K];
@@ -322,7 +343,6 @@ fn backward_sized<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], x: &mut [f
         }
         v[i] = s * dinv[i];
     }
-    x[..K].copy_from_slice(&v);
 }
 
 fn backward_any(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
@@ -361,27 +381,12 @@ fn solve_gathered_sized<const K: usize>(
     out: &mut [f64],
 ) {
     let idx = &idx[..K];
-    let dinv = &dinv[..K];
     let mut v = [0.0; K];
     for (x, &j) in v.iter_mut().zip(idx) {
         *x = rhs[j];
     }
-    for j in 0..K {
-        let xj = v[j] * dinv[j];
-        v[j] = xj;
-        let col = &l[j * ld..j * ld + K];
-        for i in (j + 1)..K {
-            v[i] -= col[i] * xj;
-        }
-    }
-    for i in (0..K).rev() {
-        let col = &l[i * ld..i * ld + K];
-        let mut s = v[i];
-        for r in (i + 1)..K {
-            s -= col[r] * v[r];
-        }
-        v[i] = s * dinv[i];
-    }
+    forward_local(l, ld, dinv, 0, &mut v);
+    backward_local(l, ld, dinv, &mut v);
     for (x, &j) in v.iter().zip(idx) {
         out[j] = -x;
     }
