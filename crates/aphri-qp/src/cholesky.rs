@@ -70,20 +70,13 @@ pub fn same_bits(a: &[f64], b: &[f64]) -> bool {
     if a.len() != b.len() {
         return false;
     }
-    let mut acc = [0u64; 4];
-    let (a4, a1) = a.split_at(a.len() & !3);
-    let (b4, b1) = b.split_at(a4.len());
-    for (x, y) in a4.chunks_exact(4).zip(b4.chunks_exact(4)) {
-        acc[0] |= x[0].to_bits() ^ y[0].to_bits();
-        acc[1] |= x[1].to_bits() ^ y[1].to_bits();
-        acc[2] |= x[2].to_bits() ^ y[2].to_bits();
-        acc[3] |= x[3].to_bits() ^ y[3].to_bits();
-    }
-    let tail = a1
+    // One accumulator: LLVM vectorizes an OR reduction over the whole slice
+    // (four scalar accumulators were not vectorized).
+    let acc = a
         .iter()
-        .zip(b1)
+        .zip(b)
         .fold(0u64, |t, (x, y)| t | (x.to_bits() ^ y.to_bits()));
-    (acc[0] | acc[1] | acc[2] | acc[3] | tail) == 0
+    acc == 0
 }
 
 /// `y += alpha x` over the common length.
