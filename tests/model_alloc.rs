@@ -1,5 +1,6 @@
 //! A counting global allocator shows that, after construction, no dynamics
-//! call allocates: `Dynamics::terms`, `Dynamics::forward_dynamics` and each
+//! call allocates: `Dynamics::terms`, `Dynamics::forward_dynamics`,
+//! `Dynamics::solve_input_map` and each
 //! algorithm (FK, J, J + Jdot nu, CRBA, RNEA, c + g, ABA, G(q), momentum,
 //! energy, integrate in place).
 #![allow(clippy::unwrap_used, missing_docs)]
@@ -36,7 +37,12 @@ fn dynamics_calls_do_not_allocate() {
         let ee = model.ee_frame();
         // The sanity check that the counter works at all.
         assert!(allocations_in(|| vec![1u8; 16]) >= 1);
-        let checks: [(&str, usize); 14] = [
+        let mut u = DVector::zeros(model.dims().n_u());
+        let checks: [(&str, usize); 15] = [
+            (
+                "solve_input_map",
+                allocations_in(|| dynamics.solve_input_map(&q, &tau, &mut u).unwrap()),
+            ),
             (
                 "terms",
                 allocations_in(|| dynamics.terms(&q, &nu, &mut terms).unwrap()),

@@ -7,8 +7,8 @@
 mod model_common;
 
 use aphri::model::{
-    Configuration, Data, Dynamics, Model, RigidBodyDynamics, Terms, aba, bias, crba, ee_pose,
-    forward_kinematics, input_map, jacobian, jacobian_and_bias, rnea,
+    Configuration, Data, Dynamics, InputSolve, Model, RigidBodyDynamics, Terms, aba, bias, crba,
+    ee_pose, forward_kinematics, input_map, jacobian, jacobian_and_bias, rnea,
 };
 use model_common::{Rng, model_for};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
@@ -256,6 +256,32 @@ proptest! {
         let lhs = (jac.transpose() * &w).dot(&nu);
         let rhs = w.dot(&(&jac * &nu));
         prop_assert!((lhs - rhs).abs() <= 1e-10 * (1.0 + lhs.abs()));
+    }
+
+    /// `solve_input_map` inverts `G(q)`: with six rotors it matches a dense
+    /// LU of the input map and reproduces `tau`; with more rotors `G` is not
+    /// square and the solve reports it.
+    #[test]
+    fn input_map_solve_inverts_the_input_map(seed in any::<u64>()) {
+        let (m, _d, q, _nu, mut rng) = setup(seed);
+        let dims = m.dims();
+        let mut g = DMatrix::zeros(dims.nv(), dims.n_u());
+        input_map(&m, &q, &mut g).unwrap();
+        let mut dynamics = RigidBodyDynamics::new(Arc::new(m.clone()));
+        let tau = DVector::from_fn(dims.nv(), |_, _| rng.uniform(-20.0, 20.0));
+        let mut u = DVector::from_element(dims.n_u(), f64::NAN);
+        let outcome = dynamics.solve_input_map(&q, &tau, &mut u).unwrap();
+        if dims.n_p == 6 {
+            prop_assert_eq!(outcome, InputSolve::Solved);
+            let dense = g.clone().lu().solve(&tau).unwrap();
+            prop_assert!((&u - &dense).norm() <= 1e-9 * (1.0 + dense.norm()));
+            prop_assert!((&g * &u - &tau).norm() <= 1e-10 * (1.0 + tau.norm()));
+        } else {
+            prop_assert_eq!(outcome, InputSolve::Singular);
+        }
+        // Wrong sizes are errors.
+        let mut short = DVector::zeros(dims.n_u() - 1);
+        prop_assert!(dynamics.solve_input_map(&q, &tau, &mut short).is_err());
     }
 
     /// `Dynamics::terms` fills every field consistently with the individual

@@ -85,6 +85,17 @@ impl Terms {
     }
 }
 
+/// Outcome of [`Dynamics::solve_input_map`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputSolve {
+    /// The output holds the unique `u` with `G(q) u = tau`.
+    Solved,
+    /// `G(q)` is not square or is singular: no unique input gives `tau`.
+    Singular,
+    /// The model does not provide this solve; factor [`Terms::input_map`] instead.
+    Unavailable,
+}
+
 /// A dynamics model of a floating-base aerial manipulator.
 ///
 /// Implementations must not allocate in [`Dynamics::terms`] or
@@ -113,4 +124,18 @@ pub trait Dynamics {
         tau: &DVector<f64>,
         qdd: &mut DVector<f64>,
     ) -> Result<(), ModelError>;
+
+    /// Solves `G(q) u = tau` for the inputs `u` (length `n_u`) that produce
+    /// the generalized force `tau` (length `nv`); with
+    /// `tau = M a + c + g - w_ext` this is the feedback-linearizing input of
+    /// eq. (10). Models that know the structure of `G` override it (it must
+    /// not allocate); the default returns [`InputSolve::Unavailable`].
+    fn solve_input_map(
+        &mut self,
+        _q: &Configuration,
+        _tau: &DVector<f64>,
+        _u: &mut DVector<f64>,
+    ) -> Result<InputSolve, ModelError> {
+        Ok(InputSolve::Unavailable)
+    }
 }

@@ -34,7 +34,7 @@ pub use actuation::input_map;
 pub use builder::{JointSpec, ModelBuilder};
 pub use crba::crba;
 pub use data::Data;
-pub use dynamics::{Dims, Dynamics, Limits, Terms};
+pub use dynamics::{Dims, Dynamics, InputSolve, Limits, Terms};
 pub use error::ModelError;
 pub use kinematics::{
     ee_pose, forward_kinematics, jacobian, jacobian_and_bias, kinetic_energy, momentum,

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use nalgebra::DVector;
+use nalgebra::{DVector, LU, Matrix6, U6, Vector6};
 
 use crate::actuation::input_map_with_rotation;
 use crate::crba::crba_from_placements;
@@ -13,20 +13,31 @@ use crate::kinematics::{
 };
 use crate::model::Model;
 use crate::rnea::bias_from_passes;
-use crate::{Configuration, Dims, Dynamics, Limits, ModelError, Terms};
+use crate::{Configuration, Dims, Dynamics, InputSolve, Limits, ModelError, Terms};
 
 /// Rigid-body dynamics of a [`Model`] with its own [`Data`] workspace.
 #[derive(Debug, Clone)]
 pub struct RigidBodyDynamics {
     model: Arc<Model>,
     data: Data,
+    /// LU factors of the allocation matrix `G_w` (eq. 4) when it is square
+    /// (six rotors) and nonsingular: `G(q)` is then invertible.
+    allocation_lu: Option<LU<f64, U6, U6>>,
 }
 
 impl RigidBodyDynamics {
     /// Wraps a model (shared) with a fresh workspace.
     pub fn new(model: Arc<Model>) -> Self {
         let data = Data::new(&model);
-        Self { model, data }
+        let gw = model.allocation();
+        let allocation_lu = (gw.shape() == (6, 6))
+            .then(|| Matrix6::from_fn(|r, c| gw[(r, c)]).lu())
+            .filter(|lu| lu.is_invertible());
+        Self {
+            model,
+            data,
+            allocation_lu,
+        }
     }
 
     /// Loads a model from its manifest (see [`Model::from_manifest`]) and wraps it.
@@ -103,5 +114,34 @@ impl Dynamics for RigidBodyDynamics {
         qdd: &mut DVector<f64>,
     ) -> Result<(), ModelError> {
         crate::aba::aba(&self.model, &mut self.data, q, nu, tau, qdd)
+    }
+
+    /// With `G = [[R_b G_w,f, 0], [G_w,t, 0], [0, I]]` (see
+    /// [`crate::input_map`]): the joint efforts are the joint rows of `tau`
+    /// and the thrusts solve `G_w u_p = (R_b' tau_f, tau_t)` with the factors
+    /// of `G_w` computed once.
+    fn solve_input_map(
+        &mut self,
+        q: &Configuration,
+        tau: &DVector<f64>,
+        u: &mut DVector<f64>,
+    ) -> Result<InputSolve, ModelError> {
+        let model = &*self.model;
+        let dims = model.dims();
+        check_state(model, q, None)?;
+        check_len(tau, dims.nv(), "solve_input_map: tau")?;
+        check_len(u, dims.n_u(), "solve_input_map: u")?;
+        let Some(lu) = &self.allocation_lu else {
+            return Ok(InputSolve::Singular);
+        };
+        let rot = q.quat_b.to_rotation_matrix().into_inner();
+        let force = rot.transpose() * tau.fixed_rows::<3>(0);
+        let rhs = Vector6::new(force[0], force[1], force[2], tau[3], tau[4], tau[5]);
+        let Some(thrust) = lu.solve(&rhs) else {
+            return Ok(InputSolve::Singular);
+        };
+        u.as_mut_slice()[..6].copy_from_slice(thrust.as_slice());
+        u.as_mut_slice()[6..].copy_from_slice(&tau.as_slice()[6..]);
+        Ok(InputSolve::Solved)
     }
 }
