@@ -2,10 +2,13 @@
 //! inputs out, on the states of a recorded closed-loop run (hover, then a
 //! 7 N push at the EE that saturates rotors), with the active-set solver.
 //!
-//! `step` is the whole step; `terms` the dynamics terms alone and `qp` the
-//! inner-loop solves alone on the same run, so that the controller's own
-//! share is `step - terms - qp`. `step-prioritized` is the two-stage
-//! formulation.
+//! `step` is the whole step with the default configuration, in which the
+//! steps that do not saturate take the feedback-linearization shortcut (no
+//! QP); `step-qp` has the shortcut off, so that every step builds and solves
+//! its QP. `terms` is the dynamics terms alone and `qp` the inner-loop solves
+//! alone on the same run, so that the controller's own share of `step-qp` is
+//! `step-qp - terms - qp`. `step-prioritized` is the two-stage formulation
+//! (shortcut on).
 #![allow(clippy::unwrap_used, missing_docs)]
 
 #[path = "../tests/controller_common/mod.rs"]
@@ -13,6 +16,7 @@ mod controller_common;
 
 use std::hint::black_box;
 
+use aphri::control::feedback_linearization::ShortcutSettings;
 use aphri::control::formulation::FormulationConfig;
 use aphri::control::{Controller, ControllerConfig, TrajectorySample};
 use aphri::model::{Dynamics, RigidBodyDynamics, State};
@@ -59,6 +63,18 @@ fn record(config: &ControllerConfig) -> Run {
 fn bench_step(c: &mut Criterion, name: &str, config: &ControllerConfig, run: &Run) {
     let m = model();
     let mut controller = Controller::new(RigidBodyDynamics::new(m), config).unwrap();
+    let shortcut = run
+        .states
+        .iter()
+        .filter(|(state, w_h)| {
+            let report = controller.step(state, w_h, &run.desired, 1e-3).unwrap();
+            report.inner.shortcut
+        })
+        .count();
+    eprintln!(
+        "{name}: {shortcut} of {} steps take the shortcut",
+        run.states.len()
+    );
     let mut k = 0;
     c.bench_function(name, |b| {
         b.iter(|| {
@@ -76,9 +92,15 @@ fn bench_step(c: &mut Criterion, name: &str, config: &ControllerConfig, run: &Ru
 
 fn benches(c: &mut Criterion) {
     let config = ControllerConfig::default();
-    let run = record(&config);
+    let always_qp = ControllerConfig {
+        shortcut: ShortcutSettings { enabled: false },
+        ..Default::default()
+    };
+    // Recorded without the shortcut, so that every step leaves its QP.
+    let run = record(&always_qp);
 
     bench_step(c, "step", &config, &run);
+    bench_step(c, "step-qp", &always_qp, &run);
 
     let m = model();
     let mut dynamics = RigidBodyDynamics::new(m.clone());

@@ -7,6 +7,7 @@ mod alloc_counter;
 mod controller_common;
 
 use alloc_counter::allocations_in;
+use aphri::control::feedback_linearization::ShortcutSettings;
 use aphri::control::formulation::{FormulationConfig, TiltGuardSettings};
 use aphri::control::redundancy::RedundancySettings;
 use aphri::control::weighting::WeightingConfig;
@@ -31,8 +32,13 @@ fn controller_step_does_not_allocate() {
     let m = model();
     for formulation in formulations {
         for kind in [SolverKind::ActiveSet, SolverKind::Psfl] {
-            for weighting in [WeightingConfig::Identity, WeightingConfig::Inertia] {
+            for (weighting, shortcut) in [
+                (WeightingConfig::Identity, true),
+                (WeightingConfig::Identity, false),
+                (WeightingConfig::Inertia, true),
+            ] {
                 let config = ControllerConfig {
+                    shortcut: ShortcutSettings { enabled: shortcut },
                     formulation: formulation.clone(),
                     solver: SolverConfig {
                         kind,
@@ -52,9 +58,10 @@ fn controller_step_does_not_allocate() {
                 state.q.quat_b = UnitQuaternion::from_euler_angles(0.08, -0.06, 0.1);
                 let mut desired = ee_sample(&mut plant.dynamics, &state);
                 desired.position += Vector3::new(0.05, 0.0, 0.0);
-                let push = Vector6::new(8.0, 0.0, 0.0, 0.0, 0.0, 0.0);
                 let mut total = 0;
                 let mut guard_used = false;
+                let mut shortcut_used = false;
+                let push = Vector6::new(8.0, 0.0, 0.0, 0.0, 0.0, 0.0);
                 for k in 0..200 {
                     let n = allocations_in(|| {
                         controller.step(&state, &push, &desired, 1e-3).map(|_| ())
@@ -65,14 +72,40 @@ fn controller_step_does_not_allocate() {
                     }
                     let report = controller.report();
                     guard_used |= report.inner.guard_rows > 0;
+                    shortcut_used |= report.inner.shortcut;
                     let u = report.u.clone();
                     state = plant.step(&state, &u, &push, 1e-3);
                 }
+                // Then near hover, unpushed: nothing saturates (the shortcut's path).
+                controller.reset();
+                let mut state = hover_state(&m);
+                let desired = ee_sample(&mut plant.dynamics, &state);
+                for _ in 0..100 {
+                    total += allocations_in(|| {
+                        controller
+                            .step(&state, &Vector6::zeros(), &desired, 1e-3)
+                            .map(|_| ())
+                    });
+                    let report = controller.report();
+                    shortcut_used |= report.inner.shortcut;
+                    let u = report.u.clone();
+                    state = plant.step(&state, &u, &Vector6::zeros(), 1e-3);
+                }
                 assert_eq!(
                     total, 0,
-                    "{formulation:?} / {kind}: {total} allocations in 199 steps"
+                    "{formulation:?} / {kind}: {total} allocations in 299 steps"
                 );
                 assert!(guard_used, "the tilt guard was never exercised");
+                // Regularization keeps the QP (u_fl is not its optimum).
+                let plain = !matches!(
+                    formulation,
+                    FormulationConfig::WeightedJointSpace { regularization, .. } if regularization > 0.0
+                );
+                assert_eq!(
+                    shortcut_used,
+                    shortcut && plain,
+                    "{formulation:?} / {kind}: shortcut use"
+                );
             }
         }
     }

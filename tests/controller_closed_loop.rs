@@ -6,10 +6,13 @@
 
 mod controller_common;
 
+use aphri::control::feedback_linearization::ShortcutSettings;
 use aphri::control::formulation::{FormulationConfig, TiltGuardSettings};
 use aphri::control::objectives::{Gains, NullSpaceSettings, ObjectiveConfig, roll_pitch};
 use aphri::control::{Controller, ControllerConfig, SolverConfig};
-use aphri::model::{RigidBodyDynamics, State};
+use aphri::model::{
+    Configuration, Dims, Dynamics, Limits, ModelError, RigidBodyDynamics, State, Terms,
+};
 use aphri::qp::{SolverKind, SolverSettings, Status};
 use controller_common::{Plant, ee_sample, hover_state, model, solvers};
 use nalgebra::{DVector, UnitQuaternion, Vector3, Vector6};
@@ -18,6 +21,9 @@ fn formulations() -> Vec<FormulationConfig> {
     FormulationConfig::builtins(&TiltGuardSettings::default()).to_vec()
 }
 
+/// The shortcut is off, so that every step builds the QP and calls the
+/// solver under test.
+///
 /// OSQP's ADMM stops at a residual tolerance, and the error in `u` is that
 /// residual amplified by the conditioning of P: the task-space Hessian
 /// (J B)'(J B) + mu B'B is conditioned like 1/mu. OSQP therefore runs at 1e-9
@@ -34,6 +40,7 @@ fn config(formulation: FormulationConfig, solver: SolverKind) -> ControllerConfi
             kind: solver,
             settings,
         },
+        shortcut: ShortcutSettings { enabled: false },
         ..Default::default()
     }
 }
@@ -93,9 +100,90 @@ fn unsaturated_step_is_feedback_linearization_for_every_formulation_and_solver()
                     report.inner.status
                 );
                 assert!(matches!(report.inner.status, Status::Optimal));
+                assert!(!report.inner.shortcut);
             }
         }
     }
+}
+
+/// The shortcut changes nothing but the work done: on a closed loop that
+/// saturates (hover, a 7 N push at the EE, recovery), every formulation with
+/// the tilt guard on gives the same inputs with and without it, to rounding;
+/// it is taken exactly at the steps whose QP has no active bound and no row.
+#[test]
+fn shortcut_gives_the_inputs_of_the_qp() {
+    let model = model();
+    let guard = TiltGuardSettings {
+        enabled: true,
+        threshold: 0.05,
+        ..Default::default()
+    };
+    let mut guarded_total = 0;
+    for formulation in FormulationConfig::builtins(&guard) {
+        let mut with = config(formulation.clone(), SolverKind::ActiveSet);
+        with.shortcut.enabled = true;
+        let without = config(formulation.clone(), SolverKind::ActiveSet);
+        let mut fast = Controller::new(RigidBodyDynamics::new(model.clone()), &with).unwrap();
+        let mut slow = Controller::new(RigidBodyDynamics::new(model.clone()), &without).unwrap();
+        let mut plant = Plant::new(model.clone());
+        let mut state = hover_state(&model);
+        let desired = ee_sample(&mut plant.dynamics, &state);
+        let single = !matches!(formulation, FormulationConfig::Prioritized { .. });
+        let exact_task = matches!(
+            formulation,
+            FormulationConfig::TaskSpace { .. } | FormulationConfig::Prioritized { .. }
+        );
+        let (mut taken, mut saturated, mut guarded) = (0, 0, 0);
+        for k in 0..1500 {
+            let t = k as f64 * 1e-3;
+            let push = if (0.3..0.8).contains(&t) { 7.0 } else { 0.0 };
+            let w_h = Vector6::new(push, 0.0, 0.0, 0.0, 0.0, 0.0);
+            let a = fast.step(&state, &w_h, &desired, 1e-3).unwrap().clone();
+            let b = slow.step(&state, &w_h, &desired, 1e-3).unwrap().clone();
+            let err = (&a.u - &b.u).norm() / (1.0 + b.u.norm());
+            assert!(
+                err < 1e-9,
+                "{formulation:?}, step {k}: relative difference {err:e}"
+            );
+            let plain = b.inner.active_bounds == 0
+                && b.inner.guard_rows == 0
+                && !(exact_task && b.redundancy.damped);
+            // Two stages: the second may end with no active bound while the
+            // first had some (then u_fl is infeasible and the QP runs).
+            if single {
+                assert_eq!(
+                    a.inner.shortcut, plain,
+                    "{formulation:?}, step {k}: {:?}",
+                    b.inner
+                );
+            } else {
+                assert!(
+                    !a.inner.shortcut || plain,
+                    "{formulation:?}, step {k}: {:?}",
+                    b.inner
+                );
+            }
+            if a.inner.shortcut {
+                taken += 1;
+                assert_eq!((a.inner.status, a.inner.iterations), (Status::Optimal, 0));
+            }
+            saturated += usize::from(b.inner.active_bounds > 0);
+            guarded += usize::from(b.inner.guard_rows > 0);
+            // Both controllers see the same state: a difference stays a difference of one step.
+            state = plant.step(&state, &b.u, &w_h, 1e-3);
+        }
+        assert!(
+            taken > 500,
+            "{formulation:?}: shortcut taken at {taken} steps"
+        );
+        assert!(
+            saturated > 20,
+            "{formulation:?}: the push saturated {saturated} steps"
+        );
+        eprintln!("{formulation:?}: shortcut {taken}, saturated {saturated}, guarded {guarded}");
+        guarded_total += guarded;
+    }
+    assert!(guarded_total > 0, "the tilt guard never acted");
 }
 
 /// Closed loop on the nominal model: each axis of `e = p_r - p_e` follows
@@ -326,4 +414,63 @@ fn null_space_motion_does_not_change_the_ee_error_trajectory() {
     // ... while the internal motion did differ.
     let internal = (&end_with.q.q_a - &end_without.q.q_a).norm();
     assert!(internal > 1e-3, "null space did nothing: {internal}");
+}
+
+/// A model that does not provide `solve_input_map`: the controller factors
+/// `G(q)` itself (dense LU) and gets the same inputs.
+struct DenseInputMap(RigidBodyDynamics);
+
+impl Dynamics for DenseInputMap {
+    fn dims(&self) -> Dims {
+        self.0.dims()
+    }
+    fn limits(&self) -> &Limits {
+        self.0.limits()
+    }
+    fn terms(
+        &mut self,
+        q: &Configuration,
+        nu: &DVector<f64>,
+        out: &mut Terms,
+    ) -> Result<(), ModelError> {
+        self.0.terms(q, nu, out)
+    }
+    fn forward_dynamics(
+        &mut self,
+        q: &Configuration,
+        nu: &DVector<f64>,
+        tau: &DVector<f64>,
+        qdd: &mut DVector<f64>,
+    ) -> Result<(), ModelError> {
+        self.0.forward_dynamics(q, nu, tau, qdd)
+    }
+}
+
+#[test]
+fn shortcut_factors_the_input_map_when_the_model_does_not_solve_it() {
+    let model = model();
+    let mut with = config(FormulationConfig::default(), SolverKind::ActiveSet);
+    with.shortcut.enabled = true;
+    let dense = DenseInputMap(RigidBodyDynamics::new(model.clone()));
+    let mut fast = Controller::new(dense, &with).unwrap();
+    let mut reference = Controller::new(RigidBodyDynamics::new(model.clone()), &with).unwrap();
+    let mut plant = Plant::new(model.clone());
+    let mut state = hover_state(&model);
+    let desired = ee_sample(&mut plant.dynamics, &state);
+    let mut taken = 0;
+    for k in 0..600 {
+        let push = if (100..300).contains(&k) { 7.0 } else { 0.0 };
+        let w_h = Vector6::new(push, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let a = fast.step(&state, &w_h, &desired, 1e-3).unwrap().clone();
+        let b = reference
+            .step(&state, &w_h, &desired, 1e-3)
+            .unwrap()
+            .clone();
+        assert_eq!(a.inner.shortcut, b.inner.shortcut, "step {k}");
+        let err = (&a.u - &b.u).norm() / (1.0 + b.u.norm());
+        assert!(err < 1e-11, "step {k}: relative difference {err:e}");
+        taken += usize::from(a.inner.shortcut);
+        state = plant.step(&state, &b.u, &w_h, 1e-3);
+    }
+    assert!(taken > 300, "shortcut taken at {taken} steps");
 }

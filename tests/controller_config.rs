@@ -59,6 +59,9 @@ threshold = 0.35
 
 [solver]
 kind = "active-set"
+
+[shortcut]
+enabled = true
 "#;
 
 #[test]

@@ -54,6 +54,9 @@ stiffness_rot = [1.0e4, 1.0e4, 1.0e4]
 kind = "joint-space"
 [formulation.tilt_guard]
 enabled = true
+# Every step builds and solves its QP, so that every QP is recorded.
+[shortcut]
+enabled = false
 "#;
 
 /// Runs the closed loop, returning the three sequences.

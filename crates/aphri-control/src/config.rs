@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::admittance::AdmittanceSettings;
 use crate::error::ConfigError;
+use crate::feedback_linearization::ShortcutSettings;
 use crate::formulation::FormulationConfig;
 use crate::objectives::NullSpaceSettings;
 use crate::outer_loop::OuterLoopSettings;
@@ -30,6 +31,8 @@ pub struct ControllerConfig {
     pub formulation: FormulationConfig,
     /// Which solver solves it.
     pub solver: SolverConfig,
+    /// When the QP may be skipped for the feedback-linearizing input.
+    pub shortcut: ShortcutSettings,
 }
 
 /// The inner-loop solver by name, with the settings of every built-in.

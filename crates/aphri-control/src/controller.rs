@@ -4,16 +4,18 @@
 use std::time::Instant;
 
 use aphri_model::{Dims, Dynamics, Limits, State, Terms};
-use aphri_qp::{InputSolver, Solver};
+use aphri_qp::{InputSolver, Solver, Status};
 use nalgebra::{DVector, Matrix3, Vector3, Vector6};
 
 use crate::TrajectorySample;
 use crate::admittance::Admittance;
 use crate::config::ControllerConfig;
 use crate::error::{ConfigError, ControlError};
+use crate::feedback_linearization::FeedbackLinearization;
 use crate::formulation::{
-    BuiltinFormulation, Formulation, FormulationInput, InnerSolution, InnerStats,
+    BuiltinFormulation, Formulation, FormulationInput, InnerSolution, InnerStats, ShortcutContext,
 };
+use crate::linalg::copy_into;
 use crate::objectives::{NullSpace, Objective, ObjectiveContext};
 use crate::outer_loop::{EeMeasurement, OuterLoop};
 use crate::prediction::Prediction;
@@ -86,7 +88,9 @@ pub struct StepReport {
     /// How the inner-loop solves went (statuses, iterations, active bounds,
     /// tilt-guard rows, fallback).
     pub inner: InnerStats,
-    /// Wall time of the formulation and its solves, ns.
+    /// Wall time of the inner loop, ns: the shortcut's test and, when the QP
+    /// is built, `B` and `h` (unless the weighting needed them earlier), the
+    /// formulation and its solves.
     pub solve_time_ns: u64,
 }
 
@@ -104,6 +108,10 @@ pub struct Controller<D: Dynamics, S: InputSolver> {
     solvers: Vec<S>,
     terms: Terms,
     prediction: Prediction,
+    feedback: FeedbackLinearization,
+    shortcut: bool,
+    /// A shortcut step happened since the solvers last ran: restart them cold.
+    solvers_stale: bool,
     inner: InnerSolution,
     report: StepReport,
     started: bool,
@@ -153,6 +161,9 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
             solvers,
             terms: Terms::new(dims),
             prediction: Prediction::new(dims),
+            feedback: FeedbackLinearization::new(dims.nv(), dims.n_u()),
+            shortcut: config.shortcut.enabled,
+            solvers_stale: false,
             inner: InnerSolution::new(dims.n_u()),
             report: empty_report(dims),
             started: false,
@@ -284,9 +295,13 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
         }
         state.validate(self.dims.n_a)?;
 
-        // Dynamics terms and the input-to-acceleration map of eq. (6).
+        // Dynamics terms; the input-to-acceleration map of eq. (6) now only
+        // if the weighting reads it, else when the QP is built.
         self.dynamics.terms(&state.q, &state.nu, &mut self.terms)?;
-        self.prediction.update(&self.terms, w_h)?;
+        let early = self.redundancy.needs_prediction();
+        if early {
+            self.prediction.update(&self.terms, w_h)?;
+        }
 
         // Supervisor and admittance (eqs. 17-18).
         // The supervisor evaluates the filter's current reference (see the
@@ -334,24 +349,70 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
             &mut self.report.a_q,
         )?;
 
-        // Inner loop.
-        let input = FormulationInput {
+        // Inner loop: the feedback-linearizing input if it is the
+        // formulation's optimum and feasible, else the QP.
+        let start = Instant::now();
+        let ctx = ShortcutContext {
             q: &state.q,
             nu: &state.nu,
-            terms: &self.terms,
-            prediction: &self.prediction,
-            a_q: &self.report.a_q,
-            a_e: &outer.a_e,
-            limits: &self.limits,
+            damped: redundancy.damped,
         };
-        let start = Instant::now();
-        self.formulation
-            .get()
-            .solve(&input, &mut self.solvers, &mut self.inner)?;
+        let shortcut = self.shortcut
+            && self.formulation.get().feedback_linearizing(&ctx)
+            && self.feedback.feasible(
+                &mut self.dynamics,
+                &state.q,
+                &self.terms,
+                w_h,
+                &self.report.a_q,
+                &self.limits,
+            )?;
+        if shortcut {
+            let u = self.feedback.input();
+            self.formulation.get().skipped(u);
+            copy_into(&mut self.inner.u, u);
+            let second = if self.formulation.stages() > 1 {
+                Status::Optimal
+            } else {
+                Status::Unsolved
+            };
+            self.inner.stats = InnerStats {
+                status: Status::Optimal,
+                stage_status: [Status::Optimal, second],
+                shortcut: true,
+                ..InnerStats::default()
+            };
+            self.solvers_stale = true;
+        } else {
+            if !early {
+                self.prediction.update(&self.terms, w_h)?;
+            }
+            if self.solvers_stale {
+                // The skipped QPs had no active constraint: a cold start is
+                // the warm start they would have left.
+                for s in &mut self.solvers {
+                    s.reset();
+                }
+                self.solvers_stale = false;
+            }
+            let input = FormulationInput {
+                q: &state.q,
+                nu: &state.nu,
+                terms: &self.terms,
+                prediction: &self.prediction,
+                a_q: &self.report.a_q,
+                a_e: &outer.a_e,
+                limits: &self.limits,
+            };
+            self.formulation
+                .get()
+                .solve(&input, &mut self.solvers, &mut self.inner)?;
+            self.inner.stats.shortcut = false;
+        }
         let solve_time_ns = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
 
         let r = &mut self.report;
-        crate::linalg::copy_into(&mut r.u, &self.inner.u);
+        copy_into(&mut r.u, &self.inner.u);
         r.a_e = outer.a_e;
         r.desired.clone_from(desired);
         r.reference.clone_from(reference);

@@ -62,6 +62,10 @@ pub struct InnerStats {
     pub guard_dropped: bool,
     /// A later stage failed and the previous stage's input was used.
     pub fallback: bool,
+    /// The step used the feedback-linearizing input without building or
+    /// solving a QP (see `ShortcutSettings`); the statuses then read optimal
+    /// with no iterations.
+    pub shortcut: bool,
 }
 
 impl Default for InnerStats {
@@ -74,6 +78,7 @@ impl Default for InnerStats {
             guard_rows: 0,
             guard_dropped: false,
             fallback: false,
+            shortcut: false,
         }
     }
 }
@@ -123,6 +128,32 @@ pub trait Formulation<S: InputSolver>: Send {
     fn last_qp(&self, _stage: usize) -> Option<&InputQp> {
         None
     }
+
+    /// Whether, at this step, the feedback-linearizing input `u_fl`
+    /// (`B u + h = a_q`, eq. 10) is the unique optimum of this formulation
+    /// whenever it lies inside the input bounds. If so (and the shortcut is
+    /// enabled), the controller uses `u_fl` without calling [`Self::solve`]
+    /// and calls [`Self::skipped`] instead. Default: `false` (always solve).
+    fn feedback_linearizing(&self, _ctx: &ShortcutContext<'_>) -> bool {
+        false
+    }
+
+    /// The step used `u` (the feedback-linearizing input) without calling
+    /// [`Self::solve`]; the controller restarts the solvers cold at the
+    /// next solve. Must not allocate. Default: nothing.
+    fn skipped(&mut self, _u: &DVector<f64>) {}
+}
+
+/// What [`Formulation::feedback_linearizing`] may look at.
+#[derive(Debug, Clone, Copy)]
+pub struct ShortcutContext<'a> {
+    /// Configuration.
+    pub q: &'a Configuration,
+    /// Velocity.
+    pub nu: &'a DVector<f64>,
+    /// The redundancy resolution was damped, so that `J a_q + Jdot nu` is
+    /// not exactly `a_e` (a task-space objective then prefers another input).
+    pub damped: bool,
 }
 
 /// The tilt guard: once roll or pitch passes `threshold`, a row on the
@@ -425,6 +456,21 @@ impl Common {
             }
             self.f.axpy(-lambda, &self.u_prev, 1.0);
         }
+    }
+
+    /// `u_fl` is the optimum of this stage's objective when it is feasible:
+    /// no regularization pulls toward `u_prev` and no tilt-guard row is
+    /// written at `q` (the condition of [`Self::write_guard_rows`]).
+    fn plain_at(&self, q: &Configuration) -> bool {
+        if self.regularization > 0.0 {
+            return false;
+        }
+        if !self.guard.enabled {
+            return true;
+        }
+        let r_b = q.quat_b.to_rotation_matrix();
+        let (roll, pitch) = roll_pitch(r_b.matrix());
+        roll.abs() <= self.guard.threshold && pitch.abs() <= self.guard.threshold
     }
 
     /// Writes the tilt-guard rows (from row `start`) and returns how many.
@@ -864,6 +910,30 @@ impl<S: InputSolver> Formulation<S> for BuiltinFormulation {
             (Self::Prioritized(p), 0) => Some(p.first.qp()),
             (Self::Prioritized(p), 1) => Some(p.second.qp()),
             _ => None,
+        }
+    }
+
+    fn feedback_linearizing(&self, ctx: &ShortcutContext<'_>) -> bool {
+        match self {
+            Self::Single(s) => {
+                let task = matches!(s.objective, SingleObjective::Task { .. });
+                s.common.plain_at(ctx.q) && !(task && ctx.damped)
+            }
+            // Stage 1 is zero at u_fl; stage 2 holds it and its task-space
+            // term is zero there only if the resolution was exact.
+            Self::Prioritized(p) => {
+                p.first.plain_at(ctx.q) && p.second.plain_at(ctx.q) && !ctx.damped
+            }
+        }
+    }
+
+    fn skipped(&mut self, u: &DVector<f64>) {
+        match self {
+            Self::Single(s) => copy_into(&mut s.common.u_prev, u),
+            Self::Prioritized(p) => {
+                copy_into(&mut p.first.u_prev, u);
+                copy_into(&mut p.second.u_prev, u);
+            }
         }
     }
 

@@ -10,6 +10,7 @@ pub mod admittance;
 pub mod config;
 pub mod controller;
 pub mod error;
+pub mod feedback_linearization;
 pub mod formulation;
 pub mod linalg;
 pub mod objectives;

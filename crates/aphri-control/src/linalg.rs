@@ -468,6 +468,74 @@ fn matmul_impl(a: &[f64], b: &[f64], c: &mut [f64], m: usize, inner: usize) {
     }
 }
 
+/// Solves `A x = b` in place by Gaussian elimination with partial (row)
+/// pivoting: `a` (square, column-major, overwritten by the elimination) and
+/// `b` (overwritten by `x`). Returns `false`, with `b` unspecified, if a
+/// pivot is zero or not finite (`A` singular to working precision).
+pub fn lu_solve_in_place(a: &mut [f64], b: &mut [f64]) -> bool {
+    let n = b.len();
+    debug_assert_eq!(a.len(), n * n);
+    with_size!(n, lu_solve_sized(a, b), lu_solve_impl(a, b, n))
+}
+
+fn lu_solve_sized<const N: usize>(a: &mut [f64], b: &mut [f64]) -> bool {
+    lu_solve_impl(&mut a[..N * N], &mut b[..N], N)
+}
+
+#[inline(always)]
+fn lu_solve_impl(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    let (a, b) = (&mut a[..n * n], &mut b[..n]);
+    for k in 0..n {
+        // Pivot: the entry of largest magnitude in column k, rows k..n.
+        let mut p = k;
+        let mut best = a[k * n + k].abs();
+        for i in (k + 1)..n {
+            let v = a[k * n + i].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best > 0.0 && best.is_finite()) {
+            return false;
+        }
+        if p != k {
+            for j in k..n {
+                a.swap(j * n + k, j * n + p);
+            }
+            b.swap(k, p);
+        }
+        let (left, right) = a.split_at_mut((k + 1) * n);
+        let col_k = &mut left[k * n..];
+        let inv = 1.0 / col_k[k];
+        for x in &mut col_k[k + 1..] {
+            *x *= inv;
+        }
+        let col_k = &col_k[k + 1..];
+        // Zero entries (input maps are sparse: the joint columns of G are
+        // unit vectors) skip their updates, which would subtract exact zeros.
+        let bk = b[k];
+        if bk != 0.0 {
+            axpy(-bk, col_k, &mut b[k + 1..]);
+        }
+        for col_j in right.chunks_exact_mut(n) {
+            let akj = col_j[k];
+            if akj != 0.0 {
+                axpy(-akj, col_k, &mut col_j[k + 1..]);
+            }
+        }
+    }
+    // Back substitution with U (upper triangle, column by column).
+    for k in (0..n).rev() {
+        let xk = b[k] / a[k * n + k];
+        b[k] = xk;
+        if xk != 0.0 {
+            axpy(-xk, &a[k * n..k * n + k], &mut b[..k]);
+        }
+    }
+    b.iter().all(|v| v.is_finite())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -621,5 +689,37 @@ mod tests {
         let mut x = b.clone();
         cholesky_solve_matrix(&l, &mut x);
         assert!((&a * &x - &b).norm() < 1e-10);
+    }
+
+    proptest! {
+        #[test]
+        fn lu_solve_matches_nalgebra(
+            n in 1usize..14,
+            seed in proptest::collection::vec(-2.0f64..2.0, 200),
+        ) {
+            // A well-conditioned non-symmetric matrix with a permuted
+            // dominant part, so that pivoting is exercised.
+            let a = DMatrix::from_fn(n, n, |i, j| {
+                let base = seed[(i * 13 + j * 7) % seed.len()];
+                if (i + 1) % n == j { base + 4.0 } else { base * 0.3 }
+            });
+            let b = DVector::from_fn(n, |i, _| seed[(i * 5 + 3) % seed.len()]);
+            let expect = a.clone().lu().solve(&b).unwrap();
+            let mut work = a.clone();
+            let mut x = b.clone();
+            prop_assert!(lu_solve_in_place(work.as_mut_slice(), x.as_mut_slice()));
+            prop_assert!((&x - &expect).norm() <= 1e-10 * (1.0 + expect.norm()));
+            prop_assert!((&a * &x - &b).norm() <= 1e-10 * (1.0 + b.norm()));
+        }
+    }
+
+    #[test]
+    fn lu_solve_reports_a_singular_matrix() {
+        let mut a = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0]);
+        let mut b = DVector::from_row_slice(&[1.0, 2.0, 3.0]);
+        assert!(!lu_solve_in_place(a.as_mut_slice(), b.as_mut_slice()));
+        let mut a = DMatrix::from_element(2, 2, f64::NAN);
+        let mut b = DVector::from_element(2, 1.0);
+        assert!(!lu_solve_in_place(a.as_mut_slice(), b.as_mut_slice()));
     }
 }

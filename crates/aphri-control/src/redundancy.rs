@@ -113,6 +113,12 @@ impl Redundancy {
         }
     }
 
+    /// Whether the weighting reads the prediction (`B`, `h`, the factor of
+    /// `M`), which must then be computed before [`Self::resolve`].
+    pub fn needs_prediction(&self) -> bool {
+        self.weighting.needs_prediction()
+    }
+
     /// The weighted (possibly damped) pseudoinverse `J_W^+` of the last call
     /// to [`Self::resolve`]. `resolve` never forms it; this computes it, for
     /// tests and diagnostics.

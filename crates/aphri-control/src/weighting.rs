@@ -18,7 +18,9 @@ use crate::prediction::Prediction;
 pub struct WeightingContext<'a> {
     /// Dynamics terms at the current state.
     pub terms: &'a Terms,
-    /// `B`, `h` and the Cholesky factor of `M` at the current state.
+    /// `B`, `h` and the Cholesky factor of `M` at the current state; only
+    /// up to date for the weightings that need it
+    /// ([`JointWeighting::needs_prediction`]).
     pub prediction: &'a Prediction,
 }
 
@@ -111,6 +113,14 @@ impl JointWeighting {
             })),
             WeightingConfig::Inertia => Self::Inertia,
         })
+    }
+}
+
+impl JointWeighting {
+    /// Whether [`Weighting::apply_inverse`] reads [`WeightingContext::prediction`]
+    /// (the factor of `M`; a user's weighting may read any of it).
+    pub fn needs_prediction(&self) -> bool {
+        matches!(self, Self::Inertia | Self::Custom(_))
     }
 }
 
