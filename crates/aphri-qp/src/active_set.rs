@@ -483,6 +483,11 @@ impl ActiveSet {
         let nr = self.rows_w.len();
         let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
         let f = qp.f().as_slice();
+        if nf == n && nr == 0 {
+            // Nothing in the working set: u = -P^{-1} f (the gradient at 0 is f).
+            cholesky::solve_gathered_neg(&self.l, n, &self.l_inv, &self.free, f, &mut self.u);
+            return;
+        }
         self.g.copy_from_slice(f);
         let vars = self.bound.iter().zip(self.u.iter_mut());
         let cols = self.p.chunks_exact(n).zip(lower.iter().zip(upper));
