@@ -65,6 +65,16 @@ fn replay_prints_one_json_object_per_solver() {
             assert!(v["max_kkt_residual"].as_f64().unwrap() <= 1e-8, "{out}");
         }
     }
+    // Three passes: every solve of every pass counts, the warm start carried
+    // across passes; zero passes is refused.
+    let (code, out, err) = aphri(&["qp", "replay", &file, "--passes", "3"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["count"], 120);
+    assert_eq!(v["statuses"]["optimal"], 120);
+    let (code, _, err) = aphri(&["qp", "replay", &file, "--passes", "0"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("passes"), "{err}");
 }
 
 #[test]

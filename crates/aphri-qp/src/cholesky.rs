@@ -452,29 +452,37 @@ pub fn delete(
     if k == 0 {
         return;
     }
-    // Drop row p: in every column c, rows below p move up by one. Columns
-    // c > p then hold a super-diagonal entry at row c - 1 (their old pivot).
-    for c in 0..k {
-        let from = (c.max(p + 1)).min(k);
-        let to = if c > p { c - 1 } else { p };
-        if from < k {
-            l.copy_within(c * ld + from..c * ld + k, c * ld + to);
-        }
+    // Drop row p. In the columns before p, rows below p move up by one.
+    for c in 0..p {
+        l.copy_within(c * ld + p + 1..c * ld + k, c * ld + p);
     }
+    // From column p on, the shifted matrix has a super-diagonal (each
+    // column's old pivot, one row up), which rotations of the column pairs
+    // (i, i + 1) remove. The shift is done inside the sweep: column i + 1 is
+    // read one row below where it is written (rows increasing, so nothing is
+    // overwritten before it is read), and column p likewise at its step;
+    // later columns i arrive shifted by the previous step. This saves one
+    // memmove per column.
     for i in p..k - 1 {
-        let a = l[i * ld + i];
-        let b = l[(i + 1) * ld + i];
-        let r = norm2(a, b);
-        let (c, s) = if r > 0.0 { (a / r, b / r) } else { (1.0, 0.0) };
+        let below = usize::from(i == p);
         let (left, right) = l.split_at_mut((i + 1) * ld);
-        let col_i = &mut left[i * ld + i..i * ld + k - 1];
-        let col_j = &mut right[i..k - 1];
-        col_i[0] = r;
-        col_j[0] = 0.0;
-        for (x, y) in col_i[1..].iter_mut().zip(&mut col_j[1..]) {
-            let (xv, yv) = (*x, *y);
-            *x = c * xv + s * yv;
-            *y = c * yv - s * xv;
+        let col_i = &mut left[i * ld..i * ld + ld];
+        let col_j = &mut right[..ld];
+        let a = col_i[i + below];
+        let b = col_j[i + 1];
+        let r = norm2(a, b);
+        let (c, s) = if r > 0.0 {
+            let inv = 1.0 / r;
+            (a * inv, b * inv)
+        } else {
+            (1.0, 0.0)
+        };
+        col_i[i] = r;
+        col_j[i] = 0.0;
+        for row in i + 1..k - 1 {
+            let (xv, yv) = (col_i[row + below], col_j[row + 1]);
+            col_i[row] = c * xv + s * yv;
+            col_j[row] = c * yv - s * xv;
         }
         if let Some((vb, ldv, ncols)) = v.as_mut() {
             for col in vb.chunks_exact_mut(*ldv).take(*ncols) {

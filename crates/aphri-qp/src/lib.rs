@@ -38,7 +38,7 @@ pub use psfl::{Psfl, PsflSettings};
 pub use record::{
     QpRecorder, RecordError, parse_line, read_sequence, read_sequence_from, to_json_line,
 };
-pub use replay::{ReplayReport, replay};
+pub use replay::{ReplayReport, replay, replay_repeated};
 pub use select::{Solver, SolverKind, SolverSettings};
 pub use solution::{Active, Solution, Status};
 pub use solver::InputSolver;

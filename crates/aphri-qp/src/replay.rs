@@ -35,6 +35,19 @@ pub struct ReplayReport {
 /// Solves `seq` in order with `solver` (set up here for the largest row
 /// count), timing each `solve`. All problems must have the same `n`.
 pub fn replay(seq: &[InputQp], solver: &mut dyn InputSolver) -> Result<ReplayReport, QpError> {
+    replay_repeated(seq, solver, 1)
+}
+
+/// [`replay`] of `seq` `passes` times in a row (at least once), the warm
+/// start carried from the end of one pass to the start of the next; the
+/// statistics are over every solve. More passes give a steadier 99th
+/// percentile on a noisy machine, and after the first pass the problems'
+/// data is no longer touched for the first time.
+pub fn replay_repeated(
+    seq: &[InputQp],
+    solver: &mut dyn InputSolver,
+    passes: usize,
+) -> Result<ReplayReport, QpError> {
     let n = seq.first().map_or(0, InputQp::n);
     let cap = seq.iter().map(InputQp::m).max().unwrap_or(0);
     if let Some(bad) = seq.iter().find(|q| q.n() != n) {
@@ -47,11 +60,12 @@ pub fn replay(seq: &[InputQp], solver: &mut dyn InputSolver) -> Result<ReplayRep
     solver.setup(n, cap)?;
     let mut sol = Solution::new(n, cap);
     let mut ws = KktWorkspace::new(n, cap);
-    let mut times = Vec::with_capacity(seq.len());
+    let passes = passes.max(1);
+    let mut times = Vec::with_capacity(seq.len() * passes);
     let mut max_kkt = 0.0_f64;
     let mut iterations = 0usize;
     let mut statuses = BTreeMap::new();
-    for qp in seq {
+    for qp in (0..passes).flat_map(|_| seq) {
         let start = Instant::now();
         solver.solve(qp, &mut sol)?;
         let ns = start.elapsed().as_nanos();

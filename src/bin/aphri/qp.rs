@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use aphri::qp::{RecordError, Solver, SolverKind, SolverSettings, read_sequence, replay};
+use aphri::qp::{RecordError, Solver, SolverKind, SolverSettings, read_sequence, replay_repeated};
 
 /// Arguments of `aphri qp`.
 #[derive(Debug, clap::Args)]
@@ -34,6 +34,10 @@ pub struct ReplayArgs {
     /// `{"active-set": {"max_iterations": 100}}`); defaults otherwise.
     #[arg(long)]
     pub settings: Option<PathBuf>,
+    /// Passes over the sequence, the warm start carried across; the
+    /// statistics are over every solve of every pass.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub passes: u32,
 }
 
 /// Runs the subcommand: exit code 0 on success, 1 on bad input or failure.
@@ -66,6 +70,7 @@ fn replay_file(args: &ReplayArgs) -> Result<String, String> {
         _ => format!("{}: {e}", args.file.display()),
     })?;
     let mut solver = Solver::new(args.solver, &settings).map_err(|e| e.to_string())?;
-    let report = replay(&seq, &mut solver).map_err(|e| e.to_string())?;
+    let passes = usize::try_from(args.passes).map_err(|e| e.to_string())?;
+    let report = replay_repeated(&seq, &mut solver, passes).map_err(|e| e.to_string())?;
     serde_json::to_string(&report).map_err(|e| e.to_string())
 }
