@@ -100,8 +100,17 @@ fn check_projection(
 }
 
 /// Brute force over a boundary given as six faces parametrized on
-/// `[-1, 1]^2`: no sample is nearer than |d|, and the nearest sample (after
-/// refining the best sample of every face) is within `slack` of |d|.
+/// `[-1, 1]^2`: no sample is nearer than |d|, and the nearest sample (a
+/// pattern search from the best grid sample of every face) is within `slack`
+/// of |d|.
+///
+/// A zoom into a fixed window of grid cells around the best sample was used
+/// before; on a slender spheroid (semi-axes 0.2, 0.2, 2.9) the distance is so
+/// flat along the long direction of a face that the best grid sample lay
+/// more cells from the minimum than the window reached, and the zoom stalled
+/// 1.5e-4 above the true distance (which an independent 2-D reduction of
+/// that case confirmed to be the region's). The pattern search walks as far
+/// as it needs to.
 fn check_against_samples(
     p: &Vector3<f64>,
     d: f64,
@@ -110,33 +119,63 @@ fn check_against_samples(
 ) -> Result<(), String> {
     let mut best_overall = f64::INFINITY;
     for f in 0..6 {
-        let (mut s0, mut s1, mut t0, mut t1) = (-1.0, 1.0, -1.0, 1.0);
+        let eval = |u: f64, v: f64| -> Result<f64, String> {
+            let dist = (face(f, u, v) - p).norm();
+            if dist < d.abs() - 1e-9 {
+                return Err(format!(
+                    "boundary sample at distance {dist} < |d| = {}",
+                    d.abs()
+                ));
+            }
+            Ok(dist)
+        };
+        let n = 60;
+        let h = 2.0 / n as f64;
         let mut best = (f64::INFINITY, 0.0, 0.0);
-        // Each refinement shrinks the window 5x: after 8, samples are ~1e-7
-        // of the face apart, fine enough even 1 mm off the surface (the
-        // excess distance of a sample h away is h^2 / 2|d|).
-        for level in 0..9 {
-            let n = if level == 0 { 60 } else { 20 };
-            let (ds, dt) = ((s1 - s0) / n as f64, (t1 - t0) / n as f64);
-            for i in 0..=n {
-                for j in 0..=n {
-                    let (u, v) = (s0 + ds * i as f64, t0 + dt * j as f64);
-                    let dist = (face(f, u, v) - p).norm();
-                    if dist < d.abs() - 1e-9 {
-                        return Err(format!(
-                            "boundary sample at distance {dist} < |d| = {}",
-                            d.abs()
-                        ));
-                    }
-                    if dist < best.0 {
-                        best = (dist, u, v);
-                    }
+        for i in 0..=n {
+            for j in 0..=n {
+                let (u, v) = (-1.0 + h * i as f64, -1.0 + h * j as f64);
+                let dist = eval(u, v)?;
+                if dist < best.0 {
+                    best = (dist, u, v);
                 }
             }
-            (s0, s1) = (best.1 - 2.0 * ds, best.1 + 2.0 * ds);
-            (t0, t1) = (best.2 - 2.0 * dt, best.2 + 2.0 * dt);
         }
-        best_overall = best_overall.min(best.0);
+        // Pattern search over the eight neighbours: a success doubles the
+        // step (up to a grid cell), a failure halves it; it stops at 1e-11
+        // of the face, fine enough even 1 mm off the surface (the excess
+        // distance of a sample e away is e^2 / 2|d|).
+        let (mut dist, mut u, mut v) = best;
+        let mut step = h;
+        let mut evaluations = 0;
+        while step > 1e-11 && evaluations < 200_000 {
+            let mut moved = false;
+            for (du, dv) in [
+                (1.0, 0.0),
+                (-1.0, 0.0),
+                (0.0, 1.0),
+                (0.0, -1.0),
+                (1.0, 1.0),
+                (1.0, -1.0),
+                (-1.0, 1.0),
+                (-1.0, -1.0),
+            ] {
+                evaluations += 1;
+                let (u1, v1) = (u + du * step, v + dv * step);
+                let d1 = eval(u1, v1)?;
+                if d1 < dist {
+                    (dist, u, v) = (d1, u1, v1);
+                    moved = true;
+                    break;
+                }
+            }
+            step = if moved {
+                (2.0 * step).min(h)
+            } else {
+                0.5 * step
+            };
+        }
+        best_overall = best_overall.min(dist);
     }
     if best_overall > d.abs() + slack {
         return Err(format!(
