@@ -295,8 +295,8 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
         }
         state.validate(self.dims.n_a)?;
 
-        // Dynamics terms; the input-to-acceleration map of eq. (6) now only
-        // if the weighting reads it, else when the QP is built.
+        // Dynamics terms; the input-to-acceleration map of eq. (6) here only
+        // if the weighting reads it, otherwise when the QP is built.
         self.dynamics.terms(&state.q, &state.nu, &mut self.terms)?;
         let early = self.redundancy.needs_prediction();
         if early {

@@ -97,6 +97,12 @@ impl std::fmt::Debug for JointWeighting {
 }
 
 impl JointWeighting {
+    /// Whether [`Weighting::apply_inverse`] reads [`WeightingContext::prediction`]
+    /// (the factor of `M`; a user's weighting may read any of it).
+    pub fn needs_prediction(&self) -> bool {
+        matches!(self, Self::Inertia | Self::Custom(_))
+    }
+
     /// Builds a built-in weighting for a model of size `dims`.
     pub fn from_config(config: &WeightingConfig, dims: Dims) -> Result<Self, ConfigError> {
         config.validate("redundancy.weighting")?;
@@ -113,14 +119,6 @@ impl JointWeighting {
             })),
             WeightingConfig::Inertia => Self::Inertia,
         })
-    }
-}
-
-impl JointWeighting {
-    /// Whether [`Weighting::apply_inverse`] reads [`WeightingContext::prediction`]
-    /// (the factor of `M`; a user's weighting may read any of it).
-    pub fn needs_prediction(&self) -> bool {
-        matches!(self, Self::Inertia | Self::Custom(_))
     }
 }
 
