@@ -460,7 +460,7 @@ impl Common {
 
     /// `u_fl` is the optimum of this stage's objective when it is feasible:
     /// no regularization pulls toward `u_prev` and no tilt-guard row is
-    /// written at `q` (the condition of [`Self::write_guard_rows`]).
+    /// written at `q`.
     fn plain_at(&self, q: &Configuration) -> bool {
         if self.regularization > 0.0 {
             return false;
@@ -468,9 +468,13 @@ impl Common {
         if !self.guard.enabled {
             return true;
         }
-        let r_b = q.quat_b.to_rotation_matrix();
-        let (roll, pitch) = roll_pitch(r_b.matrix());
-        roll.abs() <= self.guard.threshold && pitch.abs() <= self.guard.threshold
+        let (roll, pitch) = base_roll_pitch(q);
+        !self.guard_acts_on(roll) && !self.guard_acts_on(pitch)
+    }
+
+    /// The tilt guard writes a row for an angle past its threshold.
+    fn guard_acts_on(&self, angle: f64) -> bool {
+        angle.abs() > self.guard.threshold
     }
 
     /// Writes the tilt-guard rows (from row `start`) and returns how many.
@@ -478,8 +482,7 @@ impl Common {
         if !self.guard.enabled {
             return 0;
         }
-        let r_b = input.q.quat_b.to_rotation_matrix();
-        let (roll, pitch) = roll_pitch(r_b.matrix());
+        let (roll, pitch) = base_roll_pitch(input.q);
         let omega = Vector3::new(input.nu[3], input.nu[4], input.nu[5]);
         let (a, b) = roll_pitch_rate_rows(roll, pitch);
         let (roll_rate, pitch_rate) = (a.dot(&omega), b.dot(&omega));
@@ -499,7 +502,7 @@ impl Common {
         for (angle, rate, row, row_dot) in
             [(roll, roll_rate, a, a_dot), (pitch, pitch_rate, b, b_dot)]
         {
-            if angle.abs() <= self.guard.threshold || start + count >= self.rows.nrows() {
+            if !self.guard_acts_on(angle) || start + count >= self.rows.nrows() {
                 continue;
             }
             let sign = angle.signum();
@@ -581,6 +584,11 @@ impl Common {
         copy_into(&mut self.u_prev, &self.solution.u);
         Ok(())
     }
+}
+
+/// Roll and pitch of the base at `q` (the angles the tilt guard watches).
+fn base_roll_pitch(q: &Configuration) -> (f64, f64) {
+    roll_pitch(q.quat_b.to_rotation_matrix().matrix())
 }
 
 /// Which single-stage objective a [`SingleStage`] formulation builds.
