@@ -40,6 +40,19 @@ macro_rules! with_size {
     };
 }
 
+/// `a * b + c`, fused (one instruction, one rounding) when the build targets
+/// a CPU with FMA, as the workspace's `target-cpu=native` does on this
+/// machine kind; otherwise a multiply and an add. `cfg!` is a constant, so
+/// no branch is left in the code.
+#[inline(always)]
+pub fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+    if cfg!(target_feature = "fma") {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
 /// `sum_i a_i b_i` over the common length.
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -52,11 +65,11 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut pa = a.chunks_exact(2);
     let mut pb = b.chunks_exact(2);
     for (x, y) in (&mut pa).zip(&mut pb) {
-        s0 += x[0] * y[0];
-        s1 += x[1] * y[1];
+        s0 = mul_add(x[0], y[0], s0);
+        s1 = mul_add(x[1], y[1], s1);
     }
     if let (Some(x), Some(y)) = (pa.remainder().first(), pb.remainder().first()) {
-        s0 += x * y;
+        s0 = mul_add(*x, *y, s0);
     }
     s0 + s1
 }
@@ -82,8 +95,8 @@ pub fn same_bits(a: &[f64], b: &[f64]) -> bool {
 /// `y += alpha x` over the common length.
 #[inline]
 pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
-        *yi += alpha * xi;
+    for (yi, &xi) in y.iter_mut().zip(x) {
+        *yi = mul_add(alpha, xi, *yi);
     }
 }
 
@@ -155,7 +168,7 @@ fn factor_gathered_sized<const K: usize>(
             let (done, rest) = a.split_at_mut(j);
             let (col_c, col_j) = (&done[c], &mut rest[0]);
             for i in 0..K {
-                col_j[i] -= ljc * col_c[i];
+                col_j[i] = mul_add(-ljc, col_c[i], col_j[i]);
             }
         }
         let d = a[j][j];
@@ -282,7 +295,7 @@ fn forward_local<const K: usize>(
         v[j] = xj;
         let col = &l[j * ld..j * ld + K];
         for i in (j + 1)..K {
-            v[i] -= col[i] * xj;
+            v[i] = mul_add(-col[i], xj, v[i]);
         }
     };
     if from == 0 {
@@ -330,9 +343,12 @@ fn backward_local<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], v: &mut [f
     let dinv = &dinv[..K];
     for i in (0..K).rev() {
         let col = &l[i * ld..i * ld + K];
+        // Summed from the far end, so that `v[i + 1]`, the entry solved
+        // last, enters last: the chain of dependent operations per entry is
+        // one multiply-add and one multiply, not `K - i` multiply-adds.
         let mut s = v[i];
-        for r in (i + 1)..K {
-            s -= col[r] * v[r];
+        for r in ((i + 1)..K).rev() {
+            s = mul_add(-col[r], v[r], s);
         }
         v[i] = s * dinv[i];
     }
@@ -403,13 +419,13 @@ fn solve_gathered_any(
         let xj = out[idx[j]] * dinv[j];
         out[idx[j]] = xj;
         for i in (j + 1)..k {
-            out[idx[i]] -= l[j * ld + i] * xj;
+            out[idx[i]] = mul_add(-l[j * ld + i], xj, out[idx[i]]);
         }
     }
     for i in (0..k).rev() {
         let mut s = out[idx[i]];
-        for r in (i + 1)..k {
-            s -= l[i * ld + r] * out[idx[r]];
+        for r in ((i + 1)..k).rev() {
+            s = mul_add(-l[i * ld + r], out[idx[r]], s);
         }
         out[idx[i]] = s * dinv[i];
     }
