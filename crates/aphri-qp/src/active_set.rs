@@ -137,6 +137,10 @@ pub struct ActiveSet {
     bound: Vec<Active>,
     row: Vec<Active>,
     free: Vec<usize>,
+    /// The variables in the working set, ascending: the complement of
+    /// `free` whenever the factors are valid. The scans over members run
+    /// over this list (one or two entries, usually) instead of all `n`.
+    fixed: Vec<usize>,
     rows_w: Vec<usize>,
     l: Vec<f64>,
     l_inv: Vec<f64>,
@@ -186,6 +190,7 @@ impl ActiveSet {
             bound: Vec::new(),
             row: Vec::new(),
             free: Vec::new(),
+            fixed: Vec::new(),
             rows_w: Vec::new(),
             l: Vec::new(),
             l_inv: Vec::new(),
@@ -212,15 +217,8 @@ impl ActiveSet {
     }
 
     fn check(&self, qp: &InputQp, sol: &Solution) -> Result<(), QpError> {
-        let dim = |what, expected: String, got: String| {
-            Err(QpError::Dimension {
-                what,
-                expected,
-                got,
-            })
-        };
         if qp.n() != self.n {
-            return dim("active-set: n", self.n.to_string(), qp.n().to_string());
+            return Err(dimension_error("active-set: n", self.n, qp.n()));
         }
         if qp.m() > self.cap {
             return Err(QpError::RowCapacity {
@@ -369,9 +367,12 @@ impl ActiveSet {
     fn refactor(&mut self) -> bool {
         let n = self.n;
         self.free.clear();
+        self.fixed.clear();
         for (j, b) in self.bound.iter().enumerate() {
             if *b == Active::Inactive {
                 self.free.push(j);
+            } else {
+                self.fixed.push(j);
             }
         }
         if !cholesky::factor_gathered(&self.p, n, &self.free, &mut self.l, n, &mut self.l_inv) {
@@ -481,44 +482,55 @@ impl ActiveSet {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
-        let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
         let f = qp.f().as_slice();
         if nf == n && nr == 0 {
             // Nothing in the working set: u = -P^{-1} f (the gradient at 0 is f).
             cholesky::solve_gathered_neg(&self.l, n, &self.l_inv, &self.free, f, &mut self.u);
             return;
         }
-        self.g.copy_from_slice(f);
-        let vars = self.bound.iter().zip(self.u.iter_mut());
-        let cols = self.p.chunks_exact(n).zip(lower.iter().zip(upper));
-        for ((&state, u), (p_j, (&lo, &hi))) in vars.zip(cols) {
-            *u = match state {
-                Active::Inactive => 0.0,
-                side => {
-                    let b = if side == Active::Upper { hi } else { lo };
-                    axpy(b, p_j, &mut self.g);
-                    b
-                }
+        let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
+        // u_B, and the gradient g = f + P u_B at u = (u_B, 0), over the
+        // members in ascending order (u_F is written by the solve below).
+        let (u, p, g) = (&mut self.u[..n], &self.p[..n * n], &mut self.g[..n]);
+        for (c, &j) in self.fixed.iter().enumerate() {
+            let b = if self.bound[j] == Active::Upper {
+                upper[j]
+            } else {
+                lower[j]
             };
+            u[j] = b;
+            let p_j = &p[j * n..j * n + n];
+            if c == 0 {
+                // g = f + b p_j in one pass (the same rounding as a copy and an axpy).
+                for ((g_i, &f_i), &p_ij) in g.iter_mut().zip(f).zip(p_j) {
+                    *g_i = cholesky::mul_add(b, p_ij, f_i);
+                }
+            } else {
+                axpy(b, p_j, g);
+            }
+        }
+        if self.fixed.is_empty() {
+            g.copy_from_slice(f);
         }
         if nr == 0 {
             // Box only: u_F = -P_FF^{-1} g_F in one fused pass.
             cholesky::solve_gathered_neg(&self.l, n, &self.l_inv, &self.free, &self.g, &mut self.u);
         } else {
+            for &j in &self.free {
+                u[j] = 0.0;
+            }
             self.eqp_rows(qp);
         }
-        // Bound multipliers from stationarity on B (P is symmetric: row j = column j).
-        if nf == n {
-            return;
-        }
-        for j in 0..n {
-            if self.bound[j] != Active::Inactive {
-                let mut grad = dot(&self.p[j * n..j * n + n], &self.u) + f[j];
-                for c in 0..nr {
-                    grad += self.e[c] * self.a[self.rows_w[c] * n + j];
-                }
-                self.lam_star[j] = -grad;
+        // Bound multipliers from stationarity on B (P is symmetric: row j =
+        // column j).
+        let (u, p) = (&self.u[..n], &self.p[..n * n]);
+        let lam_star = &mut self.lam_star[..n];
+        for &j in &self.fixed {
+            let mut grad = dot(&p[j * n..j * n + n], u) + f[j];
+            for (&e_c, &i) in self.e.iter().zip(&self.rows_w) {
+                grad += e_c * self.a[i * n + j];
             }
+            lam_star[j] = -grad;
         }
     }
 
@@ -612,15 +624,13 @@ impl ActiveSet {
         for (zq, &j) in self.z.iter().zip(&self.free) {
             self.u[j] += zq;
         }
-        for j in 0..n {
-            if self.bound[j] != Active::Inactive {
-                let mut grad = dot(&self.p[j * n..j * n + n], &self.u) + f[j];
-                for c in 0..nr {
-                    let i = self.rows_w[c];
-                    grad += self.lam[n + i] * self.a[i * n + j];
-                }
-                self.lam[j] = -grad;
+        for &j in &self.fixed {
+            let mut grad = dot(&self.p[j * n..j * n + n], &self.u) + f[j];
+            for c in 0..nr {
+                let i = self.rows_w[c];
+                grad += self.lam[n + i] * self.a[i * n + j];
             }
+            self.lam[j] = -grad;
         }
         true
     }
@@ -646,14 +656,12 @@ impl ActiveSet {
                 for c in 0..nr {
                     self.dir[n + self.rows_w[c]] = -sgn * self.t[c];
                 }
-                for b in 0..n {
-                    if self.bound[b] != Active::Inactive {
-                        let mut s = 0.0;
-                        for c in 0..nr {
-                            s += self.t[c] * self.a[self.rows_w[c] * n + b];
-                        }
-                        self.dir[b] = sgn * s;
+                for &b in &self.fixed {
+                    let mut s = 0.0;
+                    for c in 0..nr {
+                        s += self.t[c] * self.a[self.rows_w[c] * n + b];
                     }
+                    self.dir[b] = sgn * s;
                 }
                 return Ok(Add::Dependent);
             }
@@ -661,6 +669,8 @@ impl ActiveSet {
         cholesky::delete(&mut self.l, n, nf, pos, Some((&mut self.v, n, nr)));
         cholesky::reciprocals(&self.l, n, pos, nf - 1, &mut self.l_inv);
         self.free.remove(pos);
+        let at = self.fixed.partition_point(|&q| q < j);
+        self.fixed.insert(at, j);
         self.bound[j] = side;
         if nr > 0 {
             for c in 0..nr {
@@ -710,14 +720,12 @@ impl ActiveSet {
                     self.dir[n + self.rows_w[c]] = -sgn * self.t[c];
                 }
                 let a_i = &self.a[i * n..i * n + n];
-                for b in 0..n {
-                    if self.bound[b] != Active::Inactive {
-                        let mut s = -a_i[b];
-                        for c in 0..nr {
-                            s += self.t[c] * self.a[self.rows_w[c] * n + b];
-                        }
-                        self.dir[b] = sgn * s;
+                for &b in &self.fixed {
+                    let mut s = -a_i[b];
+                    for c in 0..nr {
+                        s += self.t[c] * self.a[self.rows_w[c] * n + b];
                     }
+                    self.dir[b] = sgn * s;
                 }
                 Add::Dependent
             }
@@ -752,6 +760,9 @@ impl ActiveSet {
             cholesky::reciprocals(&self.ls, self.cap, 0, nr, &mut self.ls_inv);
         }
         self.free.push(j);
+        if let Some(at) = self.fixed.iter().position(|&q| q == j) {
+            self.fixed.remove(at);
+        }
         self.bound[j] = Active::Inactive;
         self.lam[j] = 0.0;
         true
@@ -797,12 +808,8 @@ impl ActiveSet {
                 best = Some((id, sigma));
             }
         };
-        if self.free.len() < n {
-            for (j, &side) in self.bound.iter().enumerate() {
-                if side != Active::Inactive {
-                    consider(j, side);
-                }
-            }
+        for &j in &self.fixed {
+            consider(j, self.bound[j]);
         }
         for &i in &self.rows_w {
             consider(n + i, self.row[i]);
@@ -831,10 +838,8 @@ impl ActiveSet {
                 }
             }
         };
-        for (j, &side) in self.bound.iter().enumerate() {
-            if side != Active::Inactive {
-                consider(j, side);
-            }
+        for &j in &self.fixed {
+            consider(j, self.bound[j]);
         }
         for &i in &self.rows_w {
             consider(n + i, self.row[i]);
@@ -860,10 +865,8 @@ impl ActiveSet {
                 }
             }
         };
-        for (j, &side) in self.bound.iter().enumerate() {
-            if side != Active::Inactive {
-                consider(j, side);
-            }
+        for &j in &self.fixed {
+            consider(j, self.bound[j]);
         }
         for &i in &self.rows_w {
             consider(n + i, self.row[i]);
@@ -874,10 +877,8 @@ impl ActiveSet {
     /// `lam <- lam + alpha (lam_star - lam)` on the members.
     fn step_toward_star(&mut self, alpha: f64) {
         let n = self.n;
-        for j in 0..n {
-            if self.bound[j] != Active::Inactive {
-                self.lam[j] += alpha * (self.lam_star[j] - self.lam[j]);
-            }
+        for &j in &self.fixed {
+            self.lam[j] += alpha * (self.lam_star[j] - self.lam[j]);
         }
         for &i in &self.rows_w {
             let id = n + i;
@@ -888,10 +889,8 @@ impl ActiveSet {
     /// `lam <- lam + alpha dir` on the members and the entering constraint `k`.
     fn step_along_ray(&mut self, alpha: f64, k: usize) {
         let n = self.n;
-        for j in 0..n {
-            if self.bound[j] != Active::Inactive {
-                self.lam[j] += alpha * self.dir[j];
-            }
+        for &j in &self.fixed {
+            self.lam[j] += alpha * self.dir[j];
         }
         for &i in &self.rows_w {
             self.lam[n + i] += alpha * self.dir[n + i];
@@ -902,13 +901,8 @@ impl ActiveSet {
     /// `lam <- lam_star` on the members.
     fn accept_star(&mut self) {
         let n = self.n;
-        if self.free.len() < n {
-            let pairs = self.lam[..n].iter_mut().zip(&self.lam_star[..n]);
-            for ((lam, &star), &side) in pairs.zip(&self.bound) {
-                if side != Active::Inactive {
-                    *lam = star;
-                }
-            }
+        for &j in &self.fixed {
+            self.lam[j] = self.lam_star[j];
         }
         for &i in &self.rows_w {
             self.lam[n + i] = self.lam_star[n + i];
@@ -921,6 +915,10 @@ impl ActiveSet {
         let n = self.n;
         let tol = self.settings.primal_tol;
         let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
+        if self.m == 0 && !self.any_box_violation() {
+            // The usual outcome, decided by one branch-free pass.
+            return None;
+        }
         let mut best: Option<(usize, Active, f64)> = None;
         let mut best_v = 0.0;
         // Over all variables in index order (zipped: no bounds checks),
@@ -963,6 +961,17 @@ impl ActiveSet {
             }
         }
         best
+    }
+
+    /// Whether some variable lies outside its widened bounds. A member of
+    /// the working set sits exactly at its (finite) bound, inside the widened
+    /// one, so no mask is needed and the pass has no branches.
+    fn any_box_violation(&self) -> bool {
+        let limits = self.viol_lo.iter().zip(&self.viol_hi);
+        self.u
+            .iter()
+            .zip(limits)
+            .fold(false, |any, (&x, (&lo, &hi))| any | (x < lo) | (x > hi))
     }
 
     fn add(&mut self, id: usize, side: Active, sgn: f64) -> Result<Add, ()> {
@@ -1073,28 +1082,32 @@ impl ActiveSet {
         let n = self.n;
         let m = qp.m();
         sol.u.as_mut_slice().copy_from_slice(&self.u);
-        for j in 0..n {
-            let active = self.bound[j];
-            sol.box_active[j] = active;
-            sol.y_box[j] = if active == Active::Inactive {
-                0.0
-            } else {
-                self.lam[j]
-            };
+        // Zipped loops (no bounds checks); a member's multiplier is `lam`, a
+        // non-member's is zero.
+        let (lam_box, lam_rows) = self.lam.split_at(n);
+        sol.box_active.copy_from_slice(&self.bound);
+        let y_box = sol.y_box.as_mut_slice();
+        y_box.fill(0.0);
+        for &j in &self.fixed {
+            y_box[j] = lam_box[j];
         }
-        for (i, (y, a)) in sol
-            .y_rows
+        let rows_out = sol
+            .rows_active
             .iter_mut()
-            .zip(sol.rows_active.iter_mut())
-            .enumerate()
-        {
-            let active = if i < m { self.row[i] } else { Active::Inactive };
-            *a = active;
-            *y = if active == Active::Inactive {
-                0.0
-            } else {
-                self.lam[n + i]
-            };
+            .zip(sol.y_rows.as_mut_slice().iter_mut());
+        let rows_in = self.row.iter().zip(lam_rows).take(m);
+        let mut written = 0;
+        for ((active, y), (&side, &lam)) in rows_out.zip(rows_in) {
+            *active = side;
+            *y = if side == Active::Inactive { 0.0 } else { lam };
+            written += 1;
+        }
+        let rest = sol.rows_active[written..]
+            .iter_mut()
+            .zip(&mut sol.y_rows.as_mut_slice()[written..]);
+        for (active, y) in rest {
+            *active = Active::Inactive;
+            *y = 0.0;
         }
         sol.objective = if status == Status::Optimal {
             // At a stationary point u'Pu = -(f'u + y'u + mu'A u) with A u = b on
@@ -1102,14 +1115,12 @@ impl ActiveSet {
             // multipliers make it non-finite, which the caller checks.)
             let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
             let mut yb = 0.0;
-            for j in 0..n {
-                if self.bound[j] != Active::Inactive {
-                    yb += self.lam[j] * self.u[j];
-                }
+            for &j in &self.fixed {
+                yb += lam_box[j] * self.u[j];
             }
             for &i in &self.rows_w {
                 let b = row_bound(self.row[i], lower_a, upper_a, i);
-                yb += self.lam[n + i] * b;
+                yb += lam_rows[i] * b;
             }
             0.5 * (dot(qp.f().as_slice(), &self.u) - yb)
         } else {
@@ -1154,24 +1165,34 @@ pub(crate) fn objective(p: &[f64], f: &[f64], u: &[f64]) -> f64 {
 
 /// Checks that `sol` was made by `Solution::new(n, capacity)` with room for `m` rows.
 pub(crate) fn check_solution(sol: &Solution, n: usize, m: usize) -> Result<(), QpError> {
-    let dim = |what, expected: String, got: usize| {
-        Err(QpError::Dimension {
-            what,
-            expected,
-            got: got.to_string(),
-        })
-    };
     if sol.u.len() != n || sol.y_box.len() != n || sol.box_active.len() != n {
-        return dim("solution: n", n.to_string(), sol.u.len());
+        return Err(dimension_error("solution: n", n, sol.u.len()));
     }
     if sol.y_rows.len() < m || sol.rows_active.len() != sol.y_rows.len() {
-        return dim(
-            "solution: row capacity",
-            format!(">= {m}"),
-            sol.y_rows.len(),
-        );
+        return Err(row_capacity_error(m, sol.y_rows.len()));
     }
     Ok(())
+}
+
+/// The error of a wrong dimension (out of line: the checks on the hot path
+/// stay a few compares).
+#[cold]
+fn dimension_error(what: &'static str, expected: usize, got: usize) -> QpError {
+    QpError::Dimension {
+        what,
+        expected: expected.to_string(),
+        got: got.to_string(),
+    }
+}
+
+/// The error of a solution with too little room for the rows.
+#[cold]
+fn row_capacity_error(m: usize, got: usize) -> QpError {
+    QpError::Dimension {
+        what: "solution: row capacity",
+        expected: format!(">= {m}"),
+        got: got.to_string(),
+    }
 }
 
 /// True when `u` and every multiplier are finite.
@@ -1209,6 +1230,7 @@ impl InputSolver for ActiveSet {
         self.bound = vec![Active::Inactive; n];
         self.row = vec![Active::Inactive; cap];
         self.free = Vec::with_capacity(n);
+        self.fixed = Vec::with_capacity(n);
         self.rows_w = Vec::with_capacity(cap);
         self.l = vec![0.0; n * n];
         self.l_inv = vec![0.0; n];
