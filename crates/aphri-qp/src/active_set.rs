@@ -144,6 +144,11 @@ pub struct ActiveSet {
     rows_w: Vec<usize>,
     l: Vec<f64>,
     l_inv: Vec<f64>,
+    /// The unit form of `L` ([`cholesky::unit_form`]) for the box-only
+    /// solve, rebuilt lazily after `L` changes (`unit_valid`).
+    l_unit: Vec<f64>,
+    l_d2: Vec<f64>,
+    unit_valid: bool,
     v: Vec<f64>,
     ls: Vec<f64>,
     ls_inv: Vec<f64>,
@@ -194,6 +199,9 @@ impl ActiveSet {
             rows_w: Vec::new(),
             l: Vec::new(),
             l_inv: Vec::new(),
+            l_unit: Vec::new(),
+            l_d2: Vec::new(),
+            unit_valid: false,
             v: Vec::new(),
             ls: Vec::new(),
             ls_inv: Vec::new(),
@@ -375,6 +383,7 @@ impl ActiveSet {
                 self.fixed.push(j);
             }
         }
+        self.unit_valid = false;
         if !cholesky::factor_gathered(&self.p, n, &self.free, &mut self.l, n, &mut self.l_inv) {
             return false;
         }
@@ -485,7 +494,8 @@ impl ActiveSet {
         let f = qp.f().as_slice();
         if nf == n && nr == 0 {
             // Nothing in the working set: u = -P^{-1} f (the gradient at 0 is f).
-            cholesky::solve_gathered_neg(&self.l, n, &self.l_inv, &self.free, f, &mut self.u);
+            self.unit_form();
+            cholesky::solve_gathered_neg(&self.l_unit, n, &self.l_d2, &self.free, f, &mut self.u);
             return;
         }
         let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
@@ -514,7 +524,9 @@ impl ActiveSet {
         }
         if nr == 0 {
             // Box only: u_F = -P_FF^{-1} g_F in one fused pass.
-            cholesky::solve_gathered_neg(&self.l, n, &self.l_inv, &self.free, &self.g, &mut self.u);
+            self.unit_form();
+            let (m, d2) = (&self.l_unit, &self.l_d2);
+            cholesky::solve_gathered_neg(m, n, d2, &self.free, &self.g, &mut self.u);
         } else {
             for &j in &self.free {
                 u[j] = 0.0;
@@ -531,6 +543,22 @@ impl ActiveSet {
                 grad += e_c * self.a[i * n + j];
             }
             lam_star[j] = -grad;
+        }
+    }
+
+    /// Brings the unit form of `L` up to date.
+    fn unit_form(&mut self) {
+        if !self.unit_valid {
+            let (n, nf) = (self.n, self.free.len());
+            cholesky::unit_form(
+                &self.l,
+                n,
+                &self.l_inv,
+                nf,
+                &mut self.l_unit,
+                &mut self.l_d2,
+            );
+            self.unit_valid = true;
         }
     }
 
@@ -667,6 +695,7 @@ impl ActiveSet {
             }
         }
         cholesky::delete(&mut self.l, n, nf, pos, Some((&mut self.v, n, nr)));
+        self.unit_valid = false;
         cholesky::reciprocals(&self.l, n, pos, nf - 1, &mut self.l_inv);
         self.free.remove(pos);
         let at = self.fixed.partition_point(|&q| q < j);
@@ -748,6 +777,7 @@ impl ActiveSet {
         }
         let djj = d.sqrt();
         cholesky::set_last_row(&mut self.l, n, nf, &self.z, djj);
+        self.unit_valid = false;
         self.l_inv[nf] = 1.0 / djj;
         if nr > 0 {
             for c in 0..nr {
@@ -1234,6 +1264,9 @@ impl InputSolver for ActiveSet {
         self.rows_w = Vec::with_capacity(cap);
         self.l = vec![0.0; n * n];
         self.l_inv = vec![0.0; n];
+        self.l_unit = vec![0.0; n * n];
+        self.l_d2 = vec![0.0; n];
+        self.unit_valid = false;
         self.v = vec![0.0; n * cap.max(1)];
         self.ls = vec![0.0; cap * cap];
         self.ls_inv = vec![0.0; cap];

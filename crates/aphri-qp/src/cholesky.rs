@@ -361,41 +361,77 @@ fn backward_any(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
     }
 }
 
+/// The unit form of a factor `L` of dimension `k`: `M = L D^{-1}` with `D`
+/// the diagonal of `L` (column `j` below the diagonal scaled by `dinv[j]`,
+/// written into `m` in the same layout; its unit diagonal is not stored) and
+/// `d2[j] = dinv[j]^2`. Since `L L' = M D^2 M'`, a solve with `M` needs no
+/// multiply between consecutive entries of a triangular solve: see
+/// [`solve_gathered_neg`].
+pub fn unit_form(l: &[f64], ld: usize, dinv: &[f64], k: usize, m: &mut [f64], d2: &mut [f64]) {
+    for (j, (&s, d2j)) in dinv[..k].iter().zip(&mut d2[..k]).enumerate() {
+        let below = j * ld + j + 1..j * ld + k;
+        for (mij, &lij) in m[below.clone()].iter_mut().zip(&l[below]) {
+            *mij = lij * s;
+        }
+        *d2j = s * s;
+    }
+}
+
 /// `out[idx[q]] = -((L L')^{-1} rhs[idx])_q` for the factor `L` of the
-/// principal submatrix on `idx` (dimension `idx.len()`): the gather, both
-/// triangular solves and the scatter in one pass, with the same arithmetic
-/// as [`forward`] followed by [`backward`].
+/// principal submatrix on `idx` (dimension `idx.len()`), given in its unit
+/// form `(M, d2)` from [`unit_form`]: the gather, `w = M^{-1} b`,
+/// `x = M^{-T} (d2 .* w)` and the scatter in one pass. Each entry of either
+/// solve waits for the one before it through a single multiply-add (with
+/// `L` itself it would be a multiply-add and a multiply), which halves the
+/// latency that bounds these short solves.
 #[inline]
 pub fn solve_gathered_neg(
-    l: &[f64],
+    m: &[f64],
     ld: usize,
-    dinv: &[f64],
+    d2: &[f64],
     idx: &[usize],
     rhs: &[f64],
     out: &mut [f64],
 ) {
     with_size!(
         idx.len(),
-        solve_gathered_sized(l, ld, dinv, idx, rhs, out),
-        solve_gathered_any(l, ld, dinv, idx, rhs, out)
+        solve_gathered_sized(m, ld, d2, idx, rhs, out),
+        solve_gathered_any(m, ld, d2, idx, rhs, out)
     )
 }
 
 fn solve_gathered_sized<const K: usize>(
-    l: &[f64],
+    m: &[f64],
     ld: usize,
-    dinv: &[f64],
+    d2: &[f64],
     idx: &[usize],
     rhs: &[f64],
     out: &mut [f64],
 ) {
-    let idx = &idx[..K];
+    let (idx, d2) = (&idx[..K], &d2[..K]);
     let mut v = [0.0; K];
     for (x, &j) in v.iter_mut().zip(idx) {
         *x = rhs[j];
     }
-    forward_local(l, ld, dinv, 0, &mut v);
-    backward_local(l, ld, dinv, &mut v);
+    for j in 0..K {
+        let col = &m[j * ld..j * ld + K];
+        let wj = v[j];
+        for i in (j + 1)..K {
+            v[i] = mul_add(-col[i], wj, v[i]);
+        }
+    }
+    for (x, &s) in v.iter_mut().zip(d2) {
+        *x *= s;
+    }
+    for i in (0..K).rev() {
+        // From the far end, so that `v[i + 1]`, solved last, enters last.
+        let col = &m[i * ld..i * ld + K];
+        let mut s = v[i];
+        for r in ((i + 1)..K).rev() {
+            s = mul_add(-col[r], v[r], s);
+        }
+        v[i] = s;
+    }
     for (x, &j) in v.iter().zip(idx) {
         out[j] = -x;
     }
@@ -404,9 +440,9 @@ fn solve_gathered_sized<const K: usize>(
 /// [`solve_gathered_neg`] for any size, without a local array: the solves
 /// run on `out` indexed through `idx`.
 fn solve_gathered_any(
-    l: &[f64],
+    m: &[f64],
     ld: usize,
-    dinv: &[f64],
+    d2: &[f64],
     idx: &[usize],
     rhs: &[f64],
     out: &mut [f64],
@@ -416,18 +452,20 @@ fn solve_gathered_any(
         out[j] = rhs[j];
     }
     for j in 0..k {
-        let xj = out[idx[j]] * dinv[j];
-        out[idx[j]] = xj;
+        let wj = out[idx[j]];
         for i in (j + 1)..k {
-            out[idx[i]] = mul_add(-l[j * ld + i], xj, out[idx[i]]);
+            out[idx[i]] = mul_add(-m[j * ld + i], wj, out[idx[i]]);
         }
+    }
+    for (&j, &s) in idx.iter().zip(d2) {
+        out[j] *= s;
     }
     for i in (0..k).rev() {
         let mut s = out[idx[i]];
         for r in ((i + 1)..k).rev() {
-            s = mul_add(-l[i * ld + r], out[idx[r]], s);
+            s = mul_add(-m[i * ld + r], out[idx[r]], s);
         }
-        out[idx[i]] = s * dinv[i];
+        out[idx[i]] = s;
     }
     for &j in idx {
         out[j] = -out[j];
@@ -625,18 +663,23 @@ mod tests {
                 forward_any(&l1, n, &d1, from, k, &mut y);
                 assert_eq!(x, y, "forward k {k} from {from}");
                 if from == 0 {
-                    // The fused gather-solve-scatter against the two solves.
+                    // The fused gather-solve-scatter in the unit form
+                    // against the two solves with L (the unit form's unused
+                    // entries are NaN: never read).
                     let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.9).sin()).collect();
+                    let (mut m, mut d2) = (vec![f64::NAN; n * n], vec![0.0; n]);
+                    unit_form(&l1, n, &d1, k, &mut m, &mut d2);
                     let mut fused = vec![7.0; n];
-                    solve_gathered_neg(&l1, n, &d1, idx, &rhs, &mut fused);
+                    solve_gathered_neg(&m, n, &d2, idx, &rhs, &mut fused);
                     let mut any = vec![7.0; n];
-                    solve_gathered_any(&l1, n, &d1, idx, &rhs, &mut any);
+                    solve_gathered_any(&m, n, &d2, idx, &rhs, &mut any);
                     let mut z: Vec<f64> = idx.iter().map(|&j| rhs[j]).collect();
                     forward(&l1, n, &d1, k, &mut z);
                     backward(&l1, n, &d1, k, &mut z);
                     for (q, &j) in idx.iter().enumerate() {
-                        assert_eq!(fused[j], -z[q], "fused k {k}");
-                        assert!((any[j] + z[q]).abs() <= 1e-14 * (1.0 + z[q].abs()));
+                        let tol = 1e-13 * (1.0 + z[q].abs());
+                        assert!((fused[j] + z[q]).abs() <= tol, "fused k {k}");
+                        assert_eq!(any[j], fused[j], "any k {k}");
                     }
                     assert!((0..n).filter(|j| !idx.contains(j)).all(|j| fused[j] == 7.0));
                 }
