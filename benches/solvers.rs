@@ -62,19 +62,18 @@ fn kernels(c: &mut Criterion) {
     g.warm_up_time(Duration::from_millis(500));
     g.measurement_time(Duration::from_secs(2));
     g.sample_size(50);
-    let mut l = vec![0.0; 81];
-    let mut dinv = vec![0.0; 9];
+    // The project's kernels as PSFL uses them: the size-fixed factorization,
+    // its unit form and the fused solve.
+    let all: Vec<usize> = (0..9).collect();
+    let (mut l, mut dinv) = (vec![0.0; 81], vec![0.0; 9]);
+    let (mut m, mut d2) = (vec![0.0; 81], vec![0.0; 9]);
     let mut x = vec![0.0; 9];
     g.bench_function("own-9x9", |b| {
         b.iter(|| {
-            assert!(cholesky::factor(
-                black_box(p.as_slice()),
-                9,
-                &mut l,
-                &mut dinv
-            ));
-            x.copy_from_slice(f.as_slice());
-            cholesky::solve(&l, &dinv, 9, &mut x);
+            let p = black_box(p.as_slice());
+            assert!(cholesky::factor_gathered(p, 9, &all, &mut l, 9, &mut dinv));
+            cholesky::unit_form(&l, 9, &dinv, 9, &mut m, &mut d2);
+            cholesky::solve_gathered_neg(&m, 9, &d2, &all, f.as_slice(), &mut x);
             black_box(&x);
         })
     });

@@ -1227,10 +1227,11 @@ fn row_capacity_error(m: usize, got: usize) -> QpError {
 
 /// True when `u` and every multiplier are finite.
 pub(crate) fn all_finite(sol: &Solution) -> bool {
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
     sol.objective.is_finite()
-        && sol.u.iter().all(|x| x.is_finite())
-        && sol.y_box.iter().all(|x| x.is_finite())
-        && sol.y_rows.iter().all(|x| x.is_finite())
+        && finite(sol.u.as_slice())
+        && finite(sol.y_box.as_slice())
+        && finite(sol.y_rows.as_slice())
 }
 
 impl InputSolver for ActiveSet {

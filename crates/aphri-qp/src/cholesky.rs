@@ -12,7 +12,17 @@
 //! factor so that the triangular solves multiply instead of divide. The
 //! active-set solver updates these factors when a constraint enters or
 //! leaves ([`delete`], [`rank1_update`], [`rank1_downdate`], appending a
-//! row); PSFL uses [`factor`] and [`solve`].
+//! row). The box-only solves (active set and PSFL) run on the factor's unit
+//! form ([`unit_form`], [`solve_gathered_neg`]); [`factor`] and [`solve`]
+//! are the plain reference versions.
+//!
+//! At the sizes of the inner loop the triangular solves are bound by the
+//! latency of their chains of dependent operations, not by their operation
+//! count, so the kernels keep those chains short: multiply-adds are fused
+//! where the target has FMA ([`mul_add`]); a backward dot product sums from
+//! the far end, so the entry solved last enters last; and the unit form
+//! leaves one multiply-add between consecutive entries instead of a
+//! multiply-add and a multiply.
 //!
 //! The kernels panic only on buffers smaller than the dimensions they are
 //! given, which callers size once at set-up.

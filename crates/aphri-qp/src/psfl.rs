@@ -37,8 +37,13 @@ impl PsflSettings {
 pub struct Psfl {
     n: usize,
     p: Vec<f64>,
+    /// All variables, `0..n` (the gathered kernels' index list).
+    all: Vec<usize>,
     l: Vec<f64>,
     dinv: Vec<f64>,
+    /// The unit form of the factor ([`cholesky::unit_form`]).
+    m: Vec<f64>,
+    d2: Vec<f64>,
     x: Vec<f64>,
     factored: bool,
 }
@@ -58,8 +63,11 @@ impl InputSolver for Psfl {
     fn setup(&mut self, n: usize, _row_capacity: usize) -> Result<(), QpError> {
         self.n = n;
         self.p = vec![0.0; n * n];
+        self.all = (0..n).collect();
         self.l = vec![0.0; n * n];
         self.dinv = vec![0.0; n];
+        self.m = vec![0.0; n * n];
+        self.d2 = vec![0.0; n];
         self.x = vec![0.0; n];
         self.factored = false;
         Ok(())
@@ -78,9 +86,13 @@ impl InputSolver for Psfl {
         let p = qp.p().as_slice();
         if !self.factored || !cholesky::same_bits(p, &self.p) {
             self.p.copy_from_slice(p);
-            self.factored = cholesky::factor(&self.p, n, &mut self.l, &mut self.dinv);
+            let (l, dinv) = (&mut self.l, &mut self.dinv);
+            self.factored = cholesky::factor_gathered(&self.p, n, &self.all, l, n, dinv);
+            if self.factored {
+                cholesky::unit_form(&self.l, n, &self.dinv, n, &mut self.m, &mut self.d2);
+            }
         }
-        sol.y_rows.fill(0.0);
+        sol.y_rows.as_mut_slice().fill(0.0);
         sol.rows_active.fill(Active::Inactive);
         sol.rows_ignored = qp.m() > 0;
         sol.iterations = 0;
@@ -89,12 +101,11 @@ impl InputSolver for Psfl {
             return Ok(());
         }
         let f = qp.f().as_slice();
-        for (x, fi) in self.x.iter_mut().zip(f) {
-            *x = -fi;
-        }
-        cholesky::solve(&self.l, &self.dinv, n, &mut self.x);
+        // x = -P^{-1} f.
+        cholesky::solve_gathered_neg(&self.m, n, &self.d2, &self.all, f, &mut self.x);
         let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
         let mut clipped = false;
+        let (lower, upper, u) = (&lower[..n], &upper[..n], &mut sol.u.as_mut_slice()[..n]);
         for j in 0..n {
             let x = self.x[j];
             let (value, active) = if lower[j] == upper[j] {
@@ -107,12 +118,12 @@ impl InputSolver for Psfl {
                 (x, Active::Inactive)
             };
             clipped |= value != x;
-            sol.u[j] = value;
+            u[j] = value;
             sol.box_active[j] = active;
         }
-        let u = sol.u.as_slice();
+        let (u, y_box) = (sol.u.as_slice(), sol.y_box.as_mut_slice());
         for j in 0..n {
-            sol.y_box[j] = if clipped && sol.box_active[j] != Active::Inactive {
+            y_box[j] = if clipped && sol.box_active[j] != Active::Inactive {
                 -(dot(&self.p[j * n..j * n + n], u) + f[j])
             } else {
                 0.0
