@@ -546,6 +546,16 @@ impl ActiveSet {
         }
     }
 
+    /// Whether `fixed` (ascending) and `free` partition the variables as
+    /// `bound` says; checked in debug builds after every solve.
+    fn members_consistent(&self) -> bool {
+        let member = |j: usize| self.bound[j] != Active::Inactive;
+        self.fixed.windows(2).all(|w| w[0] < w[1])
+            && self.fixed.iter().all(|&j| member(j))
+            && self.free.iter().all(|&j| !member(j))
+            && self.fixed.len() + self.free.len() == self.n
+    }
+
     /// Brings the unit form of `L` up to date.
     fn unit_form(&mut self) {
         if !self.unit_valid {
@@ -1291,6 +1301,10 @@ impl InputSolver for ActiveSet {
         self.prepare_working_set(qp);
         let mut iterations = 0;
         let status = self.run(qp, &mut iterations);
+        debug_assert!(
+            self.members_consistent(),
+            "member lists out of step with the bounds"
+        );
         self.write_solution(qp, solution, status, iterations);
         let finite = if status == Status::Optimal {
             solution.objective.is_finite()
