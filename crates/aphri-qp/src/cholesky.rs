@@ -781,4 +781,68 @@ mod tests {
         bad[0] = -1.0;
         assert!(!factor(&bad, n, &mut l, &mut dinv));
     }
+
+    use nalgebra::DMatrix;
+    use proptest::prelude::*;
+
+    /// A symmetric positive definite `n x n` matrix `Q diag(s) Q'` with
+    /// eigenvalues spread log-uniformly over `[1, cond]` and `Q` from the QR
+    /// of the random `a` (column-major, `n * n` entries).
+    fn conditioned(n: usize, a: &[f64], cond: f64) -> DMatrix<f64> {
+        let q = DMatrix::from_column_slice(n, n, a).qr().q();
+        let s = DMatrix::from_fn(n, n, |i, j| {
+            let t = if n > 1 {
+                i as f64 / (n - 1) as f64
+            } else {
+                0.0
+            };
+            if i == j { cond.powf(t) } else { 0.0 }
+        });
+        let p = &q * s * q.transpose();
+        (&p + p.transpose()) * 0.5
+    }
+
+    proptest! {
+        /// The box-only path (size-fixed factorization of a permuted
+        /// principal submatrix, its unit form, the fused solve) against
+        /// nalgebra's Cholesky solve of the same submatrix, for every size
+        /// the kernels specialize and two beyond, at condition numbers up to
+        /// 1e6: the forward error stays within a small multiple of
+        /// `cond * eps`.
+        #[test]
+        fn unit_form_solve_matches_an_independent_cholesky(
+            n in 1usize..=14,
+            drop in 0usize..3,
+            a in proptest::collection::vec(-1.0f64..1.0, 14 * 14),
+            rhs in proptest::collection::vec(-10.0f64..10.0, 14),
+            log_cond in 0.0f64..6.0,
+            seed in any::<u64>(),
+        ) {
+            let cond = 10f64.powf(log_cond);
+            let p = conditioned(n, &a[..n * n], cond);
+            // A subset of the variables in a scrambled order.
+            let mut idx: Vec<usize> = (0..n).collect();
+            let mut s = seed;
+            for i in (1..n).rev() {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                idx.swap(i, (s >> 33) as usize % (i + 1));
+            }
+            idx.truncate(n - drop.min(n - 1));
+            let k = idx.len();
+            let (mut l, mut dinv) = (vec![0.0; n * n], vec![0.0; n]);
+            prop_assert!(factor_gathered(p.as_slice(), n, &idx, &mut l, n, &mut dinv));
+            let (mut m, mut d2) = (vec![f64::NAN; n * n], vec![0.0; n]);
+            unit_form(&l, n, &dinv, k, &mut m, &mut d2);
+            let mut out = vec![0.0; n];
+            solve_gathered_neg(&m, n, &d2, &idx, &rhs[..n], &mut out);
+            let sub = DMatrix::from_fn(k, k, |i, j| p[(idx[i], idx[j])]);
+            let b = nalgebra::DVector::from_fn(k, |i, _| rhs[idx[i]]);
+            let want = sub.cholesky().unwrap().solve(&b);
+            let scale = want.amax().max(1e-300);
+            for (q, &j) in idx.iter().enumerate() {
+                let err = (out[j] + want[q]).abs() / scale;
+                prop_assert!(err <= 50.0 * cond * f64::EPSILON, "k {k}: error {err:e} at cond {cond:e}");
+            }
+        }
+    }
 }
