@@ -378,6 +378,33 @@ fn backward_any(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: &mut [f64]) {
 /// multiply between consecutive entries of a triangular solve: see
 /// [`solve_gathered_neg`].
 pub fn unit_form(l: &[f64], ld: usize, dinv: &[f64], k: usize, m: &mut [f64], d2: &mut [f64]) {
+    with_size!(
+        k,
+        unit_form_sized(l, ld, dinv, m, d2),
+        unit_form_any(l, ld, dinv, k, m, d2)
+    )
+}
+
+/// [`unit_form`] for dimension `K`: whole columns (constant length, so they
+/// vectorize without remainders); what lands on and above the diagonal of
+/// `m` is never read.
+fn unit_form_sized<const K: usize>(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    m: &mut [f64],
+    d2: &mut [f64],
+) {
+    for (j, (&s, d2j)) in dinv[..K].iter().zip(&mut d2[..K]).enumerate() {
+        let col = j * ld..j * ld + K;
+        for (mij, &lij) in m[col.clone()].iter_mut().zip(&l[col]) {
+            *mij = lij * s;
+        }
+        *d2j = s * s;
+    }
+}
+
+fn unit_form_any(l: &[f64], ld: usize, dinv: &[f64], k: usize, m: &mut [f64], d2: &mut [f64]) {
     for (j, (&s, d2j)) in dinv[..k].iter().zip(&mut d2[..k]).enumerate() {
         let below = j * ld + j + 1..j * ld + k;
         for (mij, &lij) in m[below.clone()].iter_mut().zip(&l[below]) {
@@ -657,7 +684,7 @@ mod tests {
             let p = spd(n, k as u64);
             let idx: Vec<usize> = (0..n).rev().filter(|&i| i != 1 && i != n / 2).collect();
             let idx = &idx[..k];
-            let (mut l1, mut l2) = (vec![0.0; n * n], vec![0.0; n * n]);
+            let (mut l1, mut l2) = (vec![f64::NAN; n * n], vec![0.0; n * n]);
             let (mut d1, mut d2) = (vec![0.0; n], vec![0.0; n]);
             assert!(factor_gathered(&p, n, idx, &mut l1, n, &mut d1));
             assert!(factor_gathered_any(&p, n, idx, &mut l2, n, &mut d2));
@@ -829,7 +856,8 @@ mod tests {
             }
             idx.truncate(n - drop.min(n - 1));
             let k = idx.len();
-            let (mut l, mut dinv) = (vec![0.0; n * n], vec![0.0; n]);
+            // NaN wherever the kernels must not read (above the diagonals).
+            let (mut l, mut dinv) = (vec![f64::NAN; n * n], vec![0.0; n]);
             prop_assert!(factor_gathered(p.as_slice(), n, &idx, &mut l, n, &mut dinv));
             let (mut m, mut d2) = (vec![f64::NAN; n * n], vec![0.0; n]);
             unit_form(&l, n, &dinv, k, &mut m, &mut d2);
