@@ -70,10 +70,17 @@ fn conform(solver: &mut Solver, qp: &InputQp, reference: &Solution, log_cond: f6
             // must hold to its tolerance.
             if sol.status == Status::Optimal || (log_cond <= 4.0 && qp.m() == 0) {
                 assert_kkt(&name, qp, &sol, OSQP_KKT_TOL);
+                // As for Clarabel: a lower objective only by what the
+                // infeasibility within OSQP's tolerance allows (with a large
+                // multiplier, a violation of 1e-5 is worth 1e-2 here).
                 let d = rel_diff(sol.objective, reference.objective);
+                let slack = dual_weighted_violation(qp, &sol, reference);
                 assert!(
-                    d <= 1e-4 || sol.objective > reference.objective,
-                    "osqp: objective {} vs {}",
+                    d <= 1e-4
+                        || sol.objective > reference.objective
+                        || reference.objective - sol.objective
+                            <= 1e-4 * (1.0 + reference.objective.abs()) + slack,
+                    "osqp: objective {} vs {} (slack {slack:e})",
                     sol.objective,
                     reference.objective
                 );
@@ -120,10 +127,19 @@ fn dual_weighted_violation(qp: &InputQp, sol: &Solution, reference: &Solution) -
     s
 }
 
+/// Random problem shapes of 1 to 12 variables: the range of the size-fixed
+/// kernels, where the inner loop lives (n = 9).
 fn shape_strategy(max_rows: usize) -> impl Strategy<Value = (u64, Shape)> {
+    sized_shape_strategy(1..=12, max_rows)
+}
+
+fn sized_shape_strategy(
+    sizes: std::ops::RangeInclusive<usize>,
+    max_rows: usize,
+) -> impl Strategy<Value = (u64, Shape)> {
     (
         any::<u64>(),
-        1usize..=12,
+        sizes,
         0usize..=max_rows,
         0.0f64..=8.0,
         prop::bool::weighted(0.3),
@@ -204,6 +220,35 @@ proptest! {
         prop_assert!(rel_dist(&psfl.u, &unconstrained) <= 1e-7);
     }
 
+    /// 13 to 24 variables, the run-time kernels' range: the active set
+    /// against Clarabel, feasible and infeasible. (OSQP is left out here:
+    /// at these sizes its infeasibility detection, which is asymptotic,
+    /// sometimes runs out of iterations on the barely infeasible rows
+    /// that the generator makes.)
+    #[test]
+    fn larger_problems((seed, shape) in sized_shape_strategy(13..=24, 6), infeasible in any::<bool>()) {
+        let mut shape = shape;
+        if infeasible {
+            shape.m = shape.m.max(1);
+            shape.infeasible = true;
+            shape.fixed = shape.fixed.min(0.2);
+        }
+        let qp = random_qp(&mut Rng(seed), shape);
+        let reference = solve_cold(ActiveSet::default(), &qp);
+        for mut s in all_solvers(&qp) {
+            match s.kind() {
+                Some(SolverKind::ActiveSet) | Some(SolverKind::Clarabel) if infeasible => {
+                    let sol = solve(&mut s, &qp);
+                    prop_assert_eq!(sol.status, Status::Infeasible, "{}", s.name());
+                }
+                Some(SolverKind::ActiveSet) | Some(SolverKind::Clarabel) => {
+                    conform(&mut s, &qp, &reference, shape.log_cond);
+                }
+                _ => {}
+            }
+        }
+    }
+
     /// Rows that no point of the box satisfies are reported infeasible.
     #[test]
     fn infeasible_rows_are_reported((seed, mut shape) in shape_strategy(6)) {
@@ -262,5 +307,56 @@ proptest! {
         cl.setup(shape.n, second.row_capacity()).unwrap();
         let _ = solve(&mut cl, &first);
         let _ = solve(&mut cl, &second);
+    }
+}
+
+/// Found by a 20 000-case run: two equality rows a thousandth of a radian
+/// apart at a condition number of 1.4e7 looked parallel in the `P^{-1}`
+/// metric, and the active set reported the feasible problem infeasible. The
+/// Euclidean part outside the span now decides (see `ActiveSet::independent`).
+#[test]
+fn nearly_parallel_equality_rows_at_high_condition() {
+    let shape = Shape {
+        n: 2,
+        m: 3,
+        log_cond: 7.1425393530676855,
+        inside: false,
+        fixed: 0.0,
+        infinite: 0.0,
+        equal_rows: 0.3,
+        infeasible: false,
+    };
+    let qp = random_qp(&mut Rng(14459569923920298718), shape);
+    let reference = solve_cold(ActiveSet::default(), &qp);
+    assert_kkt("active-set", &qp, &reference, KKT_TOL);
+    for mut s in all_solvers(&qp) {
+        if s.kind() != Some(SolverKind::Osqp) {
+            conform(&mut s, &qp, &reference, shape.log_cond);
+        }
+    }
+}
+
+/// Found by a 20 000-case run: at a condition number of 2.8e7 (smallest
+/// eigenvalue of `P` near Clarabel's static regularization, 1e-8) Clarabel
+/// stalled with "insufficient progress" under both equilibration settings;
+/// its retry now uses a smaller regularization.
+#[test]
+fn clarabel_converges_when_p_is_nearly_singular() {
+    let shape = Shape {
+        n: 3,
+        m: 0,
+        log_cond: 7.4437877973456255,
+        inside: false,
+        fixed: 0.0,
+        infinite: 0.5,
+        equal_rows: 0.0,
+        infeasible: false,
+    };
+    let qp = random_qp(&mut Rng(6943867399576338477), shape);
+    let reference = solve_cold(ActiveSet::default(), &qp);
+    for mut s in all_solvers(&qp) {
+        if s.kind() == Some(SolverKind::Clarabel) {
+            conform(&mut s, &qp, &reference, shape.log_cond);
+        }
     }
 }

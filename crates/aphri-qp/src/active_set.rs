@@ -49,8 +49,10 @@ pub struct ActiveSetSettings {
     /// than this (default 1e-12; absolute).
     pub dual_tol: f64,
     /// An entering constraint is linearly dependent on the working set when
-    /// the part of its normal outside the span of the working set, measured in
-    /// the `P^{-1}` metric, is below this fraction of the whole (default 1e-10).
+    /// the part of its normal outside the span of the working set is below
+    /// this fraction of the whole (squared norms; default 1e-10), measured in
+    /// the `P^{-1}` metric and, if that says dependent, also in the Euclidean
+    /// one (an ill-conditioned `P` distorts the first).
     pub dependency_tol: f64,
     /// Start each solve from the previous working set (default true).
     pub warm_start: bool,
@@ -462,15 +464,43 @@ impl ActiveSet {
         for (zq, &j) in self.z.iter_mut().zip(&self.free) {
             *zq = a_i[j];
         }
+        let aa = dot(&self.z[..nf], &self.z[..nf]);
         cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z);
         let vv = dot(&self.z[..nf], &self.z[..nf]);
         let d = self.project();
-        if nr < nf && d > self.settings.dependency_tol * vv && d > 0.0 {
+        if nr < nf && self.independent(d, vv, aa) {
             self.w[0] = d.sqrt();
             Add::Added
         } else {
             Add::Dependent
         }
+    }
+
+    /// Whether an entering normal is independent of the working set's rows,
+    /// after [`Self::project`] left `d`, the squared part of `z = L^{-1} a_F`
+    /// outside the span of `V`, of `vv = |z|^2`; `aa = |a_F|^2`. That
+    /// measure is taken in the `P^{-1}` metric, which an ill-conditioned `P`
+    /// distorts: two equality rows a thousandth of a radian apart looked
+    /// parallel there at a condition number of 1.4e7, and a feasible problem
+    /// was reported infeasible. When it says dependent, the Euclidean part
+    /// outside the span, `a_F - A_RF' t = L g`, decides, against the same
+    /// tolerance.
+    fn independent(&self, d: f64, vv: f64, aa: f64) -> bool {
+        let tol = self.settings.dependency_tol;
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        if d > tol * vv {
+            return true;
+        }
+        let (n, nf) = (self.n, self.free.len());
+        let g = &self.g[..nf];
+        let mut rr = 0.0;
+        for i in 0..nf {
+            let r_i: f64 = (0..=i).map(|j| self.l[j * n + i] * g[j]).sum();
+            rr += r_i * r_i;
+        }
+        rr > tol * aa
     }
 
     /// Appends row `i` after a successful [`Self::row_column`].
@@ -688,7 +718,8 @@ impl ActiveSet {
             cholesky::forward_from(&self.l, n, &self.l_inv, pos, nf, z);
             let gg = dot(z, z);
             let d = self.project();
-            if nr >= nf || d <= self.settings.dependency_tol * gg {
+            // The normal e_pos has |a_F|^2 = 1.
+            if nr >= nf || !self.independent(d, gg, 1.0) {
                 // e_{j,F} = A_RF' c with c = S^{-1} V' z.
                 self.dir[j] = sgn;
                 for c in 0..nr {

@@ -62,8 +62,17 @@ pub struct ClarabelSettings {
     /// of [`crate::kkt_residual`] is at most this (default 1e-9).
     pub kkt_tol: f64,
     /// Gap and feasibility tolerance of the one retry made when the first
-    /// solve misses `kkt_tol` (default 1e-10).
+    /// solve misses `kkt_tol` (default 1e-12).
     pub retry_tol: f64,
+    /// Clarabel's static regularization of its KKT system (default 1e-8,
+    /// Clarabel's own).
+    pub static_regularization: f64,
+    /// The static regularization of the retry (default 1e-12). When the
+    /// smallest eigenvalue of `P` is near the regularization (condition
+    /// numbers beyond about 1e7 at unit scale), the regularized problem
+    /// can stall with "insufficient progress" under either equilibration
+    /// setting; a smaller one then converges.
+    pub retry_static_regularization: f64,
 }
 
 impl Default for ClarabelSettings {
@@ -78,6 +87,8 @@ impl Default for ClarabelSettings {
             active_tol: 1e-7,
             kkt_tol: 1e-9,
             retry_tol: 1e-12,
+            static_regularization: 1e-8,
+            retry_static_regularization: 1e-12,
         }
     }
 }
@@ -103,6 +114,11 @@ impl ClarabelSettings {
             ("active_tol", self.active_tol),
             ("kkt_tol", self.kkt_tol),
             ("retry_tol", self.retry_tol),
+            ("static_regularization", self.static_regularization),
+            (
+                "retry_static_regularization",
+                self.retry_static_regularization,
+            ),
         ] {
             if !(v > 0.0 && v.is_finite()) {
                 return bad(field);
@@ -122,6 +138,7 @@ impl ClarabelSettings {
             tol_feas: self.tol_feas,
             tol_ktratio: self.tol_ktratio,
             equilibrate_enable: self.equilibrate,
+            static_regularization_constant: self.static_regularization,
             ..DefaultSettings::default()
         }
     }
@@ -441,6 +458,7 @@ impl Clarabel {
             retry.tol_gap_abs = self.settings.retry_tol;
             retry.tol_gap_rel = self.settings.retry_tol;
             retry.tol_feas = self.settings.retry_tol;
+            retry.static_regularization = self.settings.retry_static_regularization;
         }
         if let Some(solver) = self.solvers[which].as_mut() {
             let changed = tight && solver.update_settings(retry.to_clarabel()).is_ok();
@@ -449,6 +467,7 @@ impl Clarabel {
                 retry.tol_gap_abs = self.settings.tol_gap_abs;
                 retry.tol_gap_rel = self.settings.tol_gap_rel;
                 retry.tol_feas = self.settings.tol_feas;
+                retry.static_regularization = self.settings.static_regularization;
                 let _ = solver.update_settings(retry.to_clarabel());
             }
         }
