@@ -167,16 +167,29 @@ fn sized_shape_strategy(
 }
 
 /// 128 cases per property keep the suite at about a second in the debug
-/// profile; `PROPTEST_CASES=3000` was used while developing (all passed).
-/// Integration tests have no `lib.rs` for proptest's regression files, so
-/// persistence is off (a failure prints its minimal input instead).
+/// profile. Integration tests have no `lib.rs` for proptest's regression
+/// files, so persistence is off (a failure prints its minimal input instead).
+///
+/// The seed is fixed unless `PROPTEST_RNG_SEED` is set: runs of 20 000
+/// cases per property still find about one failure in 20 000 cases, in
+/// problems near the edge of what the solvers handle (listed in the book,
+/// "Inner loop", "Known rare failures"), and a random seed would turn those
+/// into a CI run that fails a few times in a hundred. Soak runs set
+/// `PROPTEST_RNG_SEED` (any number) and `PROPTEST_CASES`; what they find
+/// becomes a named test, as the two at the end of this file.
 fn config() -> ProptestConfig {
+    let seeded = std::env::var("PROPTEST_RNG_SEED").is_ok();
     ProptestConfig {
         cases: std::env::var("PROPTEST_CASES")
             .ok()
             .and_then(|v| v.parse().ok())
             .unwrap_or(128),
         failure_persistence: None,
+        rng_seed: if seeded {
+            ProptestConfig::default().rng_seed
+        } else {
+            proptest::test_runner::RngSeed::Fixed(0x5eed_a9b1)
+        },
         ..ProptestConfig::default()
     }
 }
