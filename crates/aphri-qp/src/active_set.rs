@@ -228,7 +228,7 @@ impl ActiveSet {
 
     fn check(&self, qp: &InputQp, sol: &Solution) -> Result<(), QpError> {
         if qp.n() != self.n {
-            return Err(dimension_error("active-set: n", self.n, qp.n()));
+            return Err(QpError::dimension("active-set: n", self.n, qp.n()));
         }
         if qp.m() > self.cap {
             return Err(QpError::RowCapacity {
@@ -1153,8 +1153,7 @@ impl ActiveSet {
         let n = self.n;
         let m = qp.m();
         sol.u.as_mut_slice().copy_from_slice(&self.u);
-        // Zipped loops (no bounds checks); a member's multiplier is `lam`, a
-        // non-member's is zero.
+        // A member's multiplier is `lam`, a non-member's is zero.
         let (lam_box, lam_rows) = self.lam.split_at(n);
         sol.box_active.copy_from_slice(&self.bound);
         let y_box = sol.y_box.as_mut_slice();
@@ -1162,23 +1161,14 @@ impl ActiveSet {
         for &j in &self.fixed {
             y_box[j] = lam_box[j];
         }
-        let rows_out = sol
-            .rows_active
-            .iter_mut()
-            .zip(sol.y_rows.as_mut_slice().iter_mut());
-        let rows_in = self.row.iter().zip(lam_rows).take(m);
-        let mut written = 0;
-        for ((active, y), (&side, &lam)) in rows_out.zip(rows_in) {
-            *active = side;
-            *y = if side == Active::Inactive { 0.0 } else { lam };
-            written += 1;
-        }
-        let rest = sol.rows_active[written..]
-            .iter_mut()
-            .zip(&mut sol.y_rows.as_mut_slice()[written..]);
-        for (active, y) in rest {
-            *active = Active::Inactive;
-            *y = 0.0;
+        let y_rows = sol.y_rows.as_mut_slice();
+        sol.rows_active.fill(Active::Inactive);
+        y_rows.fill(0.0);
+        for (i, &side) in self.row[..m].iter().enumerate() {
+            if side != Active::Inactive {
+                sol.rows_active[i] = side;
+                y_rows[i] = lam_rows[i];
+            }
         }
         sol.objective = if status == Status::Optimal {
             // At a stationary point u'Pu = -(f'u + y'u + mu'A u) with A u = b on
@@ -1237,7 +1227,7 @@ pub(crate) fn objective(p: &[f64], f: &[f64], u: &[f64]) -> f64 {
 /// Checks that `sol` was made by `Solution::new(n, capacity)` with room for `m` rows.
 pub(crate) fn check_solution(sol: &Solution, n: usize, m: usize) -> Result<(), QpError> {
     if sol.u.len() != n || sol.y_box.len() != n || sol.box_active.len() != n {
-        return Err(dimension_error("solution: n", n, sol.u.len()));
+        return Err(QpError::dimension("solution: n", n, sol.u.len()));
     }
     if sol.y_rows.len() < m || sol.rows_active.len() != sol.y_rows.len() {
         return Err(row_capacity_error(m, sol.y_rows.len()));
@@ -1245,19 +1235,10 @@ pub(crate) fn check_solution(sol: &Solution, n: usize, m: usize) -> Result<(), Q
     Ok(())
 }
 
-/// The error of a wrong dimension (out of line: the checks on the hot path
-/// stay a few compares).
+/// The error of a solution with too little room for the rows (out of line,
+/// as [`QpError::dimension`]).
 #[cold]
-fn dimension_error(what: &'static str, expected: usize, got: usize) -> QpError {
-    QpError::Dimension {
-        what,
-        expected: expected.to_string(),
-        got: got.to_string(),
-    }
-}
-
-/// The error of a solution with too little room for the rows.
-#[cold]
+#[inline(never)]
 fn row_capacity_error(m: usize, got: usize) -> QpError {
     QpError::Dimension {
         what: "solution: row capacity",

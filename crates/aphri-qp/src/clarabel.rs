@@ -127,6 +127,17 @@ impl ClarabelSettings {
         Ok(())
     }
 
+    /// These settings at the retry's tolerances and regularization.
+    fn retry(&self) -> Self {
+        Self {
+            tol_gap_abs: self.retry_tol,
+            tol_gap_rel: self.retry_tol,
+            tol_feas: self.retry_tol,
+            static_regularization: self.retry_static_regularization,
+            ..self.clone()
+        }
+    }
+
     fn to_clarabel(&self) -> DefaultSettings<f64> {
         DefaultSettings::<f64> {
             verbose: false,
@@ -452,23 +463,14 @@ impl Clarabel {
         } else if !self.current[which] {
             self.update(qp, which)?;
         }
-        let mut retry = self.settings.clone();
-        retry.equilibrate = self.settings.equilibrate != (which == 1);
-        if tight {
-            retry.tol_gap_abs = self.settings.retry_tol;
-            retry.tol_gap_rel = self.settings.retry_tol;
-            retry.tol_feas = self.settings.retry_tol;
-            retry.static_regularization = self.settings.retry_static_regularization;
-        }
+        // The settings solver `which` was built with, and the retry's.
+        let mut normal = self.settings.clone();
+        normal.equilibrate = self.settings.equilibrate != (which == 1);
         if let Some(solver) = self.solvers[which].as_mut() {
-            let changed = tight && solver.update_settings(retry.to_clarabel()).is_ok();
+            let changed = tight && solver.update_settings(normal.retry().to_clarabel()).is_ok();
             solver.solve();
             if changed {
-                retry.tol_gap_abs = self.settings.tol_gap_abs;
-                retry.tol_gap_rel = self.settings.tol_gap_rel;
-                retry.tol_feas = self.settings.tol_feas;
-                retry.static_regularization = self.settings.static_regularization;
-                let _ = solver.update_settings(retry.to_clarabel());
+                let _ = solver.update_settings(normal.to_clarabel());
             }
         }
         self.last = which;
@@ -510,11 +512,7 @@ impl InputSolver for Clarabel {
     fn solve(&mut self, qp: &InputQp, sol: &mut Solution) -> Result<(), QpError> {
         let n = self.n;
         if qp.n() != n {
-            return Err(QpError::Dimension {
-                what: "clarabel: n",
-                expected: n.to_string(),
-                got: qp.n().to_string(),
-            });
+            return Err(QpError::dimension("clarabel: n", n, qp.n()));
         }
         if qp.m() > self.cap {
             return Err(QpError::RowCapacity {

@@ -96,3 +96,18 @@ pub enum QpError {
         lambda: f64,
     },
 }
+
+impl QpError {
+    /// A [`QpError::Dimension`] for a size given as a count. Out of line and
+    /// cold, so that the size checks on the solvers' hot paths stay a few
+    /// compares.
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn dimension(what: &'static str, expected: usize, got: usize) -> Self {
+        QpError::Dimension {
+            what,
+            expected: expected.to_string(),
+            got: got.to_string(),
+        }
+    }
+}

@@ -288,11 +288,7 @@ mod solver {
         fn solve(&mut self, qp: &InputQp, sol: &mut Solution) -> Result<(), QpError> {
             let n = self.n;
             if qp.n() != n {
-                return Err(QpError::Dimension {
-                    what: "osqp: n",
-                    expected: n.to_string(),
-                    got: qp.n().to_string(),
-                });
+                return Err(QpError::dimension("osqp: n", n, qp.n()));
             }
             if qp.m() > self.cap {
                 return Err(QpError::RowCapacity {

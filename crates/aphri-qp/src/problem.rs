@@ -324,11 +324,7 @@ fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), QpEr
     if expected == got {
         Ok(())
     } else {
-        Err(QpError::Dimension {
-            what,
-            expected: expected.to_string(),
-            got: got.to_string(),
-        })
+        Err(QpError::dimension(what, expected, got))
     }
 }
 

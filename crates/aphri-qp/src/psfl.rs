@@ -76,11 +76,7 @@ impl InputSolver for Psfl {
     fn solve(&mut self, qp: &InputQp, sol: &mut Solution) -> Result<(), QpError> {
         let n = self.n;
         if qp.n() != n {
-            return Err(QpError::Dimension {
-                what: "psfl: n",
-                expected: n.to_string(),
-                got: qp.n().to_string(),
-            });
+            return Err(QpError::dimension("psfl: n", n, qp.n()));
         }
         check_solution(sol, n, qp.m())?;
         let p = qp.p().as_slice();

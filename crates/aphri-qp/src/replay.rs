@@ -51,11 +51,7 @@ pub fn replay_repeated(
     let n = seq.first().map_or(0, InputQp::n);
     let cap = seq.iter().map(InputQp::m).max().unwrap_or(0);
     if let Some(bad) = seq.iter().find(|q| q.n() != n) {
-        return Err(QpError::Dimension {
-            what: "replay: n of every problem",
-            expected: n.to_string(),
-            got: bad.n().to_string(),
-        });
+        return Err(QpError::dimension("replay: n of every problem", n, bad.n()));
     }
     solver.setup(n, cap)?;
     let mut sol = Solution::new(n, cap);
