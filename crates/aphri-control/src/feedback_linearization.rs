@@ -95,6 +95,7 @@ impl FeedbackLinearization {
         let upper = limits.input_upper.as_slice();
         Ok(self
             .u
+            .as_slice()
             .iter()
             .zip(lower.iter().zip(upper))
             .all(|(&u, (&lo, &hi))| lo <= u && u <= hi))
