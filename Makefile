@@ -2,7 +2,8 @@
 # a C compiler and Python with pip: everything else is provisioned here, under target/tools.
 #
 #   make reproduce   the main job
-#   make test        the whole test suite (all features, OSQP included)
+#   make test        the whole test suite (portable build, OSQP included)
+#   make bench       the criterion benches in the native build (BENCH=name for one)
 
 SHELL := /bin/bash
 TOOLS := $(CURDIR)/target/tools
@@ -11,7 +12,14 @@ VENV := $(TOOLS)/venv
 export CMAKE := $(VENV)/bin/cmake
 MDBOOK := $(TOOLS)/bin/mdbook
 
-.PHONY: reproduce test tools book clean-tools
+# The native build: tuned for this CPU, with fused multiply-adds. Its own
+# target directory, so that switching between it and the portable default
+# does not rebuild everything.
+NATIVE_FLAGS := -C target-cpu=native -C llvm-args=-unroll-threshold=1000
+NATIVE := RUSTFLAGS="$(NATIVE_FLAGS)" CARGO_TARGET_DIR=$(CURDIR)/target/native
+BENCH ?=
+
+.PHONY: reproduce test bench native tools book clean-tools
 
 tools: $(CMAKE)
 
@@ -36,7 +44,14 @@ reproduce: tools
 	done
 
 test: tools
-	cargo test --workspace --all-features
+	cargo test --workspace --features osqp
+
+bench: tools
+	$(NATIVE) cargo bench --features osqp,fma $(if $(BENCH),--bench $(BENCH),)
+
+# The release binary of the native build, for timing runs (target/native/release/aphri).
+native: tools
+	$(NATIVE) cargo build --release --features osqp,fma
 
 book: $(MDBOOK)
 	$(MDBOOK) build book

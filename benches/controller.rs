@@ -16,8 +16,8 @@ mod controller_common;
 
 use std::hint::black_box;
 
-use aphri::control::feedback_linearization::ShortcutSettings;
-use aphri::control::formulation::FormulationConfig;
+use aphri::control::inner::FormulationConfig;
+use aphri::control::inner::feedback_linearization::ShortcutSettings;
 use aphri::control::{Controller, ControllerConfig, TrajectorySample};
 use aphri::model::{Dynamics, RigidBodyDynamics, State};
 use aphri::qp::{InputQp, InputSolver, Solution, Solver, SolverKind, SolverSettings};

@@ -7,10 +7,10 @@ mod alloc_counter;
 mod controller_common;
 
 use alloc_counter::allocations_in;
-use aphri::control::feedback_linearization::ShortcutSettings;
-use aphri::control::formulation::{FormulationConfig, TiltGuardSettings};
-use aphri::control::redundancy::RedundancySettings;
-use aphri::control::weighting::WeightingConfig;
+use aphri::control::inner::feedback_linearization::ShortcutSettings;
+use aphri::control::inner::{FormulationConfig, TiltGuardSettings};
+use aphri::control::motion::redundancy::RedundancySettings;
+use aphri::control::motion::weighting::WeightingConfig;
 use aphri::control::{Controller, ControllerConfig, SolverConfig};
 use aphri::model::RigidBodyDynamics;
 use aphri::qp::{SolverKind, SolverSettings};

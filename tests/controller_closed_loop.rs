@@ -6,9 +6,9 @@
 
 mod controller_common;
 
-use aphri::control::feedback_linearization::ShortcutSettings;
-use aphri::control::formulation::{FormulationConfig, TiltGuardSettings};
-use aphri::control::objectives::{Gains, NullSpaceSettings, ObjectiveConfig, roll_pitch};
+use aphri::control::inner::feedback_linearization::ShortcutSettings;
+use aphri::control::inner::{FormulationConfig, TiltGuardSettings};
+use aphri::control::motion::objectives::{Gains, NullSpaceSettings, ObjectiveConfig, roll_pitch};
 use aphri::control::{Controller, ControllerConfig, SolverConfig};
 use aphri::model::{
     Configuration, Dims, Dynamics, Limits, ModelError, RigidBodyDynamics, State, Terms,

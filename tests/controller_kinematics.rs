@@ -5,12 +5,12 @@
 
 mod controller_common;
 
-use aphri::control::objectives::{
+use aphri::control::inner::Prediction;
+use aphri::control::motion::objectives::{
     Gains, NullSpace, NullSpaceSettings, Objective, ObjectiveConfig, ObjectiveContext,
 };
-use aphri::control::prediction::Prediction;
-use aphri::control::redundancy::{Redundancy, RedundancySettings};
-use aphri::control::weighting::{WeightingConfig, WeightingContext};
+use aphri::control::motion::redundancy::{Redundancy, RedundancySettings};
+use aphri::control::motion::weighting::{WeightingConfig, WeightingContext};
 use aphri::model::{Configuration, Dynamics, RigidBodyDynamics, State};
 use controller_common::model;
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};

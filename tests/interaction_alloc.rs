@@ -6,8 +6,8 @@ mod alloc_counter;
 
 use alloc_counter::allocations_in;
 use aphri::control::TrajectorySample;
-use aphri::control::admittance::{Admittance, AdmittanceSettings};
-use aphri::control::supervisor::{Supervisor, SupervisorSettings};
+use aphri::control::interaction::admittance::{Admittance, AdmittanceSettings};
+use aphri::control::interaction::supervisor::{Supervisor, SupervisorSettings};
 use nalgebra::{Rotation3, Vector3, Vector6};
 
 #[test]

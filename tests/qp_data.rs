@@ -26,7 +26,7 @@ mod controller_common;
 
 use std::path::PathBuf;
 
-use aphri::control::prediction::Prediction;
+use aphri::control::inner::Prediction;
 use aphri::control::{Controller, ControllerConfig};
 use aphri::model::{Dynamics, RigidBodyDynamics};
 use aphri::qp::{

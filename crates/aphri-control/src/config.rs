@@ -4,14 +4,14 @@
 use aphri_qp::{SolverKind, SolverSettings};
 use serde::{Deserialize, Serialize};
 
-use crate::admittance::AdmittanceSettings;
 use crate::error::ConfigError;
-use crate::feedback_linearization::ShortcutSettings;
-use crate::formulation::FormulationConfig;
-use crate::objectives::NullSpaceSettings;
-use crate::outer_loop::OuterLoopSettings;
-use crate::redundancy::RedundancySettings;
-use crate::supervisor::SupervisorSettings;
+use crate::inner::feedback_linearization::ShortcutSettings;
+use crate::inner::{FallbackSettings, FormulationConfig};
+use crate::interaction::admittance::AdmittanceSettings;
+use crate::interaction::supervisor::SupervisorSettings;
+use crate::motion::objectives::NullSpaceSettings;
+use crate::motion::outer_loop::OuterLoopSettings;
+use crate::motion::redundancy::RedundancySettings;
 
 /// Every gain and choice of the controller. Absent sections take their defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -33,6 +33,8 @@ pub struct ControllerConfig {
     pub solver: SolverConfig,
     /// When the QP may be skipped for the feedback-linearizing input.
     pub shortcut: ShortcutSettings,
+    /// What is applied when the inner solve fails.
+    pub fallback: FallbackSettings,
 }
 
 /// The inner-loop solver by name, with the settings of every built-in.
@@ -79,6 +81,7 @@ impl ControllerConfig {
         self.redundancy.validate("redundancy")?;
         self.admittance.validate()?;
         self.supervisor.validate()?;
+        self.fallback.validate("fallback")?;
         self.solver
             .settings
             .validate()

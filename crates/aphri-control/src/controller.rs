@@ -8,53 +8,21 @@ use aphri_qp::{InputSolver, Solver, Status};
 use nalgebra::{DVector, Matrix3, Vector3, Vector6};
 
 use crate::TrajectorySample;
-use crate::admittance::Admittance;
 use crate::config::ControllerConfig;
 use crate::error::{ConfigError, ControlError};
-use crate::feedback_linearization::FeedbackLinearization;
-use crate::formulation::{
-    BuiltinFormulation, Formulation, FormulationInput, InnerSolution, InnerStats, ShortcutContext,
+use crate::inner::Prediction;
+use crate::inner::feedback_linearization::FeedbackLinearization;
+use crate::inner::{
+    BuiltinFormulation, FallbackContext, Formulation, FormulationChoice, FormulationInput,
+    InnerSolution, InnerStats, Safeguard, ShortcutContext,
 };
+use crate::interaction::admittance::Admittance;
+use crate::interaction::supervisor::{Supervisor, SupervisorOutput};
 use crate::linalg::copy_into;
-use crate::objectives::{NullSpace, Objective, ObjectiveContext};
-use crate::outer_loop::{EeMeasurement, OuterLoop};
-use crate::prediction::Prediction;
-use crate::redundancy::{Redundancy, RedundancyReport};
-use crate::supervisor::{Supervisor, SupervisorOutput};
-use crate::weighting::{JointWeighting, WeightingContext};
-
-/// The inner-loop formulation: a built-in or a user's own.
-// One per controller: the built-in stays inline, off the heap.
-#[allow(clippy::large_enum_variant)]
-pub enum FormulationChoice<S: InputSolver> {
-    /// A built-in, dispatched statically.
-    Builtin(BuiltinFormulation),
-    /// A user's formulation.
-    Custom(Box<dyn Formulation<S>>),
-}
-
-impl<S: InputSolver> FormulationChoice<S> {
-    fn get(&mut self) -> &mut dyn Formulation<S> {
-        match self {
-            Self::Builtin(f) => f,
-            Self::Custom(f) => f.as_mut(),
-        }
-    }
-
-    fn stages(&self) -> usize {
-        match self {
-            Self::Builtin(f) => Formulation::<S>::stages(f),
-            Self::Custom(f) => f.stages(),
-        }
-    }
-
-    fn row_capacity(&self, stage: usize) -> usize {
-        match self {
-            Self::Builtin(f) => Formulation::<S>::row_capacity(f, stage),
-            Self::Custom(f) => f.row_capacity(stage),
-        }
-    }
-}
+use crate::motion::objectives::{NullSpace, Objective, ObjectiveContext};
+use crate::motion::outer_loop::{EeMeasurement, OuterLoop};
+use crate::motion::redundancy::{Redundancy, RedundancyReport};
+use crate::motion::weighting::{JointWeighting, WeightingContext};
 
 /// Everything one step computed, for logging and plots.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,7 +54,8 @@ pub struct StepReport {
     /// Total weighted null-space objective `sum k_i H_i`.
     pub objective: f64,
     /// How the inner-loop solves went (statuses, iterations, active bounds,
-    /// tilt-guard rows, fallback).
+    /// tilt-guard rows) and whether a fallback input replaced the
+    /// formulation's answer (and why).
     pub inner: InnerStats,
     /// Wall time of the inner loop, ns: the shortcut's test and, when the QP
     /// is built, `B` and `h` (unless the weighting needed them earlier), the
@@ -109,6 +78,7 @@ pub struct Controller<D: Dynamics, S: InputSolver> {
     terms: Terms,
     prediction: Prediction,
     feedback: FeedbackLinearization,
+    safeguard: Safeguard,
     shortcut: bool,
     /// A shortcut step happened since the solvers last ran: restart them cold.
     solvers_stale: bool,
@@ -162,6 +132,7 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
             terms: Terms::new(dims),
             prediction: Prediction::new(dims),
             feedback: FeedbackLinearization::new(dims.nv(), dims.n_u()),
+            safeguard: Safeguard::new(&config.fallback, &limits)?,
             shortcut: config.shortcut.enabled,
             solvers_stale: false,
             inner: InnerSolution::new(dims.n_u()),
@@ -176,7 +147,16 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
     }
 
     fn setup_solvers(&mut self) -> Result<(), ConfigError> {
-        let stages = self.formulation.stages();
+        let stages = self.formulation.get_ref().stages();
+        if stages == 0 {
+            return Err(ConfigError::Invalid {
+                path: "formulation".into(),
+                reason: format!(
+                    "the formulation `{}` declares zero stages: it must solve at least one QP per step",
+                    self.formulation.get_ref().name()
+                ),
+            });
+        }
         if self.solvers.len() < stages {
             return Err(ConfigError::Invalid {
                 path: "solver".into(),
@@ -187,7 +167,10 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
             });
         }
         for (stage, solver) in self.solvers.iter_mut().enumerate() {
-            let capacity = self.formulation.row_capacity(stage.min(stages - 1));
+            let capacity = self
+                .formulation
+                .get_ref()
+                .row_capacity(stage.min(stages - 1));
             solver
                 .setup(self.dims.n_u(), capacity)
                 .map_err(|e| ConfigError::Invalid {
@@ -202,7 +185,7 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
     pub fn with_weighting(
         mut self,
         weighting: JointWeighting,
-        settings: &crate::redundancy::RedundancySettings,
+        settings: &crate::motion::redundancy::RedundancySettings,
     ) -> Self {
         self.redundancy = Redundancy::with_weighting(settings, weighting, self.dims);
         self
@@ -245,10 +228,7 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
     /// The QP of `stage` as last solved (for recording with
     /// `aphri_qp::QpRecorder`); `None` for stages the formulation does not keep.
     pub fn last_qp(&self, stage: usize) -> Option<&aphri_qp::InputQp> {
-        match &self.formulation {
-            FormulationChoice::Builtin(f) => Formulation::<S>::last_qp(f, stage),
-            FormulationChoice::Custom(f) => f.last_qp(stage),
-        }
+        self.formulation.get_ref().last_qp(stage)
     }
 
     /// The last step's report.
@@ -265,6 +245,7 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
     /// step starts the reference at the desired sample.
     pub fn reset(&mut self) {
         self.started = false;
+        self.safeguard.reset();
         for s in &mut self.solvers {
             s.reset();
         }
@@ -368,10 +349,8 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
                 &self.limits,
             )?;
         if shortcut {
-            let u = self.feedback.input();
-            self.formulation.get().skipped(u);
-            copy_into(&mut self.inner.u, u);
-            let second = if self.formulation.stages() > 1 {
+            copy_into(&mut self.inner.u, self.feedback.input());
+            let second = if self.formulation.get_ref().stages() > 1 {
                 Status::Optimal
             } else {
                 Status::Unsolved
@@ -408,7 +387,26 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
                 .get()
                 .solve(&input, &mut self.solvers, &mut self.inner)?;
             self.inner.stats.shortcut = false;
+            // Whatever the formulation returned, the applied input is inside
+            // the bounds: its own, or the fallback's.
+            let fell_back = self.safeguard.enforce(
+                &mut self.inner,
+                FallbackContext {
+                    dynamics: &mut self.dynamics,
+                    feedback: &mut self.feedback,
+                    q: &state.q,
+                    terms: &self.terms,
+                    w_h,
+                    a_q: &self.report.a_q,
+                },
+            )?;
+            if fell_back || self.inner.stats.fallback.is_some() {
+                // A failed solve leaves no warm start worth keeping.
+                self.solvers_stale = true;
+            }
         }
+        self.safeguard.applied(&self.inner.u);
+        self.formulation.get().applied(&self.inner.u);
         let solve_time_ns = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
 
         let r = &mut self.report;
@@ -443,7 +441,7 @@ fn empty_report(dims: Dims) -> StepReport {
         pose_error: Vector6::zeros(),
         twist_error: Vector6::zeros(),
         supervisor: SupervisorOutput {
-            spring: crate::admittance::Spring::isotropic(0.0, Vector3::zeros()),
+            spring: crate::interaction::admittance::Spring::isotropic(0.0, Vector3::zeros()),
             signed_distance: 0.0,
             nearest: Vector3::zeros(),
             normal: Vector3::z(),

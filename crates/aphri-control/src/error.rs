@@ -134,10 +134,10 @@ pub enum ControlError {
     },
     /// The admittance filter refused its inputs or diverged.
     #[error("{0}")]
-    Admittance(#[from] crate::admittance::StepError),
+    Admittance(#[from] crate::interaction::admittance::StepError),
     /// The supervisor refused its inputs.
     #[error("{0}")]
-    Supervisor(#[from] crate::supervisor::SupervisorError),
+    Supervisor(#[from] crate::interaction::supervisor::SupervisorError),
     /// A quantity computed during the step came out NaN or infinite.
     #[error("{what} became non-finite during the step")]
     Diverged {

@@ -6,25 +6,24 @@
 //! Data flow of one step: supervisor -> admittance -> outer loop -> redundancy
 //! resolution -> formulation -> inner solver.
 
-pub mod admittance;
 pub mod config;
 pub mod controller;
 pub mod error;
-pub mod feedback_linearization;
-pub mod formulation;
+pub mod inner;
+pub mod interaction;
 pub mod linalg;
-pub mod objectives;
-pub mod outer_loop;
-pub mod prediction;
-pub mod redundancy;
-pub mod region;
+pub mod motion;
 pub mod so3;
-pub mod stiffness;
-pub mod supervisor;
 pub mod trajectory;
-pub mod weighting;
 
 pub use config::{ControllerConfig, SolverConfig};
-pub use controller::{Controller, FormulationChoice, StepReport};
+pub use controller::{Controller, StepReport};
 pub use error::{ConfigError, ControlError};
+pub use inner::{
+    Fallback, FallbackInput, FallbackPolicy, FallbackReason, FallbackSettings, Formulation,
+    FormulationConfig, FormulationInput, InnerSolution, InnerStats, ShortcutContext,
+    TiltGuardSettings,
+};
+pub use motion::objectives::{NullSpaceObjective, Objective, ObjectiveContext};
+pub use motion::weighting::{JointWeighting, Weighting, WeightingContext};
 pub use trajectory::TrajectorySample;

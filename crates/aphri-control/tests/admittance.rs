@@ -4,7 +4,9 @@
 //! validation.
 #![allow(clippy::unwrap_used)]
 
-use aphri_control::admittance::{Admittance, AdmittanceSettings, Matrix6Config, Spring, StepError};
+use aphri_control::interaction::admittance::{
+    Admittance, AdmittanceSettings, Matrix6Config, Spring, StepError,
+};
 use aphri_control::so3;
 use aphri_control::{ConfigError, TrajectorySample};
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};

@@ -5,12 +5,12 @@
 mod common;
 
 use aphri_control::error::ControlError;
-use aphri_control::formulation::{Formulation, FormulationInput, InnerSolution};
+use aphri_control::inner::Prediction;
+use aphri_control::inner::{Formulation, FormulationInput, InnerSolution};
 use aphri_control::linalg::{cholesky_in_place, cholesky_solve_matrix, matmul_into};
-use aphri_control::objectives::{Objective, ObjectiveContext, roll_pitch};
-use aphri_control::prediction::Prediction;
-use aphri_control::redundancy::{Redundancy, RedundancySettings};
-use aphri_control::weighting::{JointWeighting, Weighting, WeightingContext};
+use aphri_control::motion::objectives::{Objective, ObjectiveContext, roll_pitch};
+use aphri_control::motion::redundancy::{Redundancy, RedundancySettings};
+use aphri_control::motion::weighting::{JointWeighting, Weighting, WeightingContext};
 use aphri_model::{Configuration, Dims};
 use aphri_qp::{InputQp, InputSolver, Solution};
 use common::{DIMS, Unconstrained, feedback_linearizing_input, limits, seeded, synthetic_terms};

@@ -4,7 +4,9 @@
 #![allow(clippy::unwrap_used)]
 
 use aphri_control::ConfigError;
-use aphri_control::region::{Cuboid, Cylinder, Ellipsoid, Region, RegionConfig, Sphere};
+use aphri_control::interaction::region::{
+    Cuboid, Cylinder, Ellipsoid, Region, RegionConfig, Sphere,
+};
 use aphri_control::so3;
 use nalgebra::{Rotation3, Vector3};
 use proptest::prelude::*;

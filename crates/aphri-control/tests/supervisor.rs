@@ -4,13 +4,13 @@
 //! types, configuration errors, and the supervisor closed on the admittance.
 #![allow(clippy::unwrap_used)]
 
-use aphri_control::admittance::{Admittance, AdmittanceSettings};
-use aphri_control::region::{Projection, Region, Sphere};
-use aphri_control::stiffness::{
+use aphri_control::interaction::admittance::{Admittance, AdmittanceSettings};
+use aphri_control::interaction::region::{Projection, Region, Sphere};
+use aphri_control::interaction::stiffness::{
     ConstantLaw, ExponentialLaw, PaperLaw, SmoothstepLaw, StiffnessConfig, StiffnessLaw,
     StiffnessValue,
 };
-use aphri_control::supervisor::{
+use aphri_control::interaction::supervisor::{
     AnchorMode, Supervisor, SupervisorError, SupervisorOutput, SupervisorSettings,
 };
 use aphri_control::{ConfigError, TrajectorySample};

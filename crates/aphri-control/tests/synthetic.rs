@@ -3,13 +3,13 @@
 //! floating-base-shaped `J`), independent of any robot model.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-use aphri_control::formulation::{
+use aphri_control::inner::Prediction;
+use aphri_control::inner::{
     BuiltinFormulation, Formulation, FormulationConfig, FormulationInput, InnerSolution,
     TiltGuardSettings,
 };
-use aphri_control::prediction::Prediction;
-use aphri_control::redundancy::{Redundancy, RedundancySettings};
-use aphri_control::weighting::{WeightingConfig, WeightingContext};
+use aphri_control::motion::redundancy::{Redundancy, RedundancySettings};
+use aphri_control::motion::weighting::{WeightingConfig, WeightingContext};
 use aphri_model::{Configuration, Dims, Limits, Terms};
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
 use proptest::prelude::*;

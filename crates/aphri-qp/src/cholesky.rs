@@ -50,13 +50,14 @@ macro_rules! with_size {
     };
 }
 
-/// `a * b + c`, fused (one instruction, one rounding) when the build targets
-/// a CPU with FMA, as the workspace's `target-cpu=native` does on this
-/// machine kind; otherwise a multiply and an add. `cfg!` is a constant, so
-/// no branch is left in the code.
+/// `a * b + c`: the crate's one FMA policy. With the cargo feature `fma`
+/// it is fused (`f64::mul_add`: one rounding, an instruction where the CPU
+/// has FMA and a correctly rounded library call where it does not); without
+/// it, a multiply and an add (Rust never contracts them). Either way the
+/// result depends on the feature, never on the CPU the build targets.
 #[inline(always)]
 pub fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-    if cfg!(target_feature = "fma") {
+    if cfg!(feature = "fma") {
         a.mul_add(b, c)
     } else {
         a * b + c

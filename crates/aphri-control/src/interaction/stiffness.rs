@@ -2,7 +2,7 @@
 //! translational stiffness `K(d) >= 0` of the admittance spring as a function
 //! of the signed distance `d` of the EE to the region boundary (negative
 //! inside), and its slope `dK/dd` (for the power that stiffness variation
-//! injects, see [`crate::supervisor`]).
+//! injects, see [`crate::interaction::supervisor`]).
 //!
 //! Every built-in is constant inside (`k_in`), continuous at the boundary, and
 //! non-decreasing outside.
@@ -26,7 +26,7 @@ pub struct StiffnessValue {
 /// non-decreasing for `d >= 0`; `slope` its derivative; no allocation.
 ///
 /// ```
-/// use aphri_control::stiffness::{StiffnessLaw, StiffnessValue};
+/// use aphri_control::interaction::stiffness::{StiffnessLaw, StiffnessValue};
 ///
 /// /// Linear growth outside: K = k_in + c d.
 /// struct Linear { k_in: f64, c: f64 }

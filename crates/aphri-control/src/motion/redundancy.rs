@@ -17,7 +17,7 @@ use crate::linalg::{
     cholesky_in_place, cholesky_inverse_trace, cholesky_solve_matrix, cholesky_solve_vector,
     copy_into, matmul_into,
 };
-use crate::weighting::{JointWeighting, Weighting, WeightingConfig, WeightingContext};
+use crate::motion::weighting::{JointWeighting, Weighting, WeightingConfig, WeightingContext};
 
 /// Settings of the redundancy resolution.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -292,7 +292,7 @@ impl AdmittanceState {
 /// The admittance filter. Allocation-free after construction.
 ///
 /// ```
-/// use aphri_control::admittance::{Admittance, AdmittanceSettings, Spring};
+/// use aphri_control::interaction::admittance::{Admittance, AdmittanceSettings, Spring};
 /// use aphri_control::TrajectorySample;
 /// use nalgebra::{Rotation3, Vector3, Vector6};
 ///

@@ -59,8 +59,6 @@ impl FeedbackLinearization {
     /// wrench `w_h` (world frame, at the EE), with `terms` at configuration
     /// `q`. Returns `true` when `G` is square and nonsingular and `u_fl` is
     /// finite and inside the input bounds; then [`Self::input`] holds it.
-    /// The model solves with `G` if it can ([`Dynamics::solve_input_map`]),
-    /// else `G` is factored here.
     pub fn feasible<D: Dynamics>(
         &mut self,
         dynamics: &mut D,
@@ -69,6 +67,31 @@ impl FeedbackLinearization {
         w_h: &Vector6<f64>,
         a_q: &DVector<f64>,
         limits: &Limits,
+    ) -> Result<bool, ControlError> {
+        if !self.compute(dynamics, q, terms, w_h, a_q)? {
+            return Ok(false);
+        }
+        let lower = limits.input_lower.as_slice();
+        let upper = limits.input_upper.as_slice();
+        Ok(self
+            .u
+            .as_slice()
+            .iter()
+            .zip(lower.iter().zip(upper))
+            .all(|(&u, (&lo, &hi))| lo <= u && u <= hi))
+    }
+
+    /// Computes `u_fl` whatever the bounds; returns `true` when `G` is
+    /// square and nonsingular and `u_fl` is finite, then [`Self::input`]
+    /// holds it. The model solves with `G` if it can
+    /// ([`Dynamics::solve_input_map`]), else `G` is factored here.
+    pub fn compute<D: Dynamics>(
+        &mut self,
+        dynamics: &mut D,
+        q: &Configuration,
+        terms: &Terms,
+        w_h: &Vector6<f64>,
+        a_q: &DVector<f64>,
     ) -> Result<bool, ControlError> {
         let g = &terms.input_map;
         if g.nrows() != g.ncols() || self.lu.shape() != g.shape() {
@@ -91,17 +114,10 @@ impl FeedbackLinearization {
                 }
             }
         }
-        let lower = limits.input_lower.as_slice();
-        let upper = limits.input_upper.as_slice();
-        Ok(self
-            .u
-            .as_slice()
-            .iter()
-            .zip(lower.iter().zip(upper))
-            .all(|(&u, (&lo, &hi))| lo <= u && u <= hi))
+        Ok(self.u.as_slice().iter().all(|v| v.is_finite()))
     }
 
-    /// `u_fl` of the last [`Self::feasible`] call that returned `true`.
+    /// `u_fl` of the last [`Self::feasible`] or [`Self::compute`] call that returned `true`.
     pub fn input(&self) -> &DVector<f64> {
         &self.u
     }

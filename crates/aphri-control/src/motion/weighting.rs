@@ -10,8 +10,8 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, ControlError, check_positive};
+use crate::inner::Prediction;
 use crate::linalg::cholesky_solve_matrix;
-use crate::prediction::Prediction;
 
 /// What a weighting may look at: the dynamics terms and the factor of `M`.
 #[derive(Debug, Clone, Copy)]

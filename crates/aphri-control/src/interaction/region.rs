@@ -36,7 +36,7 @@ pub struct Projection {
 /// deterministically. `project` must not allocate.
 ///
 /// ```
-/// use aphri_control::region::{Projection, Region};
+/// use aphri_control::interaction::region::{Projection, Region};
 /// use nalgebra::Vector3;
 ///
 /// /// The half-space below the plane z = h.

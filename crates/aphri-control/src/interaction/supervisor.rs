@@ -45,10 +45,10 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::admittance::Spring;
 use crate::error::ConfigError;
-use crate::region::{Region, RegionConfig};
-use crate::stiffness::{StiffnessConfig, StiffnessLaw};
+use crate::interaction::admittance::Spring;
+use crate::interaction::region::{Region, RegionConfig};
+use crate::interaction::stiffness::{StiffnessConfig, StiffnessLaw};
 
 /// Where the spring of eq. (17) is anchored; see the module documentation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -146,7 +146,7 @@ pub struct SupervisorOutput {
 /// The interaction-region supervisor. Allocation-free after construction.
 ///
 /// ```
-/// use aphri_control::supervisor::{Supervisor, SupervisorSettings};
+/// use aphri_control::interaction::supervisor::{Supervisor, SupervisorSettings};
 /// use nalgebra::Vector3;
 ///
 /// let settings: SupervisorSettings = toml::from_str(r#"

@@ -1,0 +1,297 @@
+//! The inner loop's failure path: what the controller applies when the
+//! formulation's answer cannot be used.
+//!
+//! The controller applies a formulation's input only when its status is
+//! `Optimal` or `Clipped` and every entry is finite and inside the input
+//! bounds up to [`FallbackSettings::bound_tolerance`] (then it is moved onto
+//! the bounds exactly). Otherwise it applies the input of
+//! [`FallbackSettings::policy`]; either way the step's input lies inside the
+//! bounds, and [`InnerStats::fallback`](super::InnerStats::fallback) says
+//! which input was applied and why.
+
+use aphri_model::{Configuration, Dynamics, Limits, Terms};
+use aphri_qp::Status;
+use nalgebra::{DVector, Vector6};
+use serde::{Deserialize, Serialize};
+
+use super::InnerSolution;
+use super::feedback_linearization::FeedbackLinearization;
+use crate::error::{ConfigError, ControlError, check_non_negative};
+use crate::linalg::copy_into;
+
+/// What replaces an unusable inner-loop answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FallbackPolicy {
+    /// `psfl` (default): the feedback-linearizing input `u_fl` of eq. (10)
+    /// clipped to the bounds, i.e. what PSFL would apply.
+    #[default]
+    Psfl,
+    /// `project`: the solver's last iterate moved onto the bounds (when it is
+    /// finite; else as `psfl`).
+    Project,
+    /// `hold`: the input applied at the previous step (at the first step, as
+    /// `psfl`).
+    Hold,
+}
+
+/// The failure path of the inner loop.
+///
+/// ```toml
+/// [fallback]
+/// policy = "psfl"          # psfl | project | hold
+/// bound_tolerance = 1e-6
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FallbackSettings {
+    /// Which input replaces an unusable answer. Default `psfl`.
+    pub policy: FallbackPolicy,
+    /// How far an answer may lie outside a bound, relative to
+    /// `1 + |bound|`, and still be used (moved onto the bound): interior-point
+    /// and ADMM solvers meet the bounds only to their tolerance. Default 1e-6.
+    pub bound_tolerance: f64,
+}
+
+impl Default for FallbackSettings {
+    fn default() -> Self {
+        Self {
+            policy: FallbackPolicy::Psfl,
+            bound_tolerance: 1e-6,
+        }
+    }
+}
+
+impl FallbackSettings {
+    /// Checks the tolerance; `path` is the section's key path.
+    pub fn validate(&self, path: &str) -> Result<(), ConfigError> {
+        check_non_negative(&format!("{path}.bound_tolerance"), self.bound_tolerance)
+    }
+}
+
+/// Which input the controller applied instead of the formulation's answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FallbackInput {
+    /// A multi-stage formulation's later stage failed; its first stage's
+    /// input was used (decided by the formulation).
+    FirstStage,
+    /// `u_fl` clipped to the bounds (policy `psfl`).
+    ClippedFeedbackLinearization,
+    /// The solver's iterate moved onto the bounds (policy `project`).
+    ProjectedIterate,
+    /// The previous step's input (policy `hold`).
+    Previous,
+    /// The middle of the input box: `u_fl` did not exist (singular or
+    /// non-square `G`, or not finite) and there was no previous input.
+    BoxMidpoint,
+}
+
+/// Why the formulation's answer was not applied.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FallbackReason {
+    /// The solve of `stage` (0-based) ended with this status.
+    Status {
+        /// The stage.
+        stage: usize,
+        /// Its status.
+        status: Status,
+    },
+    /// Entry `index` of the answer is NaN or infinite.
+    NotFinite {
+        /// First non-finite entry.
+        index: usize,
+    },
+    /// Entry `index` lies `excess` outside its bound, more than the tolerance.
+    OutsideBounds {
+        /// The entry that lies farthest out.
+        index: usize,
+        /// By how much.
+        excess: f64,
+    },
+}
+
+/// Which input was applied and why.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fallback {
+    /// The input applied.
+    pub input: FallbackInput,
+    /// Why the formulation's answer was not.
+    pub reason: FallbackReason,
+}
+
+/// Statuses whose input the controller may apply.
+pub(crate) fn succeeded(status: Status) -> bool {
+    matches!(status, Status::Optimal | Status::Clipped)
+}
+
+/// Everything the feedback-linearizing fallback needs.
+pub(crate) struct FallbackContext<'a, D: Dynamics> {
+    pub dynamics: &'a mut D,
+    pub feedback: &'a mut FeedbackLinearization,
+    pub q: &'a Configuration,
+    pub terms: &'a Terms,
+    pub w_h: &'a Vector6<f64>,
+    pub a_q: &'a DVector<f64>,
+}
+
+/// Checks the inner loop's answers and applies the fallback; remembers the
+/// applied input for `hold`. Allocation-free after construction.
+#[derive(Debug, Clone)]
+pub(crate) struct Safeguard {
+    settings: FallbackSettings,
+    lower: DVector<f64>,
+    upper: DVector<f64>,
+    previous: DVector<f64>,
+    has_previous: bool,
+}
+
+impl Safeguard {
+    /// For the input bounds of `limits`.
+    pub(crate) fn new(settings: &FallbackSettings, limits: &Limits) -> Result<Self, ConfigError> {
+        settings.validate("fallback")?;
+        let n = limits.input_lower.len();
+        Ok(Self {
+            settings: settings.clone(),
+            lower: limits.input_lower.clone(),
+            upper: limits.input_upper.clone(),
+            previous: DVector::zeros(n),
+            has_previous: false,
+        })
+    }
+
+    /// Forgets the previous input.
+    pub(crate) fn reset(&mut self) {
+        self.has_previous = false;
+    }
+
+    /// Records the input applied at this step.
+    pub(crate) fn applied(&mut self, u: &DVector<f64>) {
+        copy_into(&mut self.previous, u);
+        self.has_previous = true;
+    }
+
+    /// Makes `out.u` an input inside the bounds: the formulation's own when
+    /// it can be used (moved onto the bounds if it lies within the tolerance
+    /// outside them), else the fallback input. Writes
+    /// `out.stats.fallback` (unless the formulation already reported one)
+    /// and `out.stats.bound_correction`; returns `true` when the fallback
+    /// was applied here.
+    pub(crate) fn enforce<D: Dynamics>(
+        &mut self,
+        out: &mut InnerSolution,
+        ctx: FallbackContext<'_, D>,
+    ) -> Result<bool, ControlError> {
+        match self.check(out) {
+            Ok(correction) => {
+                out.stats.bound_correction = correction;
+                Ok(false)
+            }
+            Err(reason) => {
+                let input = self.replace(&mut out.u, reason, ctx)?;
+                out.stats.fallback = Some(Fallback { input, reason });
+                out.stats.bound_correction = 0.0;
+                Ok(true)
+            }
+        }
+    }
+
+    /// `Ok(correction)` after clamping `out.u` when the answer can be used.
+    fn check(&self, out: &mut InnerSolution) -> Result<f64, FallbackReason> {
+        let stats = &out.stats;
+        if !succeeded(stats.status) {
+            let stage = stats
+                .stage_status
+                .iter()
+                .position(|s| !succeeded(*s))
+                .unwrap_or(0);
+            return Err(FallbackReason::Status {
+                stage,
+                status: stats.stage_status[stage],
+            });
+        }
+        let u = out.u.as_mut_slice();
+        if let Some(index) = u.iter().position(|v| !v.is_finite()) {
+            return Err(FallbackReason::NotFinite { index });
+        }
+        let (lower, upper) = (self.lower.as_slice(), self.upper.as_slice());
+        let tol = self.settings.bound_tolerance;
+        let (mut worst, mut worst_excess, mut worst_scaled) = (0, 0.0_f64, 0.0_f64);
+        for (i, (&lo, &hi)) in lower.iter().zip(upper).enumerate() {
+            let excess = (lo - u[i]).max(u[i] - hi).max(0.0);
+            let bound = if u[i] < lo { lo } else { hi };
+            let scaled = excess / (1.0 + bound.abs());
+            if scaled > worst_scaled {
+                (worst, worst_excess, worst_scaled) = (i, excess, scaled);
+            }
+        }
+        if worst_scaled > tol {
+            return Err(FallbackReason::OutsideBounds {
+                index: worst,
+                excess: worst_excess,
+            });
+        }
+        if worst_excess > 0.0 {
+            clamp(u, lower, upper);
+        }
+        Ok(worst_excess)
+    }
+
+    /// Writes the fallback input of the policy into `u`.
+    fn replace<D: Dynamics>(
+        &self,
+        u: &mut DVector<f64>,
+        reason: FallbackReason,
+        ctx: FallbackContext<'_, D>,
+    ) -> Result<FallbackInput, ControlError> {
+        let (lower, upper) = (self.lower.as_slice(), self.upper.as_slice());
+        match self.settings.policy {
+            FallbackPolicy::Project if !matches!(reason, FallbackReason::NotFinite { .. }) => {
+                clamp(u.as_mut_slice(), lower, upper);
+                return Ok(FallbackInput::ProjectedIterate);
+            }
+            FallbackPolicy::Hold if self.has_previous => {
+                copy_into(u, &self.previous);
+                return Ok(FallbackInput::Previous);
+            }
+            _ => {}
+        }
+        let FallbackContext {
+            dynamics,
+            feedback,
+            q,
+            terms,
+            w_h,
+            a_q,
+        } = ctx;
+        if feedback.compute(dynamics, q, terms, w_h, a_q)? {
+            copy_into(u, feedback.input());
+            clamp(u.as_mut_slice(), lower, upper);
+            Ok(FallbackInput::ClippedFeedbackLinearization)
+        } else if self.has_previous {
+            copy_into(u, &self.previous);
+            Ok(FallbackInput::Previous)
+        } else {
+            for (i, v) in u.as_mut_slice().iter_mut().enumerate() {
+                *v = midpoint(lower[i], upper[i]);
+            }
+            Ok(FallbackInput::BoxMidpoint)
+        }
+    }
+}
+
+/// The middle of `[lo, hi]`, or the finite end (zero when both are infinite).
+fn midpoint(lo: f64, hi: f64) -> f64 {
+    match (lo.is_finite(), hi.is_finite()) {
+        (true, true) => 0.5 * (lo + hi),
+        (true, false) => lo.max(0.0),
+        (false, true) => hi.min(0.0),
+        (false, false) => 0.0,
+    }
+}
+
+/// `u_i <- min(max(u_i, lo_i), hi_i)`.
+fn clamp(u: &mut [f64], lower: &[f64], upper: &[f64]) {
+    for (v, (&lo, &hi)) in u.iter_mut().zip(lower.iter().zip(upper)) {
+        *v = v.max(lo).min(hi);
+    }
+}
