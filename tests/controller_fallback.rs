@@ -1,0 +1,392 @@
+//! The inner loop's failure path: whatever the solver returns (an iteration
+//! limit, an infeasibility verdict, NaN, an answer outside the box), the
+//! controller commands an input inside the bounds, says in the report which
+//! input it applied and why, and allocates nothing doing so.
+#![allow(clippy::unwrap_used, missing_docs)]
+
+mod alloc_counter;
+mod controller_common;
+
+use alloc_counter::allocations_in;
+use aphri::control::inner::feedback_linearization::ShortcutSettings;
+use aphri::control::{
+    Controller, ControllerConfig, Fallback, FallbackInput, FallbackPolicy, FallbackReason,
+    FallbackSettings, FormulationConfig, SolverConfig, StepReport, TiltGuardSettings,
+};
+use aphri::model::{Limits, RigidBodyDynamics, State};
+use aphri::qp::{
+    ActiveSet, ActiveSetSettings, InputQp, InputSolver, QpError, Solution, Solver, SolverKind,
+    SolverSettings, Status,
+};
+use controller_common::{Plant, ee_sample, hover_state, model};
+use nalgebra::{DVector, UnitQuaternion, Vector3, Vector6};
+
+/// Every entry of `u` finite and inside `[lower, upper]`, exactly.
+fn assert_inside(u: &DVector<f64>, limits: &Limits, what: &str) {
+    for i in 0..u.len() {
+        let (lo, hi) = (limits.input_lower[i], limits.input_upper[i]);
+        assert!(
+            u[i].is_finite() && lo <= u[i] && u[i] <= hi,
+            "{what}: u[{i}] = {} outside [{lo}, {hi}]",
+            u[i]
+        );
+    }
+}
+
+/// A saturating push along +x at the EE: beyond the 6.4 N at which holding
+/// the home pose against it takes the first rotor to its bound on the
+/// bundled model. The controller is not told of it (a measured push is
+/// yielded to by the admittance filter), so the outer loop must hold the EE
+/// against it.
+const PUSH: f64 = 8.0;
+
+fn config(formulation: FormulationConfig, policy: FallbackPolicy) -> ControllerConfig {
+    ControllerConfig {
+        formulation,
+        shortcut: ShortcutSettings { enabled: false },
+        fallback: FallbackSettings {
+            policy,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+/// Runs `steps` closed-loop steps under the push; calls `check` on every
+/// report and returns the number of steps whose QP fell back, and the
+/// allocations counted after the first step.
+fn run(
+    controller: &mut Controller<RigidBodyDynamics, Solver>,
+    steps: usize,
+    mut check: impl FnMut(&StepReport),
+) -> (usize, usize) {
+    let m = model();
+    let mut plant = Plant::new(m.clone());
+    let mut state: State = hover_state(&m);
+    let desired = ee_sample(&mut plant.dynamics, &state);
+    let push = Vector6::new(PUSH, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let limits = controller.limits().clone();
+    let (mut fallbacks, mut allocations) = (0, 0);
+    for k in 0..steps {
+        let n = allocations_in(|| {
+            controller
+                .step(&state, &Vector6::zeros(), &desired, 1e-3)
+                .map(|_| ())
+        });
+        if k > 0 {
+            allocations += n;
+        }
+        let report = controller.report();
+        assert_inside(&report.u, &limits, &format!("step {k}"));
+        if report.inner.fallback.is_some() {
+            fallbacks += 1;
+        }
+        check(report);
+        let u = report.u.clone();
+        state = plant.step(&state, &u, &push, 1e-3);
+    }
+    (fallbacks, allocations)
+}
+
+#[test]
+fn an_iteration_limit_falls_back_to_an_input_inside_the_box() {
+    let m = model();
+    for policy in [
+        FallbackPolicy::Psfl,
+        FallbackPolicy::Project,
+        FallbackPolicy::Hold,
+    ] {
+        for formulation in FormulationConfig::builtins(&TiltGuardSettings::default()) {
+            let mut cfg = config(formulation.clone(), policy);
+            cfg.solver = SolverConfig {
+                kind: SolverKind::ActiveSet,
+                settings: SolverSettings {
+                    active_set: ActiveSetSettings {
+                        max_iterations: 1,
+                        ..Default::default()
+                    },
+                    ..Default::default()
+                },
+            };
+            let mut controller = Controller::new(RigidBodyDynamics::new(m.clone()), &cfg).unwrap();
+            let mut first = true;
+            let (fallbacks, allocations) = run(&mut controller, 300, |r| {
+                if let Some(Fallback { input, reason }) = r.inner.fallback {
+                    if input == FallbackInput::FirstStage {
+                        return;
+                    }
+                    assert!(
+                        matches!(
+                            reason,
+                            FallbackReason::Status {
+                                status: Status::IterationLimit,
+                                ..
+                            }
+                        ),
+                        "{reason:?}"
+                    );
+                    let expected = match policy {
+                        FallbackPolicy::Psfl => FallbackInput::ClippedFeedbackLinearization,
+                        FallbackPolicy::Project => FallbackInput::ProjectedIterate,
+                        FallbackPolicy::Hold if first => {
+                            FallbackInput::ClippedFeedbackLinearization
+                        }
+                        FallbackPolicy::Hold => FallbackInput::Previous,
+                    };
+                    assert_eq!(input, expected, "{policy:?}");
+                }
+                first = false;
+            });
+            assert!(
+                fallbacks > 0,
+                "{formulation:?} / {policy:?}: one iteration never sufficed to fail"
+            );
+            assert_eq!(allocations, 0, "{formulation:?} / {policy:?}: allocations");
+        }
+    }
+}
+
+/// How [`Faulty`] misbehaves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Fault {
+    /// Status `Optimal` with a NaN in `u`.
+    Nan,
+    /// Status `Optimal`, `u` 1 N beyond an upper bound.
+    Outside,
+    /// Status `Optimal`, `u` 1e-9 beyond an upper bound (within tolerance).
+    Rounding,
+    /// Status `Infeasible`.
+    Infeasible,
+    /// Status `IterationLimit` with the iterate scaled out of the box, as a
+    /// cycling dual active set leaves it.
+    Cycle,
+}
+
+/// A user's solver that solves correctly, then breaks its answer.
+struct Faulty {
+    inner: ActiveSet,
+    fault: Fault,
+}
+
+impl InputSolver for Faulty {
+    fn name(&self) -> &str {
+        "faulty"
+    }
+
+    fn setup(&mut self, n: usize, row_capacity: usize) -> Result<(), QpError> {
+        self.inner.setup(n, row_capacity)
+    }
+
+    fn solve(&mut self, qp: &InputQp, solution: &mut Solution) -> Result<(), QpError> {
+        self.inner.solve(qp, solution)?;
+        let last = qp.n() - 4;
+        match self.fault {
+            Fault::Nan => solution.u[0] = f64::NAN,
+            Fault::Outside => solution.u[last] = qp.upper()[last] + 1.0,
+            Fault::Rounding => solution.u[last] = qp.upper()[last] + 1e-9,
+            Fault::Infeasible => solution.status = Status::Infeasible,
+            Fault::Cycle => {
+                solution.status = Status::IterationLimit;
+                solution.u *= 3.0;
+            }
+        }
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+}
+
+fn faulty(fault: Fault) -> Solver {
+    Solver::custom(Box::new(Faulty {
+        inner: ActiveSet::new(ActiveSetSettings::default()),
+        fault,
+    }))
+}
+
+#[test]
+fn a_faulty_solver_never_reaches_the_plant() {
+    let m = model();
+    for fault in [Fault::Nan, Fault::Outside, Fault::Infeasible, Fault::Cycle] {
+        for policy in [
+            FallbackPolicy::Psfl,
+            FallbackPolicy::Project,
+            FallbackPolicy::Hold,
+        ] {
+            let cfg = config(FormulationConfig::default(), policy);
+            let mut controller = Controller::with_solvers(
+                RigidBodyDynamics::new(m.clone()),
+                &cfg,
+                vec![faulty(fault)],
+            )
+            .unwrap();
+            let mut steps = 0;
+            let (fallbacks, allocations) = run(&mut controller, 200, |r| {
+                let fb = r.inner.fallback.expect("every answer is broken");
+                match (fault, fb.reason) {
+                    (Fault::Nan, FallbackReason::NotFinite { index: 0 }) => {}
+                    (Fault::Outside, FallbackReason::OutsideBounds { excess, .. }) => {
+                        assert!((excess - 1.0).abs() < 1e-12, "{excess}");
+                    }
+                    (
+                        Fault::Infeasible,
+                        FallbackReason::Status {
+                            stage: 0,
+                            status: Status::Infeasible,
+                        },
+                    ) => {}
+                    (
+                        Fault::Cycle,
+                        FallbackReason::Status {
+                            stage: 0,
+                            status: Status::IterationLimit,
+                        },
+                    ) => {}
+                    other => panic!("{fault:?}: unexpected {other:?}"),
+                }
+                // A NaN iterate is never projected.
+                if fault == Fault::Nan && policy == FallbackPolicy::Project {
+                    assert_eq!(fb.input, FallbackInput::ClippedFeedbackLinearization);
+                }
+                if policy == FallbackPolicy::Hold && steps > 0 {
+                    assert_eq!(fb.input, FallbackInput::Previous);
+                }
+                steps += 1;
+            });
+            assert_eq!(fallbacks, 200, "{fault:?} / {policy:?}");
+            assert_eq!(allocations, 0, "{fault:?} / {policy:?}: allocations");
+        }
+    }
+}
+
+#[test]
+fn the_psfl_fallback_applies_what_the_psfl_solver_would() {
+    // With the joint-space formulation and a square G, the PSFL solver's
+    // input is u_fl clipped to the box: the fallback of a solver that always
+    // fails must give the same inputs, step for step.
+    let m = model();
+    let mut psfl_cfg = config(FormulationConfig::default(), FallbackPolicy::Psfl);
+    psfl_cfg.solver.kind = SolverKind::Psfl;
+    let mut psfl = Controller::new(RigidBodyDynamics::new(m.clone()), &psfl_cfg).unwrap();
+    let mut failing = Controller::with_solvers(
+        RigidBodyDynamics::new(m.clone()),
+        &config(FormulationConfig::default(), FallbackPolicy::Psfl),
+        vec![faulty(Fault::Infeasible)],
+    )
+    .unwrap();
+    let mut plant = Plant::new(m.clone());
+    let mut state = hover_state(&m);
+    let desired = ee_sample(&mut plant.dynamics, &state);
+    let push = Vector6::new(PUSH, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let zero = Vector6::zeros();
+    let mut saturated = 0;
+    for k in 0..300 {
+        let a = psfl.step(&state, &zero, &desired, 1e-3).unwrap().clone();
+        let b = failing.step(&state, &zero, &desired, 1e-3).unwrap();
+        assert_eq!(
+            b.inner.fallback.map(|f| f.input),
+            Some(FallbackInput::ClippedFeedbackLinearization)
+        );
+        let scale = 1.0 + a.u.amax();
+        assert!(
+            (&a.u - &b.u).amax() <= 1e-9 * scale,
+            "step {k}: PSFL {} against fallback {}",
+            a.u,
+            b.u
+        );
+        if a.inner.active_bounds > 0 {
+            saturated += 1;
+        }
+        state = plant.step(&state, &a.u, &push, 1e-3);
+    }
+    assert!(saturated > 0, "the push never saturated a rotor");
+}
+
+#[test]
+fn a_tolerance_sized_violation_is_moved_onto_the_bound_and_reported() {
+    let m = model();
+    let cfg = config(FormulationConfig::default(), FallbackPolicy::Psfl);
+    let mut controller = Controller::with_solvers(
+        RigidBodyDynamics::new(m.clone()),
+        &cfg,
+        vec![faulty(Fault::Rounding)],
+    )
+    .unwrap();
+    let limits = controller.limits().clone();
+    let n = limits.input_upper.len();
+    let (fallbacks, _) = run(&mut controller, 50, |r| {
+        assert!(r.inner.fallback.is_none());
+        assert!(
+            r.inner.bound_correction > 0.5e-9 && r.inner.bound_correction < 2e-9,
+            "{}",
+            r.inner.bound_correction
+        );
+        assert_eq!(r.u[n - 4], limits.input_upper[n - 4]);
+    });
+    assert_eq!(fallbacks, 0);
+}
+
+#[test]
+fn a_failed_second_stage_keeps_the_first_stages_input() {
+    let m = model();
+    let prioritized = FormulationConfig::builtins(&TiltGuardSettings::default())[3].clone();
+    assert!(matches!(prioritized, FormulationConfig::Prioritized { .. }));
+    let cfg = config(prioritized, FallbackPolicy::Psfl);
+    let solvers = vec![
+        Solver::ActiveSet(ActiveSet::new(ActiveSetSettings::default())),
+        faulty(Fault::Infeasible),
+    ];
+    let mut controller =
+        Controller::with_solvers(RigidBodyDynamics::new(m.clone()), &cfg, solvers).unwrap();
+    let (fallbacks, allocations) = run(&mut controller, 100, |r| {
+        assert_eq!(
+            r.inner.fallback,
+            Some(Fallback {
+                input: FallbackInput::FirstStage,
+                reason: FallbackReason::Status {
+                    stage: 1,
+                    status: Status::Infeasible,
+                },
+            })
+        );
+        assert_eq!(r.inner.status, Status::Optimal);
+    });
+    assert_eq!(fallbacks, 100);
+    assert_eq!(allocations, 0);
+}
+
+#[test]
+fn an_infeasible_tilt_guard_is_dropped_and_the_input_stays_in_the_box() {
+    // Tilted far past a stiff guard: the rows ask for more angular
+    // acceleration than the rotors can give, so the QP with them is
+    // infeasible; the formulation solves again without them.
+    let m = model();
+    let guard = TiltGuardSettings {
+        enabled: true,
+        threshold: 0.05,
+        kp: 1e5,
+        kd: 0.0,
+    };
+    for formulation in FormulationConfig::builtins(&guard) {
+        let cfg = config(formulation.clone(), FallbackPolicy::Psfl);
+        let mut controller = Controller::new(RigidBodyDynamics::new(m.clone()), &cfg).unwrap();
+        let limits = controller.limits().clone();
+        let mut plant = Plant::new(m.clone());
+        let mut state = hover_state(&m);
+        state.q.quat_b = UnitQuaternion::from_euler_angles(0.6, 0.0, 0.0);
+        let mut desired = ee_sample(&mut plant.dynamics, &state);
+        desired.position += Vector3::new(0.0, 0.0, 0.01);
+        let report = controller
+            .step(&state, &Vector6::zeros(), &desired, 1e-3)
+            .unwrap();
+        assert!(report.inner.guard_rows > 0, "{formulation:?}");
+        assert!(
+            report.inner.guard_dropped,
+            "{formulation:?}: {:?}",
+            report.inner
+        );
+        assert!(report.inner.fallback.is_none(), "{:?}", report.inner);
+        assert_inside(&report.u, &limits, &format!("{formulation:?}"));
+    }
+}
