@@ -21,6 +21,9 @@ pub struct Data {
     pub(crate) frames: Vec<Transform>,
     /// Body twists (body coordinates).
     pub(crate) v: Vec<Motion>,
+    /// World-frame (origin velocity, angular velocity) of each body: the
+    /// workspace of the placement route to `Jdot nu`.
+    pub(crate) v_world: Vec<Motion>,
     /// Body spatial accelerations (body coordinates).
     pub(crate) a: Vec<Motion>,
     /// Body forces (RNEA) or articulated bias forces (ABA).
@@ -57,6 +60,7 @@ impl Data {
             world: vec![Transform::identity(); nb],
             frames: vec![Transform::identity(); nf],
             v: vec![Motion::zero(); nb],
+            v_world: vec![Motion::zero(); nb],
             a: vec![Motion::zero(); nb],
             f: vec![Force::zero(); nb],
             fg: vec![Force::zero(); nb],
@@ -82,7 +86,8 @@ impl Data {
         &self.frames[i]
     }
 
-    /// Twist of body `i` in its own coordinates (valid after RNEA, ABA or the Jacobian bias).
+    /// Twist of body `i` in its own coordinates (valid after RNEA, ABA or
+    /// the velocity pass of [`Dynamics::terms`](crate::Dynamics::terms)).
     pub fn body_velocity(&self, i: usize) -> &Motion {
         &self.v[i]
     }

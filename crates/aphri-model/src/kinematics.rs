@@ -294,13 +294,14 @@ pub(crate) fn jacobian_and_bias_from_placements(
     jacobian_from_axes(model, data, frame, jac);
     let f = &model.frames[frame];
     let p_e = data.world[f.body].act_point(&f.placement.trans);
-    // World-frame (origin velocity, angular velocity) of each body in data.v,
+    // World-frame (origin velocity, angular velocity) of each body in data.v_world
+    // (not data.v, which holds body-frame twists),
     // world joint axes in data.axes.
     let v_b = Vector3::new(nu[0], nu[1], nu[2]);
     let w0 = data.rot_b * Vector3::new(nu[3], nu[4], nu[5]);
-    data.v[0] = Motion::new(v_b, w0);
+    data.v_world[0] = Motion::new(v_b, w0);
     for (i, body) in model.bodies.iter().enumerate().skip(1) {
-        let parent = data.v[body.parent];
+        let parent = data.v_world[body.parent];
         let w = &data.world[i];
         let axis = data.axes[i];
         let dq = nu[5 + i];
@@ -310,9 +311,9 @@ pub(crate) fn jacobian_and_bias_from_placements(
             JointKind::Revolute => ang += axis * dq,
             JointKind::Prismatic => lin += axis * dq,
         }
-        data.v[i] = Motion::new(lin, ang);
+        data.v_world[i] = Motion::new(lin, ang);
     }
-    let vk = data.v[f.body];
+    let vk = data.v_world[f.body];
     let pk = data.world[f.body].trans;
     let pd_e = vk.lin + vk.ang.cross(&(p_e - pk));
     let mut lin = w0.cross(&(pd_e - v_b));
@@ -322,11 +323,11 @@ pub(crate) fn jacobian_and_bias_from_placements(
         let body = &model.bodies[j];
         let axis = data.axes[j];
         let dq = nu[5 + j];
-        let da = data.v[body.parent].ang.cross(&axis) * dq;
+        let da = data.v_world[body.parent].ang.cross(&axis) * dq;
         match body.kind {
             JointKind::Revolute => {
                 let pj = data.world[j].trans;
-                lin += da.cross(&(p_e - pj)) + axis.cross(&(pd_e - data.v[j].lin)) * dq;
+                lin += da.cross(&(p_e - pj)) + axis.cross(&(pd_e - data.v_world[j].lin)) * dq;
                 ang += da;
             }
             JointKind::Prismatic => lin += da,
