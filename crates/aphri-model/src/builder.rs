@@ -102,6 +102,31 @@ fn finite_transform(t: &Transform) -> bool {
     t.rot.iter().chain(t.trans.iter()).all(|x| x.is_finite())
 }
 
+/// How far a rotation may be from orthonormal: URDF `rpy` values give
+/// rotations exact to rounding; a hand-written matrix must be as good.
+const ROTATION_TOL: f64 = 1e-9;
+
+/// Checks that `t.rot` is a proper rotation (finite, orthonormal to
+/// [`ROTATION_TOL`], determinant +1); `element` names it in the error.
+fn check_placement(t: &Transform, element: impl Fn() -> String) -> Result<(), ModelError> {
+    if !finite_transform(t) {
+        return Err(ModelError::NonFiniteValue {
+            element: element(),
+            attribute: "origin".into(),
+        });
+    }
+    let error = (t.rot.transpose() * t.rot - nalgebra::Matrix3::identity()).amax();
+    let det = t.rot.determinant();
+    if error > ROTATION_TOL || (det - 1.0).abs() > ROTATION_TOL {
+        return Err(ModelError::NotARotation {
+            element: element(),
+            error,
+            det,
+        });
+    }
+    Ok(())
+}
+
 impl RotorParams {
     /// Checks the parameters; on failure names the manifest key and the problem.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
@@ -165,7 +190,7 @@ impl ModelBuilder {
             bodies: vec![Body {
                 link: base_link.to_owned(),
                 joint: "floating_base".to_owned(),
-                parent: usize::MAX,
+                parent: None,
                 kind: JointKind::Revolute,
                 axis: Vector3::z(),
                 placement: Transform::identity(),
@@ -222,12 +247,7 @@ impl ModelBuilder {
             });
         }
         let element = || format!("joint `{}`", spec.name);
-        if !finite_transform(&spec.placement) {
-            return Err(ModelError::NonFiniteValue {
-                element: element(),
-                attribute: "origin".into(),
-            });
-        }
+        check_placement(&spec.placement, element)?;
         if spec.axis.iter().any(|x| !x.is_finite()) {
             return Err(ModelError::NonFiniteValue {
                 element: element(),
@@ -282,7 +302,7 @@ impl ModelBuilder {
         self.bodies.push(Body {
             link: spec.link,
             joint: spec.name,
-            parent: spec.parent,
+            parent: Some(spec.parent),
             kind: spec.kind,
             axis,
             placement: spec.placement,
@@ -321,12 +341,7 @@ impl ModelBuilder {
             });
         }
         self.check_name(name)?;
-        if !finite_transform(&placement) {
-            return Err(ModelError::NonFiniteValue {
-                element: format!("frame `{name}`"),
-                attribute: "origin".into(),
-            });
-        }
+        check_placement(&placement, || format!("frame `{name}`"))?;
         self.frames.push(Frame {
             name: name.to_owned(),
             body,
@@ -414,7 +429,9 @@ impl ModelBuilder {
                 link: name.clone(),
                 frame,
                 position: f.placement.trans,
-                axis: f.placement.rot.column(2).into_owned(),
+                // A unit vector (the rotation was checked), normalized
+                // again so that rounding cannot scale the thrust.
+                axis: f.placement.rot.column(2).normalize(),
                 spin: *spin,
             });
         }
@@ -458,6 +475,16 @@ impl ModelBuilder {
                         got: h.len(),
                     });
                 }
+                for (b, &value) in joints.iter().zip(h.iter()) {
+                    if !(b.lower <= value && value <= b.upper) {
+                        return Err(ModelError::HomeOutsideLimits {
+                            joint: b.joint.clone(),
+                            value,
+                            lower: b.lower,
+                            upper: b.upper,
+                        });
+                    }
+                }
                 h
             }
             None => {
@@ -465,8 +492,10 @@ impl ModelBuilder {
             }
         };
         let total_mass = self.bodies.iter().map(|b| b.inertia.mass).sum();
+        let parents = self.bodies.iter().map(|b| b.parent.unwrap_or(0)).collect();
         Ok(Model {
             name: self.name,
+            parents,
             bodies: self.bodies,
             frames: self.frames,
             rotors,

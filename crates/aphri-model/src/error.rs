@@ -123,6 +123,32 @@ pub enum ModelError {
         /// What is wrong.
         message: String,
     },
+    /// A placement's rotation is not a proper rotation matrix.
+    #[error(
+        "{element}: rotation is not orthonormal with determinant +1 (|R'R - I| = {error:e}, det = {det})"
+    )]
+    NotARotation {
+        /// The joint or frame.
+        element: String,
+        /// Largest entry of `R'R - I`.
+        error: f64,
+        /// `det R`.
+        det: f64,
+    },
+    /// The home configuration puts a joint outside its limits.
+    #[error(
+        "home configuration: joint `{joint}` at {value} is outside its limits [{lower}, {upper}]"
+    )]
+    HomeOutsideLimits {
+        /// The joint.
+        joint: String,
+        /// The home value.
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
     /// A joint axis is zero.
     #[error("joint `{joint}`: axis has zero length")]
     InvalidAxis {

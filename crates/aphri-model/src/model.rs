@@ -28,8 +28,8 @@ pub struct Body {
     pub link: String,
     /// Name of the joint that moves the body (the base's is `"floating_base"`).
     pub joint: String,
-    /// Parent body index (`usize::MAX` for the base); always smaller than the body's own index.
-    pub parent: usize,
+    /// Parent body index, smaller than the body's own; `None` for the base.
+    pub parent: Option<usize>,
     /// Joint kind (meaningless for the base).
     pub kind: JointKind,
     /// Unit joint axis in the body frame.
@@ -138,6 +138,9 @@ impl RotorParams {
 pub struct Model {
     pub(crate) name: String,
     pub(crate) bodies: Vec<Body>,
+    /// `parents[i]`: the parent of moving body `i >= 1` (entry 0 is unused),
+    /// the index table the algorithms walk.
+    pub(crate) parents: Vec<usize>,
     pub(crate) frames: Vec<Frame>,
     pub(crate) rotors: Vec<Rotor>,
     pub(crate) ee_frame: usize,
