@@ -43,3 +43,9 @@ book: $(MDBOOK)
 
 clean-tools:
 	rm -rf $(TOOLS)
+
+# The book's benchmark table (book/src/bench-table.md) from the native
+# build's criterion results: run `make bench` first.
+.PHONY: bench-table
+bench-table:
+	BENCH_FLAGS='RUSTFLAGS="$(NATIVE_FLAGS)", --features osqp,fma' python3 book/bench_table.py
