@@ -9,3 +9,39 @@
 pub use aphri_control as control;
 pub use aphri_model as model;
 pub use aphri_qp as qp;
+
+/// The book's chapters (`book/src`), compiled by `cargo test --doc`: every
+/// ```` ```rust ```` block of the design notes is a doc-test, so an example
+/// that no longer matches the API fails the build of the tests.
+#[cfg(doctest)]
+pub mod book {
+    macro_rules! chapters {
+        ($($name:ident => $file:literal),* $(,)?) => {
+            $(
+                #[doc = include_str!(concat!("../book/src/", $file))]
+                pub mod $name {}
+            )*
+        };
+    }
+
+    chapters! {
+        overview => "overview.md",
+        architecture => "architecture.md",
+        conventions => "conventions.md",
+        modelling => "modelling.md",
+        inner_loop => "inner-loop.md",
+        controller => "controller.md",
+        outer_loop => "outer-loop.md",
+        redundancy => "redundancy.md",
+        objectives => "objectives.md",
+        admittance => "admittance.md",
+        supervisor => "supervisor.md",
+        formulations => "formulations.md",
+        extending => "extending.md",
+        experiments => "experiments.md",
+        benchmarks => "benchmarks.md",
+        paper_notes => "paper-notes.md",
+        reference_recording => "reference-recording.md",
+        appendix_robot => "appendix-robot.md",
+    }
+}
