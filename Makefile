@@ -4,6 +4,7 @@
 #   make reproduce   the main job
 #   make test        the whole test suite (portable build, OSQP included)
 #   make bench       the criterion benches in the native build (BENCH=name for one)
+#   make bench-table the book's benchmark table from the results of make bench
 
 SHELL := /bin/bash
 TOOLS := $(CURDIR)/target/tools
@@ -58,3 +59,9 @@ book: $(MDBOOK)
 
 clean-tools:
 	rm -rf $(TOOLS)
+
+# The book's benchmark table (book/src/bench-table.md) from the native
+# build's criterion results: run `make bench` first.
+.PHONY: bench-table
+bench-table:
+	BENCH_FLAGS='RUSTFLAGS="$(NATIVE_FLAGS)", --features osqp,fma' python3 book/bench_table.py
