@@ -181,14 +181,15 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
         Ok(())
     }
 
-    /// Replaces the weighting of eq. (14) by a user's own.
+    /// Replaces the weighting of eq. (14) by a user's own (the settings
+    /// are validated as [`Redundancy::with_weighting`] does).
     pub fn with_weighting(
         mut self,
         weighting: JointWeighting,
         settings: &crate::motion::redundancy::RedundancySettings,
-    ) -> Self {
-        self.redundancy = Redundancy::with_weighting(settings, weighting, self.dims);
-        self
+    ) -> Result<Self, ConfigError> {
+        self.redundancy = Redundancy::with_weighting(settings, weighting, self.dims)?;
+        Ok(self)
     }
 
     /// Adds a user's null-space objective.

@@ -53,7 +53,8 @@ fn custom_weighting_keeps_the_task_exact() {
         k: 0.1,
         w: DMatrix::zeros(9, 9),
     }));
-    let mut red = Redundancy::with_weighting(&RedundancySettings::default(), weighting, DIMS);
+    let mut red =
+        Redundancy::with_weighting(&RedundancySettings::default(), weighting, DIMS).unwrap();
     let ctx = WeightingContext {
         terms: &terms,
         prediction: &prediction,

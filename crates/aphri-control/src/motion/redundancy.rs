@@ -89,18 +89,32 @@ impl Redundancy {
     pub fn new(settings: &RedundancySettings, dims: Dims) -> Result<Self, ConfigError> {
         settings.validate("redundancy")?;
         let weighting = JointWeighting::from_config(&settings.weighting, dims)?;
-        Ok(Self::with_weighting(settings, weighting, dims))
+        Self::with_weighting(settings, weighting, dims)
     }
 
     /// Builds the resolution with a given (possibly user-defined) weighting;
-    /// `settings.weighting` is ignored.
+    /// `settings.weighting` is ignored, the rest of `settings` is validated,
+    /// and so is a diagonal weighting (length `nv`, finite positive entries).
     pub fn with_weighting(
         settings: &RedundancySettings,
         weighting: JointWeighting,
         dims: Dims,
-    ) -> Self {
+    ) -> Result<Self, ConfigError> {
+        settings.validate("redundancy")?;
         let nv = dims.nv();
-        Self {
+        if let JointWeighting::Diagonal(inverse) = &weighting {
+            if inverse.len() != nv {
+                return Err(ConfigError::Length {
+                    path: "redundancy.weighting".into(),
+                    expected: nv,
+                    got: inverse.len(),
+                });
+            }
+            for (i, &w) in inverse.iter().enumerate() {
+                check_positive(&format!("redundancy.weighting[{i}] (inverse weight)"), w)?;
+            }
+        }
+        Ok(Self {
             weighting,
             threshold_sq: settings.singular_threshold * settings.singular_threshold,
             max_damping_sq: settings.max_damping * settings.max_damping,
@@ -110,7 +124,7 @@ impl Redundancy {
             factor: DMatrix::zeros(6, 6),
             inverse: DMatrix::zeros(6, 6),
             y: DVector::zeros(6),
-        }
+        })
     }
 
     /// Whether the weighting reads the prediction (`B`, `h`, the factor of
