@@ -232,9 +232,11 @@ impl InputQp {
         self.m = 0;
     }
 
-    /// Adds the regularization `lambda ||u - u_ref||^2` to the objective, in
-    /// place and without allocating: `P <- P + 2 lambda I`, `f <- f - 2 lambda u_ref`
-    /// (the constant `lambda ||u_ref||^2` is dropped). With `n_p > 6`
+    /// Adds the regularization `lambda/2 ||u - u_ref||^2` to the objective
+    /// (the project's one convention for a regularization weight, shared by
+    /// the formulations' `regularization`), in place and without allocating:
+    /// `P <- P + lambda I`, `f <- f - lambda u_ref` (the constant
+    /// `lambda/2 ||u_ref||^2` is dropped). With `n_p > 6`
     /// propellers `P = B'B` is only semidefinite; any `lambda > 0` makes it
     /// definite and selects, among the inputs that give the same
     /// acceleration, the one closest to `u_ref` (e.g. hover thrusts).
@@ -246,8 +248,8 @@ impl InputQp {
         check_len("u_ref", self.n(), u_ref.len())?;
         check_finite("u_ref", u_ref.iter())?;
         for (i, &r) in u_ref.iter().enumerate() {
-            self.p[(i, i)] += 2.0 * lambda;
-            self.f[i] -= 2.0 * lambda * r;
+            self.p[(i, i)] += lambda;
+            self.f[i] -= lambda * r;
         }
         Ok(())
     }
