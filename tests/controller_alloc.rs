@@ -110,3 +110,46 @@ fn controller_step_does_not_allocate() {
         }
     }
 }
+
+/// The claims for the other solvers, as the book states them: OSQP's solve
+/// allocates nothing after setup, so neither does the step; Clarabel's
+/// interior-point solve allocates at every call, so the step does whenever
+/// it solves a QP (never on shortcut steps).
+#[test]
+fn controller_step_allocations_with_clarabel_and_osqp() {
+    let m = model();
+    let kinds: &[SolverKind] = if cfg!(feature = "osqp") {
+        &[SolverKind::Clarabel, SolverKind::Osqp]
+    } else {
+        &[SolverKind::Clarabel]
+    };
+    for &kind in kinds {
+        let config = ControllerConfig {
+            shortcut: ShortcutSettings { enabled: false },
+            solver: SolverConfig {
+                kind,
+                settings: SolverSettings::default(),
+            },
+            ..Default::default()
+        };
+        let mut controller = Controller::new(RigidBodyDynamics::new(m.clone()), &config).unwrap();
+        let mut plant = Plant::new(m.clone());
+        let mut state = hover_state(&m);
+        let desired = ee_sample(&mut plant.dynamics, &state);
+        let push = Vector6::new(8.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut per_step = Vec::new();
+        for k in 0..100 {
+            let n = allocations_in(|| controller.step(&state, &push, &desired, 1e-3).map(|_| ()));
+            if k > 0 {
+                per_step.push(n);
+            }
+            let u = controller.report().u.clone();
+            state = plant.step(&state, &u, &push, 1e-3);
+        }
+        match kind {
+            SolverKind::Osqp => assert!(per_step.iter().all(|&n| n == 0), "{per_step:?}"),
+            _ => assert!(per_step.iter().all(|&n| n > 0), "{kind}: {per_step:?}"),
+        }
+        eprintln!("{kind}: allocations per step {:?}", &per_step[..10]);
+    }
+}

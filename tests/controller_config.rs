@@ -62,6 +62,10 @@ kind = "active-set"
 
 [shortcut]
 enabled = true
+
+[fallback]
+policy = "psfl"
+bound_tolerance = 1e-6
 "#;
 
 #[test]
@@ -168,4 +172,40 @@ fn osqp_without_the_feature_is_a_clear_error() {
     let e = error_of(("kind = \"active-set\"", "kind = \"osqp\""));
     assert_eq!(path_of(&e), "solver");
     assert!(e.to_string().contains("feature"), "{e}");
+}
+
+#[test]
+fn a_desired_rotation_that_is_not_a_rotation_is_refused() {
+    use aphri::control::ControlError;
+    use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
+    let m = model();
+    let mut controller = Controller::new(
+        RigidBodyDynamics::new(m.clone()),
+        &ControllerConfig::default(),
+    )
+    .unwrap();
+    let mut q = aphri::model::Configuration::home(&m);
+    q.p_b = Vector3::new(0.0, 0.0, 1.5);
+    let state = aphri::model::State {
+        q,
+        nu: nalgebra::DVector::zeros(m.nv()),
+    };
+    let good = aphri::control::TrajectorySample::at_rest(Vector3::zeros(), Rotation3::identity());
+    for bad in [
+        Matrix3::identity() * 1.01,
+        Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0)),
+    ] {
+        let mut desired = good.clone();
+        desired.rotation = Rotation3::from_matrix_unchecked(bad);
+        match controller.step(&state, &Vector6::zeros(), &desired, 1e-3) {
+            Err(ControlError::NotARotation { what, .. }) => assert_eq!(what, "desired rotation"),
+            other => panic!("{:?}", other.map(|r| r.u.clone())),
+        }
+    }
+    // Rounding-sized errors pass, and the controller is still usable.
+    let mut desired = good.clone();
+    desired.rotation = Rotation3::from_matrix_unchecked(Matrix3::identity() * (1.0 + 1e-12));
+    controller
+        .step(&state, &Vector6::zeros(), &desired, 1e-3)
+        .unwrap();
 }

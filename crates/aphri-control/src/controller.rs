@@ -24,6 +24,11 @@ use crate::motion::outer_loop::{EeMeasurement, OuterLoop};
 use crate::motion::redundancy::{Redundancy, RedundancyReport};
 use crate::motion::weighting::{JointWeighting, WeightingContext};
 
+/// How far a desired rotation may be from orthonormal (a planner's
+/// rotations are exact to rounding; this leaves room for accumulated
+/// products).
+const ROTATION_TOL: f64 = 1e-6;
+
 /// Everything one step computed, for logging and plots.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepReport {
@@ -273,6 +278,15 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
         if !desired.is_finite() {
             return Err(ControlError::NotFinite {
                 what: "desired sample",
+            });
+        }
+        let error = crate::so3::orthonormality_error(&desired.rotation);
+        let det = desired.rotation.matrix().determinant();
+        if error > ROTATION_TOL || (det - 1.0).abs() > ROTATION_TOL {
+            return Err(ControlError::NotARotation {
+                what: "desired rotation",
+                error,
+                det,
             });
         }
         state.validate(self.dims.n_a)?;

@@ -116,6 +116,16 @@ pub enum ControlError {
         /// Which input.
         what: &'static str,
     },
+    /// A rotation handed to the step is not orthonormal with determinant +1.
+    #[error("{what} is not a rotation (|R'R - I| = {error:e}, det = {det})")]
+    NotARotation {
+        /// Which input.
+        what: &'static str,
+        /// Largest entry of `R'R - I`.
+        error: f64,
+        /// `det R`.
+        det: f64,
+    },
     /// The time step is not a positive finite number.
     #[error("time step {dt} must be positive and finite")]
     TimeStep {
