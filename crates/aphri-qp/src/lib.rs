@@ -25,6 +25,7 @@ mod replay;
 mod select;
 mod solution;
 mod solver;
+pub mod testing;
 
 pub use active_set::{ActiveSet, ActiveSetSettings};
 pub use clarabel::{Clarabel, ClarabelSettings};
