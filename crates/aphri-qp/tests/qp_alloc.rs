@@ -4,13 +4,15 @@
 //! installs a counting global allocator.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-mod alloc_counter;
 mod qp_common;
 
-use aphri::qp::{InputQp, InputSolver, Solution, Solver, SolverKind, SolverSettings};
+use aphri_qp::{InputQp, InputSolver, Solution, Solver, SolverKind, SolverSettings};
 use qp_common::*;
 
-use alloc_counter::allocations_in;
+use aphri_testkit::{CountingAllocator, allocations_in};
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 /// A sequence of related problems: P and f drift, bounds fixed; `m` rows.
 fn sequence(m: usize, fixed_p: bool) -> Vec<InputQp> {

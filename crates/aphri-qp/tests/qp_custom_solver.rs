@@ -8,7 +8,7 @@ mod qp_common;
 use qp_common::*;
 
 // ANCHOR: custom_solver
-use aphri::qp::{Active, InputQp, InputSolver, QpError, Solution, Solver, Status};
+use aphri_qp::{Active, InputQp, InputSolver, QpError, Solution, Solver, Status};
 
 /// Projected gradient descent on the box (rows are ignored): a deliberately
 /// simple example, not a recommendation.
@@ -106,12 +106,12 @@ fn a_custom_solver_plugs_in_and_agrees_with_active_set() {
     assert_eq!(solver.name(), "projected-gradient");
     assert_eq!(solver.kind(), None);
     let sol = solve(&mut solver, &qp);
-    let exact = solve_cold(aphri::qp::ActiveSet::default(), &qp);
+    let exact = solve_cold(aphri_qp::ActiveSet::default(), &qp);
     assert!(
         rel_dist(&sol.u, &exact.u) < 1e-6,
         "{} vs {}",
         sol.u,
         exact.u
     );
-    assert!(aphri::qp::kkt_residual(&qp, &sol).max() < 1e-6);
+    assert!(aphri_qp::kkt_residual(&qp, &sol).max() < 1e-6);
 }

@@ -6,7 +6,7 @@
 
 mod model_common;
 
-use aphri::model::{
+use aphri_model::{
     Configuration, Data, Dynamics, InputSolve, Model, RigidBodyDynamics, Terms, aba, bias, crba,
     ee_pose, forward_kinematics, input_map, jacobian, jacobian_and_bias, rnea,
 };
@@ -52,7 +52,7 @@ fn setup(seed: u64) -> (Model, Data, Configuration, DVector<f64>, Rng) {
 /// Right Jacobian of SO(3): `omega_body = J_r(phi) d/dt phi` for `R = R0 exp(phi)`.
 fn right_jacobian(phi: &Vector3<f64>) -> Matrix3<f64> {
     let t = phi.norm();
-    let k = aphri::model::spatial::skew(phi);
+    let k = aphri_model::spatial::skew(phi);
     if t < 1e-8 {
         return Matrix3::identity() - k * 0.5;
     }
@@ -131,7 +131,7 @@ proptest! {
         bias(&m, &mut d, &q, &(&nu * 2.0), &mut c2, &mut g2).unwrap();
         prop_assert!(close(&c2, &(&c * 4.0), 1e-11));
         // Gravity: the base force rows are the world-frame weight, whatever the attitude.
-        let w = m.total_mass() * aphri::model::GRAVITY;
+        let w = m.total_mass() * aphri_model::GRAVITY;
         prop_assert!((g[2] - w).abs() <= 1e-10 * w && g[0].abs() <= 1e-10 * w && g[1].abs() <= 1e-10 * w);
     }
 
@@ -166,7 +166,7 @@ proptest! {
         // nu = A(xi) d/dt xi, dA/dt at xi = 0 is -[omega]x / 2 in the rotation block.
         let mut a_dot = DMatrix::zeros(nv, nv);
         let w = Vector3::new(nu[3], nu[4], nu[5]);
-        a_dot.view_mut((3, 3), (3, 3)).copy_from(&(aphri::model::spatial::skew(&w) * -0.5));
+        a_dot.view_mut((3, 3), (3, 3)).copy_from(&(aphri_model::spatial::skew(&w) * -0.5));
         let mm = mass_of(&m, &mut d, &q);
         let cmat = c_chart - &mm * a_dot;
         let (mut c, mut g) = (DVector::zeros(nv), DVector::zeros(nv));
@@ -359,7 +359,7 @@ fn free_fall_is_world_frame_gravity() {
         let mut qdd = DVector::zeros(m.nv());
         aba(&m, &mut d, &q, &zero, &zero, &mut qdd).unwrap();
         let mut expected = DVector::zeros(m.nv());
-        expected[2] = -aphri::model::GRAVITY;
+        expected[2] = -aphri_model::GRAVITY;
         assert!((qdd - expected).norm() < 1e-9, "seed {seed}");
     }
 }
@@ -393,8 +393,8 @@ fn bundled_model_hovers_within_bounds() {
 /// in world-frame force rows, whatever the attitude.
 #[test]
 fn single_rigid_body_matches_newton_euler() {
-    use aphri::model::spatial::{Inertia, Transform};
-    use aphri::model::{ModelBuilder, Spin};
+    use aphri_model::spatial::{Inertia, Transform};
+    use aphri_model::{ModelBuilder, Spin};
     use nalgebra::{Rotation3, UnitQuaternion};
     let ic = Matrix3::new(0.03, 0.001, -0.002, 0.001, 0.04, 0.003, -0.002, 0.003, 0.05);
     let mass = 2.5;
@@ -439,7 +439,7 @@ fn single_rigid_body_matches_newton_euler() {
     let gyro = w.cross(&(ic * w));
     let c_expected = DVector::from_vec(vec![0.0, 0.0, 0.0, gyro.x, gyro.y, gyro.z]);
     assert!((&c - c_expected).norm() < 1e-12, "{c}");
-    let g_expected = DVector::from_vec(vec![0.0, 0.0, mass * aphri::model::GRAVITY, 0.0, 0.0, 0.0]);
+    let g_expected = DVector::from_vec(vec![0.0, 0.0, mass * aphri_model::GRAVITY, 0.0, 0.0, 0.0]);
     assert!((&g - g_expected).norm() < 1e-12, "{g}");
     // Loading through RigidBodyDynamics gives the same model as Model.
     let loaded = RigidBodyDynamics::from_manifest(model_common::bundled_manifest()).unwrap();

@@ -8,7 +8,7 @@
 
 mod qp_common;
 
-use aphri::qp::{
+use aphri_qp::{
     ActiveSet, Clarabel, InputQp, InputSolver, Psfl, Solution, Solver, SolverKind, SolverSettings,
     Status, kkt_residual,
 };

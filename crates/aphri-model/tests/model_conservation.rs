@@ -6,8 +6,8 @@
 
 mod model_common;
 
-use aphri::model::spatial::skew;
-use aphri::model::{Configuration, Data, Model, aba, bias, crba, kinetic_energy, momentum};
+use aphri_model::spatial::skew;
+use aphri_model::{Configuration, Data, Model, aba, bias, crba, kinetic_energy, momentum};
 use model_common::{Rng, bundled, random_model, random_state};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 

@@ -4,7 +4,7 @@
 
 mod qp_common;
 
-use aphri::qp::{
+use aphri_qp::{
     Active, ActiveSet, ActiveSetSettings, Clarabel, InputQp, InputSolver, Psfl, QpError, Solution,
     Solver, SolverKind, SolverSettings, Status, kkt_residual,
 };

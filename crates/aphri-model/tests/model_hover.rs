@@ -5,7 +5,7 @@
 
 mod model_common;
 
-use aphri::model::{Configuration, Data, Model, input_map, jacobian, rnea};
+use aphri_model::{Configuration, Data, Model, input_map, jacobian, rnea};
 use nalgebra::{DMatrix, DVector};
 
 /// Inputs holding the robot still at `q` against gravity and the EE wrench
@@ -51,7 +51,7 @@ fn hover_and_saturation_numbers() {
     let q = Configuration::home(&m);
     let n_p = m.n_p();
     let u = static_inputs(&m, &q, &DVector::zeros(6));
-    let weight = m.total_mass() * aphri::model::GRAVITY;
+    let weight = m.total_mass() * aphri_model::GRAVITY;
     let p = m.rotor_params();
     let fmax = p.thrust_max();
     eprintln!(

@@ -5,13 +5,13 @@
 use std::f64::consts::PI;
 use std::path::PathBuf;
 
-use aphri::model::spatial::{Inertia, Transform, axis_angle};
-use aphri::model::{Configuration, JointKind, JointSpec, Model, ModelBuilder, Spin};
+use aphri_model::spatial::{Inertia, Transform, axis_angle};
+use aphri_model::{Configuration, JointKind, JointSpec, Model, ModelBuilder, Spin};
 use nalgebra::{DVector, Matrix3, Rotation3, UnitQuaternion, Vector3};
 
-/// Path of the bundled manifest.
+/// Path of the bundled manifest (in the workspace root's `models/`).
 pub fn bundled_manifest() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/hexarotor_arm.toml")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/hexarotor_arm.toml")
 }
 
 /// The bundled 9-DoF model.

@@ -6,7 +6,7 @@ mod model_common;
 
 use std::path::Path;
 
-use aphri::model::{Manifest, Model, ModelError};
+use aphri_model::{Manifest, Model, ModelError};
 
 /// A small valid robot: base, six tilted rotors, a revolute and a
 /// prismatic joint, a massive fixed payload, an EE frame, a mesh with a

@@ -5,17 +5,19 @@
 //! energy, integrate in place).
 #![allow(clippy::unwrap_used, missing_docs)]
 
-mod alloc_counter;
 mod model_common;
 
 use std::sync::Arc;
 
-use alloc_counter::allocations_in;
-use aphri::model::{
+use aphri_model::{
     Data, Dynamics, RigidBodyDynamics, Terms, aba, bias, crba, ee_pose, forward_kinematics,
     input_map, jacobian, jacobian_and_bias, kinetic_energy, momentum, rnea,
 };
+use aphri_testkit::{CountingAllocator, allocations_in};
 use nalgebra::{DMatrix, DVector, Vector6};
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn dynamics_calls_do_not_allocate() {
