@@ -83,6 +83,100 @@ fn evaluates_each_line() {
     assert!((g[2] - 3.54 * 9.81).abs() < 1e-9);
 }
 
+/// The moving state's numbers, not only their shapes: the CLI evaluates
+/// `Dynamics::terms`; here each quantity is computed again by the library's
+/// separate algorithms (CRBA, the bias pass, the world-frame sweep for J and
+/// Jdot nu, which is a different route from the RNEA accelerations `terms`
+/// uses, the input map and the EE pose), from the state as written in the
+/// JSON line, and compared entry by entry.
+#[test]
+fn moving_state_values_match_the_library() {
+    use aphri::model::{
+        Configuration, Data, Model, bias, crba, ee_pose, input_map, jacobian_and_bias,
+    };
+    use nalgebra::{DMatrix, DVector, Quaternion, UnitQuaternion, Vector3, Vector6};
+
+    let out = inspect(&[MODEL], &format!("{MOVING}\n"));
+    assert!(out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+
+    let model =
+        Model::from_manifest(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(MODEL)).unwrap();
+    let state: Value = serde_json::from_str(MOVING).unwrap();
+    let list = |key: &str| -> Vec<f64> { serde_json::from_value(state[key].clone()).unwrap() };
+    let (p, quat, q_a) = (list("p_b"), list("quat_b"), list("q_a"));
+    let q = Configuration {
+        p_b: Vector3::new(p[0], p[1], p[2]),
+        // The line's order is (w, x, y, z).
+        quat_b: UnitQuaternion::from_quaternion(Quaternion::new(
+            quat[0], quat[1], quat[2], quat[3],
+        )),
+        q_a: DVector::from_vec(q_a),
+    };
+    let nu = DVector::from_vec([list("v_b"), list("omega_b"), list("dq_a")].concat());
+    assert_eq!(nu.len(), model.nv());
+
+    let nv = model.nv();
+    let mut data = Data::new(&model);
+    let mut mass = DMatrix::zeros(nv, nv);
+    crba(&model, &mut data, &q, &mut mass).unwrap();
+    let (mut c, mut g) = (DVector::zeros(nv), DVector::zeros(nv));
+    bias(&model, &mut data, &q, &nu, &mut c, &mut g).unwrap();
+    let mut jac = DMatrix::zeros(6, nv);
+    let mut jdot_nu = Vector6::zeros();
+    jacobian_and_bias(
+        &model,
+        &mut data,
+        &q,
+        &nu,
+        model.ee_frame(),
+        &mut jac,
+        &mut jdot_nu,
+    )
+    .unwrap();
+    let mut gmap = DMatrix::zeros(nv, model.dims().n_u());
+    input_map(&model, &q, &mut gmap).unwrap();
+    let pose = ee_pose(&model, &mut data, &q).unwrap();
+
+    // Entry-wise, relative to the size of the quantity: the two routes to
+    // Jdot nu differ by rounding only.
+    let close = |what: &str, got: &[f64], want: &[f64]| {
+        assert_eq!(got.len(), want.len(), "{what}");
+        let scale = 1.0 + want.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+        for (k, (a, b)) in got.iter().zip(want).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-9 * scale,
+                "{what}[{k}]: CLI {a}, library {b}"
+            );
+        }
+    };
+    let flat = |m: &DMatrix<f64>| -> Vec<f64> {
+        (0..m.nrows())
+            .flat_map(|r| m.row(r).iter().copied().collect::<Vec<_>>())
+            .collect()
+    };
+    let json_rows = |key: &Value, rows: usize, cols: usize| matrix(key, rows, cols).concat();
+    let json_list = |key: &Value| -> Vec<f64> { serde_json::from_value(key.clone()).unwrap() };
+    close("M", &json_rows(&v["M"], nv, nv), &flat(&mass));
+    close("c", &json_list(&v["c"]), c.as_slice());
+    close("g", &json_list(&v["g"]), g.as_slice());
+    close("J", &json_rows(&v["J"], 6, nv), &flat(&jac));
+    close("Jdot_nu", &json_list(&v["Jdot_nu"]), jdot_nu.as_slice());
+    close(
+        "G",
+        &json_rows(&v["G"], nv, model.dims().n_u()),
+        &flat(&gmap),
+    );
+    close("ee.p", &json_list(&v["ee"]["p"]), pose.trans.as_slice());
+    let rot = DMatrix::from_fn(3, 3, |i, j| pose.rot[(i, j)]);
+    close("ee.R", &json_rows(&v["ee"]["R"], 3, 3), &flat(&rot));
+    // The state moves: the velocity terms are not trivially zero.
+    assert!(
+        c.amax() > 1e-3 && jdot_nu.amax() > 1e-3,
+        "c {c}, Jdot nu {jdot_nu}"
+    );
+}
+
 #[test]
 fn bad_lines_are_reported_and_skipped() {
     let input = format!(

@@ -6,6 +6,7 @@
 
 mod model_common;
 
+use aphri_model::Spin;
 use aphri_model::{
     Configuration, Data, Dynamics, InputSolve, Model, RigidBodyDynamics, Terms, aba, bias, crba,
     ee_pose, forward_kinematics, input_map, jacobian, jacobian_and_bias, rnea,
@@ -227,6 +228,14 @@ proptest! {
     /// the world frame (from FK of the rotor frame), the torque rows the
     /// body-frame moment about the base origin plus the drag reaction; the
     /// joint block is the identity. J^T w_h does the work w_h . (J nu).
+    ///
+    /// The drag reaction is derived from the spin, not from the model's
+    /// formula: a propeller turning counter-clockwise seen from the tip of
+    /// its thrust axis carries a blade lying along the rotor frame's x axis
+    /// toward its y axis, so its angular velocity is along `x_i x y_i`
+    /// (clockwise: `y_i x x_i`). Air drag resists the spin; the motor,
+    /// driving the propeller against it, is pushed the other way, so the
+    /// torque on the body is `c_d f` opposite to the angular velocity.
     #[test]
     fn input_map_follows_rotor_frames(seed in any::<u64>()) {
         let (m, mut d, q, nu, mut rng) = setup(seed);
@@ -241,7 +250,13 @@ proptest! {
             let z_w: Vector3<f64> = world.rot.column(2).into();
             let arm_b = base.rot.transpose() * (world.trans - base.trans);
             let z_b = base.rot.transpose() * z_w;
-            let torque = arm_b.cross(&z_b) - z_b * (r.spin.sign() * cd);
+            let x_b: Vector3<f64> = base.rot.transpose() * world.rot.column(0);
+            let y_b: Vector3<f64> = base.rot.transpose() * world.rot.column(1);
+            let spin_direction = match r.spin {
+                Spin::Ccw => x_b.cross(&y_b),
+                Spin::Cw => y_b.cross(&x_b),
+            };
+            let torque = arm_b.cross(&z_b) - spin_direction * cd;
             for k in 0..3 {
                 prop_assert!((g[(k, i)] - z_w[k]).abs() < 1e-12);
                 prop_assert!((g[(3 + k, i)] - torque[k]).abs() < 1e-12);
@@ -393,8 +408,8 @@ fn bundled_model_hovers_within_bounds() {
 /// in world-frame force rows, whatever the attitude.
 #[test]
 fn single_rigid_body_matches_newton_euler() {
+    use aphri_model::ModelBuilder;
     use aphri_model::spatial::{Inertia, Transform};
-    use aphri_model::{ModelBuilder, Spin};
     use nalgebra::{Rotation3, UnitQuaternion};
     let ic = Matrix3::new(0.03, 0.001, -0.002, 0.001, 0.04, 0.003, -0.002, 0.003, 0.05);
     let mass = 2.5;
@@ -449,4 +464,89 @@ fn single_rigid_body_matches_newton_euler() {
     let mut t = Terms::new(dynamics.dims());
     dynamics.terms(&q, &nu, &mut t).unwrap();
     assert_eq!(t.input_map.shape(), (6, 6));
+}
+
+/// A vehicle whose propellers all turn counter-clockwise seen from above is
+/// yawed clockwise. Six rotors on a ring, each tilted about its radial arm by
+/// +-0.4 rad in turn (upright rotors of one spin direction would make the
+/// allocation rank deficient): at equal thrusts `f` the arms' yaw moments
+/// `-+r f sin(0.4)` cancel in pairs, and each drag reaction, `c_d f` against
+/// the spin axis, contributes `-c_d f cos(0.4)` about the base z axis.
+/// Reversing every spin reverses the yaw.
+#[test]
+fn propellers_turning_one_way_yaw_the_body_the_other_way() {
+    use aphri_model::ModelBuilder;
+    use aphri_model::spatial::{Inertia, Transform};
+    use nalgebra::Rotation3;
+    let tilt: f64 = 0.4;
+    let yaw_of = |spin: Spin| {
+        let mut b = ModelBuilder::new(
+            "ring",
+            "base",
+            Inertia::from_com(1.0, Vector3::zeros(), Matrix3::identity() * 0.01),
+        );
+        for i in 0..6 {
+            let psi = i as f64 * std::f64::consts::FRAC_PI_3;
+            let t = if i % 2 == 0 { tilt } else { -tilt };
+            let rot = Rotation3::from_euler_angles(t, 0.0, psi).into_inner();
+            let at = Vector3::new(0.25 * psi.cos(), 0.25 * psi.sin(), 0.0);
+            let name = format!("r{i}");
+            b.add_frame(&name, 0, Transform::new(rot, at)).unwrap();
+            b.add_rotor(&name, spin).unwrap();
+        }
+        b.end_effector("base");
+        let m = b.build().unwrap();
+        let cd = m.rotor_params().drag_to_thrust;
+        assert!(cd > 0.0);
+        let thrust = DVector::from_element(6, 2.0);
+        let wrench = m.allocation() * &thrust;
+        assert!((wrench[2] - 12.0 * tilt.cos()).abs() < 1e-12, "{wrench}");
+        (wrench[5], 12.0 * cd * tilt.cos())
+    };
+    let (ccw, magnitude) = yaw_of(Spin::Ccw);
+    assert!(
+        (ccw + magnitude).abs() < 1e-12,
+        "yaw {ccw}, expected {}",
+        -magnitude
+    );
+    let (cw, _) = yaw_of(Spin::Cw);
+    assert!(
+        (cw - magnitude).abs() < 1e-12,
+        "yaw {cw}, expected {magnitude}"
+    );
+}
+
+/// The bundled model's drag reactions follow the spins written in its
+/// manifest (read here as text, not through the loader): `"ccw"` about
+/// `+z_i` seen from the tip, so the torque along `z_i` is `-c_d` per newton
+/// of thrust, and `"cw"` gives `+c_d`.
+#[test]
+fn bundled_drag_reactions_follow_the_manifest_spins() {
+    let text = std::fs::read_to_string(model_common::bundled_manifest()).unwrap();
+    let manifest: toml::Value = toml::from_str(&text).unwrap();
+    let rotors = &manifest["rotors"];
+    let cd = rotors["drag_to_thrust"].as_float().unwrap();
+    let spins: Vec<&str> = rotors["spin"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let m = model_common::bundled();
+    assert_eq!(spins.len(), m.n_p());
+    let g = m.allocation();
+    for (i, r) in m.rotors().iter().enumerate() {
+        let torque = Vector3::new(g[(3, i)], g[(4, i)], g[(5, i)]);
+        let along_axis = torque.dot(&r.axis);
+        let expected = match spins[i] {
+            "ccw" => -cd,
+            "cw" => cd,
+            other => panic!("spin {other}"),
+        };
+        assert!(
+            (along_axis - expected).abs() < 1e-12,
+            "rotor {i} ({}): torque along its axis {along_axis}, expected {expected}",
+            spins[i]
+        );
+    }
 }

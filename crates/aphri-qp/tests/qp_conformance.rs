@@ -45,20 +45,10 @@ fn conform(solver: &mut Solver, qp: &InputQp, reference: &Solution, log_cond: f6
         Some(SolverKind::ActiveSet) | Some(SolverKind::Clarabel) => {
             assert_kkt(&name, qp, &sol, KKT_TOL);
             // Equal to 1e-9, or else the difference is Clarabel's own
-            // inaccuracy: a higher objective (the active-set answer is the
-            // better one), or a lower one by no more than its infeasibility
-            // allows: by convexity obj(u) >= obj* - sum |y*_i| viol_i(u).
-            let d = rel_diff(sol.objective, reference.objective);
-            let slack = dual_weighted_violation(qp, &sol, reference);
-            assert!(
-                d <= OBJ_TOL
-                    || sol.objective > reference.objective
-                    || reference.objective - sol.objective
-                        <= OBJ_TOL * (1.0 + reference.objective.abs()) + slack,
-                "{name}: objective {} vs active-set {} ({d:e}, slack {slack:e})",
-                sol.objective,
-                reference.objective
-            );
+            // inaccuracy, bounded on both sides by its KKT residuals: higher
+            // by no more than its complementarity and stationarity gaps allow,
+            // lower by no more than its infeasibility allows.
+            assert_objective_agrees(&name, qp, &sol, reference, OBJ_TOL);
         }
         #[cfg(feature = "osqp")]
         Some(SolverKind::Osqp) => {
@@ -70,20 +60,10 @@ fn conform(solver: &mut Solver, qp: &InputQp, reference: &Solution, log_cond: f6
             // must hold to its tolerance.
             if sol.status == Status::Optimal || (log_cond <= 4.0 && qp.m() == 0) {
                 assert_kkt(&name, qp, &sol, OSQP_KKT_TOL);
-                // As for Clarabel: a lower objective only by what the
-                // infeasibility within OSQP's tolerance allows (with a large
-                // multiplier, a violation of 1e-5 is worth 1e-2 here).
-                let d = rel_diff(sol.objective, reference.objective);
-                let slack = dual_weighted_violation(qp, &sol, reference);
-                assert!(
-                    d <= 1e-4
-                        || sol.objective > reference.objective
-                        || reference.objective - sol.objective
-                            <= 1e-4 * (1.0 + reference.objective.abs()) + slack,
-                    "osqp: objective {} vs {} (slack {slack:e})",
-                    sol.objective,
-                    reference.objective
-                );
+                // As for Clarabel: lower only by what the infeasibility within
+                // OSQP's tolerance allows (with a large multiplier, a violation
+                // of 1e-5 is worth 1e-2 here), higher only by what its gaps allow.
+                assert_objective_agrees(&name, qp, &sol, reference, 1e-4);
             }
         }
         Some(SolverKind::Psfl) => {
@@ -106,6 +86,64 @@ fn conform(solver: &mut Solver, qp: &InputQp, reference: &Solution, log_cond: f6
         }
         _ => unreachable!(),
     }
+}
+
+/// `sol`'s objective against the optimum `reference`, on both sides.
+///
+/// Lower: by convexity, `obj(u) >= obj* - sum |y*_i| viol_i(u)` with the
+/// optimal multipliers `y*`. Higher: with `r = P u + f + y_box + A'y_rows`
+/// (`sol`'s stationarity residual), `obj(u) - obj* <= (P u + f)'(u - u*)
+/// = r'(u - u*) - y'(g(u) - g(u*))`, and each `-y_j (g_j(u) - g_j(u*))` is at
+/// most `y_j (bound_j - g_j(u))` for the bound its sign points to, since
+/// `u*` satisfies it.
+fn assert_objective_agrees(
+    name: &str,
+    qp: &InputQp,
+    sol: &Solution,
+    reference: &Solution,
+    tol: f64,
+) {
+    let d = rel_diff(sol.objective, reference.objective);
+    let allowed = tol * (1.0 + reference.objective.abs());
+    let below = dual_weighted_violation(qp, sol, reference);
+    let above = excess_bound(qp, sol, reference);
+    assert!(
+        d <= tol
+            || (sol.objective < reference.objective
+                && reference.objective - sol.objective <= allowed + below)
+            || (sol.objective > reference.objective
+                && sol.objective - reference.objective <= allowed + above),
+        "{name}: objective {} vs active-set {} ({d:e}; may be lower by {below:e}, higher by {above:e})",
+        sol.objective,
+        reference.objective
+    );
+}
+
+/// Upper bound on `obj(sol.u) - obj(reference.u)` from `sol`'s KKT
+/// residuals (see [`assert_objective_agrees`]).
+fn excess_bound(qp: &InputQp, sol: &Solution, reference: &Solution) -> f64 {
+    let a = qp.a();
+    let m = qp.m();
+    let y_rows = sol.y_rows.rows(0, m);
+    let r = qp.p() * &sol.u + qp.f() + &sol.y_box + a.transpose() * y_rows;
+    let mut bound = r.dot(&(&sol.u - &reference.u)).max(0.0);
+    let side = |y: f64, x: f64, lo: f64, hi: f64| {
+        if y > 0.0 {
+            y * (hi - x)
+        } else if y < 0.0 {
+            y * (lo - x)
+        } else {
+            0.0
+        }
+    };
+    for j in 0..qp.n() {
+        bound += side(sol.y_box[j], sol.u[j], qp.lower()[j], qp.upper()[j]).max(0.0);
+    }
+    let au = a * &sol.u;
+    for i in 0..m {
+        bound += side(sol.y_rows[i], au[i], qp.lower_a()[i], qp.upper_a()[i]).max(0.0);
+    }
+    bound
 }
 
 /// `sum |y_ref| * violation(sol)` over bounds and rows.
@@ -316,10 +354,21 @@ proptest! {
             prop_assert!(kkt_residual(&second, &sol).max() <= KKT_TOL);
         }
         // Clarabel is stateless across solves; the same comparison holds.
+        let cap = first.row_capacity().max(second.row_capacity());
         let mut cl = Clarabel::default();
-        cl.setup(shape.n, second.row_capacity()).unwrap();
-        let _ = solve(&mut cl, &first);
-        let _ = solve(&mut cl, &second);
+        cl.setup(shape.n, cap).unwrap();
+        let mut warm_cl = Solution::new(shape.n, cap);
+        cl.solve(&first, &mut warm_cl).unwrap();
+        cl.solve(&second, &mut warm_cl).unwrap();
+        let mut cold_cl = Solution::new(shape.n, cap);
+        let mut fresh = Clarabel::default();
+        fresh.setup(shape.n, cap).unwrap();
+        fresh.solve(&second, &mut cold_cl).unwrap();
+        prop_assert_eq!(warm_cl.status, cold_cl.status, "clarabel after {:?}", first_status);
+        if cold_cl.status == Status::Optimal {
+            prop_assert!(rel_dist(&warm_cl.u, &cold_cl.u) <= 1e-8, "clarabel warm {} cold {}", warm_cl.u, cold_cl.u);
+            prop_assert!(rel_diff(warm_cl.objective, cold_cl.objective) <= 1e-10);
+        }
     }
 }
 

@@ -319,6 +319,12 @@ fn indefinite_or_overflowing_p_is_a_numerical_failure_not_a_nan() {
     ] {
         assert_eq!(sol.status, Status::NumericalFailure);
     }
+    // Entries near f64::MAX: products and sums overflow unless the solver
+    // is careful. The answer is known in closed form: P is diagonal, so the
+    // minimizer is -f_j / P_jj = (-1, 1), on the box's corner (and the
+    // gradient P u + f vanishes there, so every multiplier is zero). A
+    // solver may give up (NumericalFailure), but what it returns as an
+    // answer must be that one, never a NaN or another point.
     let huge = dmatrix![1e308, 0.0; 0.0, 1e308];
     let qp = boxed(
         huge,
@@ -326,14 +332,24 @@ fn indefinite_or_overflowing_p_is_a_numerical_failure_not_a_nan() {
         dvector![-1.0, -1.0],
         dvector![1.0, 1.0],
     );
+    let exact = dvector![-1.0, 1.0];
     for sol in [
         solve_cold(ActiveSet::default(), &qp),
         solve_cold(Psfl::default(), &qp),
     ] {
-        assert!(
-            sol.status == Status::NumericalFailure || sol.u.iter().all(|v| v.is_finite()),
-            "{sol:?}"
-        );
+        match sol.status {
+            Status::NumericalFailure => {}
+            Status::Optimal | Status::Clipped => {
+                assert!(rel_dist(&sol.u, &exact) <= 1e-12, "{sol:?}");
+                if sol.status == Status::Optimal {
+                    assert!(
+                        sol.y_box.iter().all(|y| y.abs() <= 1e-12 * 1e308),
+                        "{sol:?}"
+                    );
+                }
+            }
+            other => panic!("status {other:?}: {sol:?}"),
+        }
     }
 }
 
