@@ -1,12 +1,14 @@
 //! Dynamics benches on the bundled 9-DoF model (`models/hexarotor_arm.toml`):
-//! FK of every body and frame, J + Jdot nu of the EE, CRBA, c + g, ABA.
+//! FK of every body and frame, the EE Jacobian (the route `Dynamics::terms`
+//! takes, and the separate J + Jdot nu sweep), CRBA, c + g, ABA, and all of
+//! `terms`.
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use std::hint::black_box;
 
 use aphri::model::{
     Configuration, Data, Dynamics, Model, RigidBodyDynamics, Terms, aba, bias, crba,
-    forward_kinematics, jacobian_and_bias,
+    forward_kinematics, jacobian, jacobian_and_bias,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
@@ -31,12 +33,29 @@ fn bench_fk(c: &mut Criterion) {
     });
 }
 
+/// The EE Jacobian as `RigidBodyDynamics::terms` computes it: `jacobian`
+/// runs the same placements pass and `jacobian_from_placements` (world joint
+/// axes, then the columns). `terms` takes `Jdot nu` from the accelerations of
+/// the RNEA pass it already makes for `c` (a few products more), so that part
+/// is timed inside `bias` and `terms`, not here.
 fn bench_jacobian(c: &mut Criterion) {
+    let (model, mut data, q, _) = setup();
+    let mut jac = DMatrix::zeros(6, model.nv());
+    let ee = model.ee_frame();
+    c.bench_function("jacobian", |b| {
+        b.iter(|| jacobian(&model, &mut data, black_box(&q), ee, &mut jac).unwrap())
+    });
+}
+
+/// `jacobian_and_bias`: J and the classical `Jdot nu` in one world-frame
+/// sweep, the route independent of `terms` (the tests check one against the
+/// other); not on the controller's path.
+fn bench_jacobian_and_bias(c: &mut Criterion) {
     let (model, mut data, q, nu) = setup();
     let mut jac = DMatrix::zeros(6, model.nv());
     let mut jdn = Vector6::zeros();
     let ee = model.ee_frame();
-    c.bench_function("jacobian", |b| {
+    c.bench_function("jacobian_and_bias", |b| {
         b.iter(|| {
             jacobian_and_bias(
                 &model,
@@ -116,6 +135,7 @@ criterion_group!(
     benches,
     bench_fk,
     bench_jacobian,
+    bench_jacobian_and_bias,
     bench_crba,
     bench_bias,
     bench_aba,
