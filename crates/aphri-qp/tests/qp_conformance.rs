@@ -214,7 +214,7 @@ fn sized_shape_strategy(
 /// "Inner loop", "Known rare failures"), and a random seed would turn those
 /// into a CI run that fails a few times in a hundred. Soak runs set
 /// `PROPTEST_RNG_SEED` (any number) and `PROPTEST_CASES`; what they find
-/// becomes a named test, as the two at the end of this file.
+/// becomes a named test, as those at the end of this file.
 fn config() -> ProptestConfig {
     let seeded = std::env::var("PROPTEST_RNG_SEED").is_ok();
     ProptestConfig {
@@ -421,4 +421,219 @@ fn clarabel_converges_when_p_is_nearly_singular() {
             conform(&mut s, &qp, &reference, shape.log_cond);
         }
     }
+}
+
+// The open cases of the book's "Known rare failures" (soak runs of 13 Dec
+// 2026). The soak output kept only the seed and a summary (size, condition
+// number, symptom), so each shape below was recovered by regenerating the
+// seed over the strategy's discrete options and a grid of condition numbers
+// and keeping a shape that shows the recorded symptom: the same seed and
+// size, and the same failure, but the condition number may differ from the
+// soak's draw in its last digits. Each test asserts the right answer; those
+// that still fail are ignored with the reason, and
+// `open_rare_failures_are_at_least_honest` checks what the solvers do say.
+
+/// Seed 13337838428490407655: n = 8, m = 5, six inputs fixed; two equality
+/// rows nearly parallel over the two free inputs meet only through a sliver.
+fn barely_feasible_parallel_rows() -> InputQp {
+    let shape = Shape {
+        n: 8,
+        m: 5,
+        log_cond: 2.5,
+        inside: false,
+        fixed: 0.5,
+        infinite: 0.5,
+        equal_rows: 0.3,
+        infeasible: false,
+    };
+    random_qp(&mut Rng(13337838428490407655), shape)
+}
+
+/// Seed 5023181963757011550 (n = 15) and 4906928302591846867 (n = 23):
+/// infeasible rows on which the active set cycles.
+fn cycling_infeasible_problems() -> [InputQp; 2] {
+    let n15 = Shape {
+        n: 15,
+        m: 2,
+        log_cond: 4.4,
+        inside: true,
+        fixed: 0.0,
+        infinite: 0.0,
+        equal_rows: 0.0,
+        infeasible: true,
+    };
+    let n23 = Shape {
+        n: 23,
+        m: 1,
+        log_cond: 6.2,
+        inside: false,
+        fixed: 0.0,
+        infinite: 0.0,
+        equal_rows: 0.3,
+        infeasible: true,
+    };
+    [
+        random_qp(&mut Rng(5023181963757011550), n15),
+        random_qp(&mut Rng(4906928302591846867), n23),
+    ]
+}
+
+/// Seed 11186982026035086217 (n = 9, box only, condition number 3.6e7:
+/// numerical failure) and 15608520319267769174 (n = 6, box only, 2.6e6:
+/// iteration limit).
+fn clarabel_nearly_singular_problems() -> [InputQp; 2] {
+    let n9 = Shape {
+        n: 9,
+        m: 0,
+        log_cond: 7.552216666666666,
+        inside: false,
+        fixed: 0.0,
+        infinite: 0.5,
+        equal_rows: 0.0,
+        infeasible: false,
+    };
+    let n6 = Shape {
+        n: 6,
+        m: 0,
+        log_cond: 6.4065,
+        inside: false,
+        fixed: 0.2,
+        infinite: 0.5,
+        equal_rows: 0.0,
+        infeasible: false,
+    };
+    [
+        random_qp(&mut Rng(11186982026035086217), n9),
+        random_qp(&mut Rng(15608520319267769174), n6),
+    ]
+}
+
+/// Seed 9536513804417833249: n = 12, barely infeasible rows.
+fn osqp_barely_infeasible_problem() -> InputQp {
+    let shape = Shape {
+        n: 12,
+        m: 2,
+        log_cond: 1.7,
+        inside: false,
+        fixed: 0.0,
+        infinite: 0.5,
+        equal_rows: 0.3,
+        infeasible: true,
+    };
+    random_qp(&mut Rng(9536513804417833249), shape)
+}
+
+#[test]
+#[ignore = "seed 13337838428490407655: the default dependency_tol (1e-10) counts two nearly parallel equality rows as dependent and the feasible problem is reported Infeasible"]
+fn active_set_solves_barely_feasible_parallel_rows() {
+    let qp = barely_feasible_parallel_rows();
+    let sol = solve_cold(ActiveSet::default(), &qp);
+    assert_kkt("active-set", &qp, &sol, KKT_TOL);
+}
+
+/// The same problem is feasible (Clarabel solves it), and with a tighter
+/// `dependency_tol` the active set finds Clarabel's optimum.
+#[test]
+fn barely_feasible_parallel_rows_are_solved_with_a_tighter_dependency_tol() {
+    let qp = barely_feasible_parallel_rows();
+    let fixed = (0..qp.n())
+        .filter(|&j| qp.lower()[j] == qp.upper()[j])
+        .count();
+    assert_eq!(fixed, 6, "the recorded case fixes six of the eight inputs");
+    let clarabel = solve_cold(Clarabel::default(), &qp);
+    assert_kkt("clarabel", &qp, &clarabel, KKT_TOL);
+    let settings = aphri_qp::ActiveSetSettings {
+        dependency_tol: 1e-12,
+        ..Default::default()
+    };
+    let tight = solve_cold(ActiveSet::new(settings), &qp);
+    assert_kkt("active-set, dependency_tol 1e-12", &qp, &tight, KKT_TOL);
+    assert!(
+        rel_diff(tight.objective, clarabel.objective) <= 1e-6,
+        "{} vs clarabel {}",
+        tight.objective,
+        clarabel.objective
+    );
+}
+
+#[test]
+#[ignore = "seeds 5023181963757011550 (n = 15) and 4906928302591846867 (n = 23): the active set cycles on infeasible rows and ends at the iteration cap instead of Infeasible"]
+fn active_set_reports_cycling_cases_infeasible() {
+    for qp in cycling_infeasible_problems() {
+        let sol = solve_cold(ActiveSet::default(), &qp);
+        assert_eq!(sol.status, Status::Infeasible, "n {}", qp.n());
+    }
+}
+
+/// Clarabel reports both cycling problems infeasible: the rows are.
+#[test]
+fn cycling_cases_are_infeasible() {
+    for qp in cycling_infeasible_problems() {
+        let sol = solve_cold(Clarabel::default(), &qp);
+        assert_eq!(sol.status, Status::Infeasible, "n {}", qp.n());
+    }
+}
+
+#[test]
+#[ignore = "seeds 11186982026035086217 (n = 9, cond 3.6e7: NumericalFailure) and 15608520319267769174 (n = 6, cond 2.6e6: IterationLimit): Clarabel with a nearly singular P"]
+fn clarabel_solves_nearly_singular_box_problems() {
+    for qp in clarabel_nearly_singular_problems() {
+        let sol = solve_cold(Clarabel::default(), &qp);
+        assert_kkt("clarabel", &qp, &sol, KKT_TOL);
+    }
+}
+
+#[cfg(feature = "osqp")]
+#[test]
+#[ignore = "seed 9536513804417833249 (n = 12): OSQP's asymptotic infeasibility detection runs out of iterations on barely infeasible rows"]
+fn osqp_reports_barely_infeasible_rows() {
+    let qp = osqp_barely_infeasible_problem();
+    let sol = solve_cold(aphri_qp::Osqp::default(), &qp);
+    assert_eq!(sol.status, Status::Infeasible);
+}
+
+/// Where the open cases fail, the statuses still do not lie about an
+/// answer: nothing is called optimal that is not, the nearly singular box
+/// problems are solved by the active set, and the infeasible ones are
+/// infeasible for the other solvers.
+#[test]
+fn open_rare_failures_are_at_least_honest() {
+    let mut problems = vec![
+        barely_feasible_parallel_rows(),
+        osqp_barely_infeasible_problem(),
+    ];
+    problems.extend(cycling_infeasible_problems());
+    problems.extend(clarabel_nearly_singular_problems());
+    for qp in &problems {
+        for mut s in all_solvers(qp) {
+            let sol = solve(&mut s, qp);
+            if sol.status == Status::Optimal {
+                let tol = if s.kind() == Some(SolverKind::Osqp) {
+                    1e-5
+                } else {
+                    KKT_TOL
+                };
+                let judged = if sol.rows_ignored {
+                    let mut q = qp.clone();
+                    q.clear_rows();
+                    q
+                } else {
+                    qp.clone()
+                };
+                assert_kkt(s.name(), &judged, &sol, tol);
+            }
+        }
+    }
+    for qp in clarabel_nearly_singular_problems() {
+        assert_kkt(
+            "active-set",
+            &qp,
+            &solve_cold(ActiveSet::default(), &qp),
+            KKT_TOL,
+        );
+    }
+    assert_eq!(
+        solve_cold(Clarabel::default(), &osqp_barely_infeasible_problem()).status,
+        Status::Infeasible
+    );
 }
