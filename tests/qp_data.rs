@@ -17,9 +17,13 @@
 //!   +-5 N laterally and [30, 50] N vertically.
 //!
 //! `APHRI_REGENERATE_QP_DATA=1 cargo test --release --test qp_data` rewrites
-//! the files; otherwise the tests check their shape and that they are
-//! realistic (a recorded run depends on every floating-point detail of the
-//! stack, so exact equality with a fresh run is not asserted).
+//! the files; otherwise the tests check their shape, that they are
+//! realistic, and that they are still what the current controller records:
+//! a fresh recording in memory must match every entry to 1e-9 relative to
+//! the size of its quantity (a recorded run depends on every floating-point
+//! detail of the stack, so bit equality is not asserted: a test-profile
+//! run differs from the files by up to 5e-12 of a quantity's size, while a
+//! change of the controller, the model or the plant moves them far more).
 #![allow(clippy::unwrap_used, missing_docs)]
 
 mod controller_common;
@@ -230,4 +234,88 @@ fn osqp_runs_are_reproducible() {
         out
     };
     assert_eq!(run(), run());
+}
+
+/// Where two recordings first differ: the entry and the two values.
+fn first_difference(shipped: &InputQp, fresh: &InputQp, tol: f64) -> Option<String> {
+    if (shipped.n(), shipped.m()) != (fresh.n(), fresh.m()) {
+        return Some(format!(
+            "size: shipped n {} m {}, fresh n {} m {}",
+            shipped.n(),
+            shipped.m(),
+            fresh.n(),
+            fresh.m()
+        ));
+    }
+    let a_shipped: Vec<f64> = shipped.a().iter().copied().collect();
+    let a_fresh: Vec<f64> = fresh.a().iter().copied().collect();
+    let fields: [(&str, &[f64], &[f64]); 7] = [
+        ("P", shipped.p().as_slice(), fresh.p().as_slice()),
+        ("f", shipped.f().as_slice(), fresh.f().as_slice()),
+        (
+            "lower",
+            shipped.lower().as_slice(),
+            fresh.lower().as_slice(),
+        ),
+        (
+            "upper",
+            shipped.upper().as_slice(),
+            fresh.upper().as_slice(),
+        ),
+        ("A (column-major)", &a_shipped, &a_fresh),
+        ("lower_A", shipped.lower_a(), fresh.lower_a()),
+        ("upper_A", shipped.upper_a(), fresh.upper_a()),
+    ];
+    for (what, x, y) in fields {
+        // Relative to the size of the quantity, so that small entries of a
+        // large matrix are held to the matrix's scale.
+        let scale = 1.0
+            + x.iter()
+                .filter(|v| v.is_finite())
+                .fold(0.0_f64, |m, v| m.max(v.abs()));
+        for (k, (a, b)) in x.iter().zip(y).enumerate() {
+            let same = if a.is_finite() || b.is_finite() {
+                (a - b).abs() <= tol * scale
+            } else {
+                a == b
+            };
+            if !same {
+                return Some(format!(
+                    "{what}[{k}]: shipped {a}, fresh {b} (difference {:e} of a scale {scale:e})",
+                    (a - b).abs()
+                ));
+            }
+        }
+    }
+    None
+}
+
+/// The shipped files are what the current controller records: the closed
+/// loop is run again in memory and every QP compared with the file.
+#[test]
+fn shipped_sequences_match_a_fresh_recording() {
+    let seqs = shipped();
+    let (pf, f_only, rows6) = record();
+    for ((name, k), fresh) in files().into_iter().zip([&pf, &f_only, &rows6]) {
+        let shipped = &seqs[k];
+        assert_eq!(
+            shipped.len(),
+            fresh.len(),
+            "{name}: {} QPs shipped, {} recorded",
+            shipped.len(),
+            fresh.len()
+        );
+        for (i, (a, b)) in shipped.iter().zip(fresh.iter()).enumerate() {
+            if let Some(diff) = first_difference(a, b, 1e-9) {
+                panic!(
+                    "benches/data/{name} no longer matches what the controller records \
+                     (QP {i}, {diff}). If the change of the controller, model or plant \
+                     is intended, regenerate the data with \
+                     `APHRI_REGENERATE_QP_DATA=1 cargo test --release --features osqp --test qp_data`, \
+                     commit benches/data/*.jsonl, and re-run the solver benches \
+                     (book: Benchmarks), whose numbers were taken on the old data."
+                );
+            }
+        }
+    }
 }
