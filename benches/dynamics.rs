@@ -6,9 +6,10 @@
 
 use std::hint::black_box;
 
+use aphri::model::oracles::jacobian_and_bias;
 use aphri::model::{
     Configuration, Data, Dynamics, Model, RigidBodyDynamics, Terms, aba, bias, crba,
-    forward_kinematics, jacobian, jacobian_and_bias,
+    forward_kinematics, jacobian,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};

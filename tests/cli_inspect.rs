@@ -91,9 +91,8 @@ fn evaluates_each_line() {
 /// JSON line, and compared entry by entry.
 #[test]
 fn moving_state_values_match_the_library() {
-    use aphri::model::{
-        Configuration, Data, Model, bias, crba, ee_pose, input_map, jacobian_and_bias,
-    };
+    use aphri::model::oracles::jacobian_and_bias;
+    use aphri::model::{Configuration, Data, Model, bias, crba, ee_pose, input_map};
     use nalgebra::{DMatrix, DVector, Quaternion, UnitQuaternion, Vector3, Vector6};
 
     let out = inspect(&[MODEL], &format!("{MOVING}\n"));

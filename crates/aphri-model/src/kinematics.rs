@@ -346,6 +346,7 @@ pub(crate) fn jacobian_and_bias_from_placements(
 /// `J(q)` and the classical bias `Jdot(q, nu) nu` of eq. (2) for `frame`
 /// (linear part: acceleration of the frame origin at `qdd = 0`, i.e. spatial
 /// acceleration plus `omega x v`), world frame. Returns the frame twist `J nu`.
+#[cfg_attr(not(feature = "oracles"), allow(dead_code))]
 pub fn jacobian_and_bias(
     model: &Model,
     data: &mut Data,

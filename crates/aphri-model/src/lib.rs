@@ -36,9 +36,15 @@ pub use crba::crba;
 pub use data::Data;
 pub use dynamics::{Dims, Dynamics, InputSolve, Limits, Terms};
 pub use error::ModelError;
-pub use kinematics::{
-    ee_pose, forward_kinematics, jacobian, jacobian_and_bias, kinetic_energy, momentum,
-};
+pub use kinematics::{ee_pose, forward_kinematics, jacobian, kinetic_energy, momentum};
+
+/// Independent routes to quantities that [`Dynamics::terms`] computes
+/// another way, for tests and benches that check one algorithm against
+/// another (cargo feature `oracles`; not part of the API).
+#[cfg(feature = "oracles")]
+pub mod oracles {
+    pub use crate::kinematics::jacobian_and_bias;
+}
 pub use manifest::Manifest;
 pub use model::{Body, Frame, GRAVITY, JointKind, Model, Rotor, RotorParams, Spin};
 pub use rigid_body::RigidBodyDynamics;

@@ -6,7 +6,8 @@
 
 use std::path::PathBuf;
 
-use aphri_model::{Configuration, Data, Model, jacobian_and_bias, rnea};
+use aphri_model::oracles::jacobian_and_bias;
+use aphri_model::{Configuration, Data, Model, rnea};
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
 
 fn model() -> Model {

@@ -9,9 +9,10 @@ mod model_common;
 
 use std::sync::Arc;
 
+use aphri_model::oracles::jacobian_and_bias;
 use aphri_model::{
     Data, Dynamics, RigidBodyDynamics, Terms, aba, bias, crba, ee_pose, forward_kinematics,
-    input_map, jacobian, jacobian_and_bias, kinetic_energy, momentum, rnea,
+    input_map, jacobian, kinetic_energy, momentum, rnea,
 };
 use aphri_testkit::{CountingAllocator, allocations_in};
 use nalgebra::{DMatrix, DVector, Vector6};

@@ -7,9 +7,10 @@
 mod model_common;
 
 use aphri_model::Spin;
+use aphri_model::oracles::jacobian_and_bias;
 use aphri_model::{
     Configuration, Data, Dynamics, InputSolve, Model, RigidBodyDynamics, Terms, aba, bias, crba,
-    ee_pose, forward_kinematics, input_map, jacobian, jacobian_and_bias, rnea,
+    ee_pose, forward_kinematics, input_map, jacobian, rnea,
 };
 use model_common::{Rng, model_for};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
