@@ -11,6 +11,7 @@ use aphri::control::motion::objectives::{
 };
 use aphri::control::motion::redundancy::{Redundancy, RedundancySettings};
 use aphri::control::motion::weighting::{WeightingConfig, WeightingContext};
+use aphri::control::testing::{GradientMismatch, check_objective_gradient};
 use aphri::model::{Configuration, Dynamics, RigidBodyDynamics, State};
 use controller_common::model;
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
@@ -41,6 +42,16 @@ fn random_state() -> impl Strategy<Value = State> {
         })
 }
 
+/// A null space holding only `config` (gradient scale 1, no damping).
+fn only(config: &ObjectiveConfig, m: &aphri::model::Model) -> NullSpace {
+    let settings = NullSpaceSettings {
+        objectives: vec![config.clone()],
+        damping: Gains::Scalar(0.0),
+        gradient_scale: Some(1.0),
+    };
+    NullSpace::new(&settings, m.dims(), m.limits()).unwrap()
+}
+
 fn objectives() -> Vec<ObjectiveConfig> {
     vec![
         ObjectiveConfig::JointMidRange {
@@ -51,7 +62,8 @@ fn objectives() -> Vec<ObjectiveConfig> {
             gain_pitch: 0.7,
             range: [-0.4, 0.6],
         },
-        // Centres near the EE's reach so that the penalty is active.
+        // Active at some states only (see the next test for one that is
+        // active by construction).
         ObjectiveConfig::RotorClearance {
             gain: 3.0,
             centres: vec![[0.3, 0.0, -0.3], [0.0, 0.3, -0.4], [0.2, -0.2, -0.5]],
@@ -63,43 +75,95 @@ fn objectives() -> Vec<ObjectiveConfig> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
-    /// `grad H . e_i = d/dh H(integrate(q, h e_i))` for every velocity direction.
+    /// `grad H . e_i = d/dh H(integrate(q, h e_i))` for every velocity
+    /// direction, through the public harness `check_objective_gradient`.
     #[test]
     fn objective_gradients_match_finite_differences(state in random_state()) {
         let m = model();
         let mut dynamics = RigidBodyDynamics::new(m.clone());
-        let mut terms = dynamics.new_terms();
         for config in objectives() {
-            let settings = NullSpaceSettings {
-                objectives: vec![config.clone()],
-                damping: Gains::Scalar(0.0),
-                gradient_scale: Some(1.0),
-            };
-            let ns = NullSpace::new(&settings, m.dims(), m.limits()).unwrap();
+            let ns = only(&config, &m);
             let objective = &ns.objectives()[0];
-            dynamics.terms(&state.q, &state.nu, &mut terms).unwrap();
-            let ctx = ObjectiveContext { q: &state.q, nu: &state.nu, terms: &terms, limits: m.limits() };
-            let mut grad = DVector::zeros(9);
-            let value = objective.add_gradient(&ctx, 1.0, &mut grad);
-            prop_assert!((value - objective.value(&ctx)).abs() <= 1e-12 * (1.0 + value.abs()));
-            let h = 1e-6;
-            let mut fd = DVector::zeros(9);
-            for i in 0..9 {
-                let mut value = |sign: f64| {
-                    let q = state.q.integrate(&DVector::from_fn(9, |k, _| if k == i { sign * h } else { 0.0 }), 1.0).unwrap();
-                    let mut t = dynamics.new_terms();
-                    dynamics.terms(&q, &state.nu, &mut t).unwrap();
-                    objective.value(&ObjectiveContext { q: &q, nu: &state.nu, terms: &t, limits: m.limits() })
-                };
-                fd[i] = (value(1.0) - value(-1.0)) / (2.0 * h);
-            }
-            let err = (&grad - &fd).norm();
-            prop_assert!(err < 1e-6 * (1.0 + fd.norm()), "{:?}: grad {} fd {}", config, grad, fd);
+            let report = check_objective_gradient(objective, &mut dynamics, &state, 1e-6)
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
             if let ObjectiveConfig::RotorClearance { .. } = config {
                 // Moving the whole robot does not move the EE relative to its rotors.
-                prop_assert!(grad.rows(0, 6).norm() < 1e-9 * (1.0 + grad.norm()));
+                let g = &report.gradient;
+                prop_assert!(g.rows(0, 6).norm() < 1e-9 * (1.0 + g.norm()));
             }
         }
+    }
+
+    /// The rotor-clearance penalty where it acts: a sphere placed around the
+    /// EE's own position in the base frame (off centre), so that the
+    /// gradient under test is not the zero of an inactive penalty.
+    #[test]
+    fn active_rotor_clearance_gradient_matches_finite_differences(
+        state in random_state(),
+        offset in proptest::array::uniform3(-0.1f64..0.1),
+    ) {
+        let m = model();
+        let mut dynamics = RigidBodyDynamics::new(m.clone());
+        let mut terms = dynamics.new_terms();
+        dynamics.terms(&state.q, &state.nu, &mut terms).unwrap();
+        let r = state.q.quat_b.to_rotation_matrix();
+        let ee_in_base = r.inverse() * (terms.ee_position - state.q.p_b);
+        let centre = ee_in_base + Vector3::from(offset);
+        let config = ObjectiveConfig::RotorClearance {
+            gain: 3.0,
+            centres: vec![[centre.x, centre.y, centre.z], [5.0, 5.0, 5.0]],
+            radius: 0.3,
+        };
+        let ns = only(&config, &m);
+        let report = check_objective_gradient(&ns.objectives()[0], &mut dynamics, &state, 1e-6)
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        prop_assert!(report.value > 0.0, "the penalty is inactive");
+        prop_assert!(report.gradient.rows(6, 3).norm() > 0.0, "the arm feels no gradient");
+    }
+
+    /// Near the pitch singularity (`|theta| -> pi/2`, where the Euler-rate
+    /// rows divide by `cos(theta)`): the tilt gradient still matches finite
+    /// differences at `|theta| = pi/2 - 1e-3`, and inside the clamp
+    /// (`cos(theta) < 1e-6`) it stays finite and its pitch part is exact.
+    #[test]
+    fn base_tilt_gradient_near_and_at_the_pitch_singularity(
+        roll in -0.5f64..0.5,
+        yaw in -3.0f64..3.0,
+        sign in prop_oneof![Just(-1.0f64), Just(1.0f64)],
+    ) {
+        let m = model();
+        let mut dynamics = RigidBodyDynamics::new(m.clone());
+        let config = ObjectiveConfig::BaseTilt { gain_roll: 1.5, gain_pitch: 0.7, range: [-0.4, 0.6] };
+        let ns = only(&config, &m);
+        let objective = &ns.objectives()[0];
+        let at = |pitch: f64| {
+            let mut q = Configuration::home(&m);
+            q.quat_b = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+            State { q, nu: DVector::zeros(9) }
+        };
+        let near = at(sign * (std::f64::consts::FRAC_PI_2 - 1e-3));
+        check_objective_gradient(objective, &mut dynamics, &near, 1e-4)
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let clamped = at(sign * (std::f64::consts::FRAC_PI_2 - 1e-8));
+        match check_objective_gradient(objective, &mut dynamics, &clamped, 1e-4) {
+            Ok(_) | Err(GradientMismatch::Gradient { .. }) => {}
+            Err(e) => return Err(TestCaseError::fail(e.to_string())),
+        }
+        let mut terms = dynamics.new_terms();
+        dynamics.terms(&clamped.q, &clamped.nu, &mut terms).unwrap();
+        let ctx = ObjectiveContext { q: &clamped.q, nu: &clamped.nu, terms: &terms, limits: m.limits() };
+        let mut grad = DVector::zeros(9);
+        objective.add_gradient(&ctx, 1.0, &mut grad);
+        prop_assert!(grad.iter().all(|g| g.is_finite()));
+        // theta_dot = cos(phi) w_y - sin(phi) w_z has no 1/cos(theta):
+        // along the body axis (0, cos phi, -sin phi) the pitch rate is 1 and
+        // the roll rate 0, so the gradient there is exactly k_2 dH/dtheta.
+        // At gimbal lock the extracted roll is not the commanded one.
+        let (roll, pitch) = aphri::control::motion::objectives::roll_pitch(clamped.q.quat_b.to_rotation_matrix().matrix());
+        let (_, dp) = aphri::control::motion::objectives::mid_range(pitch, -0.4, 0.6);
+        let axis = Vector3::new(0.0, roll.cos(), -roll.sin());
+        let along = Vector3::new(grad[3], grad[4], grad[5]).dot(&axis);
+        prop_assert!((along - 0.7 * dp).abs() < 1e-9 * (1.0 + dp.abs()), "{along} vs {}", 0.7 * dp);
     }
 
     /// `J J_W^+ = I`, `J (I - J_W^+ J) = 0` and the task is met, for every weighting.

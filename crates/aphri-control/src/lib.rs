@@ -14,6 +14,7 @@ pub mod interaction;
 pub mod linalg;
 pub mod motion;
 pub mod so3;
+pub mod testing;
 pub mod trajectory;
 
 pub use config::{ControllerConfig, SolverConfig};
