@@ -20,9 +20,6 @@
 //! reports means and medians of batches, not tails).
 #![allow(clippy::unwrap_used, missing_docs)]
 
-#[path = "../tests/controller_common/mod.rs"]
-mod controller_common;
-
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -31,7 +28,7 @@ use aphri::control::inner::feedback_linearization::ShortcutSettings;
 use aphri::control::{Controller, ControllerConfig, TrajectorySample};
 use aphri::model::{Dynamics, RigidBodyDynamics, State};
 use aphri::qp::{InputQp, InputSolver, Solution, Solver, SolverKind, SolverSettings};
-use controller_common::{Plant, ee_sample, hover_state, model};
+use aphri_testkit::plant::{Plant, ee_sample, hover_state, model};
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use nalgebra::Vector6;

@@ -26,8 +26,6 @@
 //! change of the controller, the model or the plant moves them far more).
 #![allow(clippy::unwrap_used, missing_docs)]
 
-mod controller_common;
-
 use std::path::PathBuf;
 
 use aphri::control::inner::Prediction;
@@ -36,7 +34,7 @@ use aphri::model::{Dynamics, RigidBodyDynamics};
 use aphri::qp::{
     ActiveSet, InputQp, InputSolver, QpRecorder, Solution, Status, kkt_residual, read_sequence,
 };
-use controller_common::{Plant, ee_sample, hover_state, model};
+use aphri_testkit::plant::{Plant, ee_sample, hover_state, model};
 use nalgebra::{DMatrix, DVector, Vector6};
 
 const STEPS: usize = 1000;

@@ -19,8 +19,14 @@
 //! # }
 //! ```
 //!
+//! [`plant`] is the test plant of the controller's tests and benches.
+//!
 //! Without the `#[global_allocator]` line the counter stays at zero, and
 //! [`allocations_in`] would prove nothing: [`counting_is_installed`] tells.
+
+// Test support: a failed set-up is the test's failure report.
+#[allow(clippy::unwrap_used, missing_docs)]
+pub mod plant;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

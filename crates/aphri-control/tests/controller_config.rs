@@ -2,11 +2,9 @@
 //! controller on the bundled model; bad values are refused with their key path.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-mod controller_common;
-
-use aphri::control::{ConfigError, Controller, ControllerConfig};
-use aphri::model::RigidBodyDynamics;
-use controller_common::model;
+use aphri_control::{ConfigError, Controller, ControllerConfig};
+use aphri_model::RigidBodyDynamics;
+use aphri_testkit::plant::model;
 
 /// Every section, as documented in the book's chapter "Controller".
 const FULL: &str = r#"
@@ -176,7 +174,7 @@ fn osqp_without_the_feature_is_a_clear_error() {
 
 #[test]
 fn a_desired_rotation_that_is_not_a_rotation_is_refused() {
-    use aphri::control::ControlError;
+    use aphri_control::ControlError;
     use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
     let m = model();
     let mut controller = Controller::new(
@@ -184,13 +182,13 @@ fn a_desired_rotation_that_is_not_a_rotation_is_refused() {
         &ControllerConfig::default(),
     )
     .unwrap();
-    let mut q = aphri::model::Configuration::home(&m);
+    let mut q = aphri_model::Configuration::home(&m);
     q.p_b = Vector3::new(0.0, 0.0, 1.5);
-    let state = aphri::model::State {
+    let state = aphri_model::State {
         q,
         nu: nalgebra::DVector::zeros(m.nv()),
     };
-    let good = aphri::control::TrajectorySample::at_rest(Vector3::zeros(), Rotation3::identity());
+    let good = aphri_control::TrajectorySample::at_rest(Vector3::zeros(), Rotation3::identity());
     for bad in [
         Matrix3::identity() * 1.01,
         Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0)),

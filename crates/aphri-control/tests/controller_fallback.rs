@@ -4,21 +4,21 @@
 //! input it applied and why, and allocates nothing doing so.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-mod alloc_counter;
-mod controller_common;
+use aphri_testkit::{CountingAllocator, allocations_in};
 
-use alloc_counter::allocations_in;
-use aphri::control::inner::feedback_linearization::ShortcutSettings;
-use aphri::control::{
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+use aphri_control::inner::feedback_linearization::ShortcutSettings;
+use aphri_control::{
     Controller, ControllerConfig, Fallback, FallbackInput, FallbackPolicy, FallbackReason,
     FallbackSettings, FormulationConfig, SolverConfig, StepReport, TiltGuardSettings,
 };
-use aphri::model::{Limits, RigidBodyDynamics, State};
-use aphri::qp::{
+use aphri_model::{Limits, RigidBodyDynamics, State};
+use aphri_qp::{
     ActiveSet, ActiveSetSettings, InputQp, InputSolver, QpError, Solution, Solver, SolverKind,
     SolverSettings, Status,
 };
-use controller_common::{Plant, ee_sample, hover_state, model};
+use aphri_testkit::plant::{Plant, ee_sample, hover_state, model};
 use nalgebra::{DVector, UnitQuaternion, Vector3, Vector6};
 
 /// Every entry of `u` finite and inside `[lower, upper]`, exactly.

@@ -3,17 +3,15 @@
 //! configuration manifold, and the pseudoinverse identities for every weighting.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-mod controller_common;
-
-use aphri::control::inner::Prediction;
-use aphri::control::motion::objectives::{
+use aphri_control::inner::Prediction;
+use aphri_control::motion::objectives::{
     Gains, NullSpace, NullSpaceSettings, Objective, ObjectiveConfig, ObjectiveContext,
 };
-use aphri::control::motion::redundancy::{Redundancy, RedundancySettings};
-use aphri::control::motion::weighting::{WeightingConfig, WeightingContext};
-use aphri::control::testing::{GradientMismatch, check_objective_gradient};
-use aphri::model::{Configuration, Dynamics, RigidBodyDynamics, State};
-use controller_common::model;
+use aphri_control::motion::redundancy::{Redundancy, RedundancySettings};
+use aphri_control::motion::weighting::{WeightingConfig, WeightingContext};
+use aphri_control::testing::{GradientMismatch, check_objective_gradient};
+use aphri_model::{Configuration, Dynamics, RigidBodyDynamics, State};
+use aphri_testkit::plant::model;
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
 use proptest::prelude::*;
 
@@ -43,7 +41,7 @@ fn random_state() -> impl Strategy<Value = State> {
 }
 
 /// A null space holding only `config` (gradient scale 1, no damping).
-fn only(config: &ObjectiveConfig, m: &aphri::model::Model) -> NullSpace {
+fn only(config: &ObjectiveConfig, m: &aphri_model::Model) -> NullSpace {
     let settings = NullSpaceSettings {
         objectives: vec![config.clone()],
         damping: Gains::Scalar(0.0),
@@ -159,8 +157,8 @@ proptest! {
         // along the body axis (0, cos phi, -sin phi) the pitch rate is 1 and
         // the roll rate 0, so the gradient there is exactly k_2 dH/dtheta.
         // At gimbal lock the extracted roll is not the commanded one.
-        let (roll, pitch) = aphri::control::motion::objectives::roll_pitch(clamped.q.quat_b.to_rotation_matrix().matrix());
-        let (_, dp) = aphri::control::motion::objectives::mid_range(pitch, -0.4, 0.6);
+        let (roll, pitch) = aphri_control::motion::objectives::roll_pitch(clamped.q.quat_b.to_rotation_matrix().matrix());
+        let (_, dp) = aphri_control::motion::objectives::mid_range(pitch, -0.4, 0.6);
         let axis = Vector3::new(0.0, roll.cos(), -roll.sin());
         let along = Vector3::new(grad[3], grad[4], grad[5]).dot(&axis);
         prop_assert!((along - 0.7 * dp).abs() < 1e-9 * (1.0 + dp.abs()), "{along} vs {}", 0.7 * dp);

@@ -3,18 +3,18 @@
 //! active-set and PSFL solvers.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-mod alloc_counter;
-mod controller_common;
+use aphri_testkit::{CountingAllocator, allocations_in};
 
-use alloc_counter::allocations_in;
-use aphri::control::inner::feedback_linearization::ShortcutSettings;
-use aphri::control::inner::{FormulationConfig, TiltGuardSettings};
-use aphri::control::motion::redundancy::RedundancySettings;
-use aphri::control::motion::weighting::WeightingConfig;
-use aphri::control::{Controller, ControllerConfig, SolverConfig};
-use aphri::model::RigidBodyDynamics;
-use aphri::qp::{SolverKind, SolverSettings};
-use controller_common::{Plant, ee_sample, hover_state, model};
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+use aphri_control::inner::feedback_linearization::ShortcutSettings;
+use aphri_control::inner::{FormulationConfig, TiltGuardSettings};
+use aphri_control::motion::redundancy::RedundancySettings;
+use aphri_control::motion::weighting::WeightingConfig;
+use aphri_control::{Controller, ControllerConfig, SolverConfig};
+use aphri_model::RigidBodyDynamics;
+use aphri_qp::{SolverKind, SolverSettings};
+use aphri_testkit::plant::{Plant, ee_sample, hover_state, model};
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
 
 #[test]

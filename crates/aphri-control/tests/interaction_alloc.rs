@@ -1,13 +1,14 @@
 //! Zero heap allocation in `Supervisor::evaluate` and `Admittance::step` after
-//! construction, counted by the global allocator of `alloc_counter`.
+//! construction, counted by `aphri_testkit::CountingAllocator`.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-mod alloc_counter;
+use aphri_testkit::{CountingAllocator, allocations_in};
 
-use alloc_counter::allocations_in;
-use aphri::control::TrajectorySample;
-use aphri::control::interaction::admittance::{Admittance, AdmittanceSettings};
-use aphri::control::interaction::supervisor::{Supervisor, SupervisorSettings};
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+use aphri_control::TrajectorySample;
+use aphri_control::interaction::admittance::{Admittance, AdmittanceSettings};
+use aphri_control::interaction::supervisor::{Supervisor, SupervisorSettings};
 use nalgebra::{Rotation3, Vector3, Vector6};
 
 #[test]

@@ -4,17 +4,15 @@
 //! EE alone.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-mod controller_common;
-
-use aphri::control::inner::feedback_linearization::ShortcutSettings;
-use aphri::control::inner::{FormulationConfig, TiltGuardSettings};
-use aphri::control::motion::objectives::{Gains, NullSpaceSettings, ObjectiveConfig, roll_pitch};
-use aphri::control::{Controller, ControllerConfig, SolverConfig};
-use aphri::model::{
+use aphri_control::inner::feedback_linearization::ShortcutSettings;
+use aphri_control::inner::{FormulationConfig, TiltGuardSettings};
+use aphri_control::motion::objectives::{Gains, NullSpaceSettings, ObjectiveConfig, roll_pitch};
+use aphri_control::{Controller, ControllerConfig, SolverConfig};
+use aphri_model::{
     Configuration, Dims, Dynamics, Limits, ModelError, RigidBodyDynamics, State, Terms,
 };
-use aphri::qp::{SolverKind, SolverSettings, Status};
-use controller_common::{Plant, ee_sample, hover_state, model, solvers};
+use aphri_qp::{SolverKind, SolverSettings, Status};
+use aphri_testkit::plant::{Plant, ee_sample, hover_state, model, solvers};
 use nalgebra::{DVector, UnitQuaternion, Vector3, Vector6};
 
 fn formulations() -> Vec<FormulationConfig> {

@@ -1,19 +1,18 @@
-//! Shared helpers of the controller tests: the bundled model, a plant step
-//! (RK4 on the model's own forward dynamics, inputs held over the step) and
-//! a desired sample at the current EE pose.
-#![allow(dead_code, clippy::unwrap_used)]
+//! The test plant of the controller's tests and benches: the bundled model,
+//! a plant step (RK4 on the model's own forward dynamics, inputs held over
+//! the step) and a desired sample at the current EE pose.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use aphri::control::TrajectorySample;
-use aphri::model::{Configuration, Dynamics, Model, RigidBodyDynamics, State, Terms};
-use aphri::qp::SolverKind;
+use aphri_control::TrajectorySample;
+use aphri_model::{Configuration, Dynamics, Model, RigidBodyDynamics, State, Terms};
+use aphri_qp::SolverKind;
 use nalgebra::{DVector, Rotation3, Vector3, Vector6};
 
 /// The bundled 9-DoF model.
 pub fn model() -> Arc<Model> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/hexarotor_arm.toml");
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/hexarotor_arm.toml");
     Arc::new(Model::from_manifest(path).unwrap())
 }
 
