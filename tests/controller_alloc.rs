@@ -41,11 +41,11 @@ fn controller_step_does_not_allocate() {
                     shortcut: ShortcutSettings { enabled: shortcut },
                     formulation: formulation.clone(),
                     solver: SolverConfig {
-                        kind,
+                        kind: kind.into(),
                         settings: SolverSettings::default(),
                     },
                     redundancy: RedundancySettings {
-                        weighting,
+                        weighting: weighting.into(),
                         ..Default::default()
                     },
                     ..Default::default()

@@ -37,7 +37,7 @@ fn config(formulation: FormulationConfig, solver: SolverKind) -> ControllerConfi
     ControllerConfig {
         formulation,
         solver: SolverConfig {
-            kind: solver,
+            kind: solver.into(),
             settings,
         },
         shortcut: ShortcutSettings { enabled: false },
@@ -276,7 +276,7 @@ fn run_hold(
 
 fn only(objective: ObjectiveConfig) -> NullSpaceSettings {
     NullSpaceSettings {
-        objectives: vec![objective],
+        objectives: vec![objective.into()],
         damping: Gains::Scalar(3.0),
         gradient_scale: Some(5.0),
     }
@@ -299,12 +299,14 @@ fn joint_objective_moves_joints_to_mid_range_without_moving_the_ee() {
         objectives: vec![
             ObjectiveConfig::JointMidRange {
                 gain: Gains::Scalar(4.0),
-            },
+            }
+            .into(),
             ObjectiveConfig::BaseTilt {
                 gain_roll: 40.0,
                 gain_pitch: 40.0,
                 range: [-0.5, 0.5],
-            },
+            }
+            .into(),
         ],
         damping: Gains::Scalar(3.0),
         gradient_scale: Some(5.0),

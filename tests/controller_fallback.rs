@@ -99,7 +99,7 @@ fn an_iteration_limit_falls_back_to_an_input_inside_the_box() {
         for formulation in FormulationConfig::builtins(&TiltGuardSettings::default()) {
             let mut cfg = config(formulation.clone(), policy);
             cfg.solver = SolverConfig {
-                kind: SolverKind::ActiveSet,
+                kind: SolverKind::ActiveSet.into(),
                 settings: SolverSettings {
                     active_set: ActiveSetSettings {
                         max_iterations: 1,
@@ -267,7 +267,7 @@ fn the_psfl_fallback_applies_what_the_psfl_solver_would() {
     // fails must give the same inputs, step for step.
     let m = model();
     let mut psfl_cfg = config(FormulationConfig::default(), FallbackPolicy::Psfl);
-    psfl_cfg.solver.kind = SolverKind::Psfl;
+    psfl_cfg.solver.kind = SolverKind::Psfl.into();
     let mut psfl = Controller::new(RigidBodyDynamics::new(m.clone()), &psfl_cfg).unwrap();
     let mut failing = Controller::with_solvers(
         RigidBodyDynamics::new(m.clone()),

@@ -71,7 +71,7 @@ proptest! {
         let mut terms = dynamics.new_terms();
         for config in objectives() {
             let settings = NullSpaceSettings {
-                objectives: vec![config.clone()],
+                objectives: vec![config.clone().into()],
                 damping: Gains::Scalar(0.0),
                 gradient_scale: Some(1.0),
             };
@@ -122,7 +122,7 @@ proptest! {
             WeightingConfig::Diagonal { base_translation: 20.0, base_rotation: 5.0, arm: 0.5 },
             WeightingConfig::Inertia,
         ] {
-            let settings = RedundancySettings { weighting, ..Default::default() };
+            let settings = RedundancySettings { weighting: weighting.into(), ..Default::default() };
             let mut red = Redundancy::new(&settings, m.dims()).unwrap();
             let ctx = WeightingContext { terms: &terms, prediction: &prediction };
             let mut a_q = DVector::zeros(9);

@@ -37,27 +37,52 @@ pub struct ControllerConfig {
     pub fallback: FallbackSettings,
 }
 
-/// The inner-loop solver by name, with the settings of every built-in.
+/// The inner-loop solver by name, with its settings.
+///
+/// `kind` is any name registered in the controller's
+/// [`Registry`](crate::registry::Registry): the built-ins `active-set`,
+/// `clarabel`, `osqp` (cargo feature `osqp`) and `psfl`, or a user's solver
+/// registered with [`Registry::register_solver`](crate::registry::Registry::register_solver).
+/// `[solver.settings.<name>]` holds the settings of the solver `<name>`:
+/// typed and strictly checked for a built-in, handed as TOML to a user's
+/// solver ([`SolverSettings::section`]). Only the chosen solver's section is
+/// used; a section whose name is not a registered solver, or an unknown
+/// `kind`, is an error when the controller is built (at `solver.settings.<name>`
+/// or `solver.kind`, listing the registered names).
 ///
 /// ```toml
 /// [solver]
-/// kind = "active-set"          # active-set | clarabel | osqp | psfl
+/// kind = "active-set"          # active-set | clarabel | osqp | psfl | a registered name
 /// [solver.settings.active-set]
 /// max_iterations = 100
+/// [solver.settings.my-solver]  # read by the solver registered as "my-solver"
+/// step = 0.5
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SolverConfig {
-    /// The solver. Default `active-set`.
-    pub kind: SolverKind,
-    /// Settings of each built-in solver (only the chosen one's are used).
+    /// The solver's registered name. Default `active-set`.
+    pub kind: String,
+    /// Settings by solver name (only the chosen one's are used).
     pub settings: SolverSettings,
 }
 
 impl Default for SolverConfig {
     fn default() -> Self {
+        Self::builtin(SolverKind::ActiveSet)
+    }
+}
+
+impl SolverConfig {
+    /// A built-in solver with default settings.
+    pub fn builtin(kind: SolverKind) -> Self {
+        Self::named(kind.name())
+    }
+
+    /// The solver registered as `name`, with default settings.
+    pub fn named(name: impl Into<String>) -> Self {
         Self {
-            kind: SolverKind::ActiveSet,
+            kind: name.into(),
             settings: SolverSettings::default(),
         }
     }

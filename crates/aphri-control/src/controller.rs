@@ -23,6 +23,7 @@ use crate::motion::objectives::{NullSpace, Objective, ObjectiveContext};
 use crate::motion::outer_loop::{EeMeasurement, OuterLoop};
 use crate::motion::redundancy::{Redundancy, RedundancyReport};
 use crate::motion::weighting::{JointWeighting, WeightingContext};
+use crate::registry::Registry;
 
 /// Everything one step computed, for logging and plots.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,18 +89,26 @@ pub struct Controller<D: Dynamics, S: InputSolver> {
 }
 
 impl<D: Dynamics> Controller<D, Solver> {
-    /// Builds a controller with the built-in solver named in `config.solver`,
-    /// one instance per stage of the formulation.
+    /// Builds a controller with the solver named in `config.solver`, one
+    /// instance per stage of the formulation; every name in `config` is
+    /// resolved against the built-ins ([`Registry::with_builtins`]).
     pub fn new(dynamics: D, config: &ControllerConfig) -> Result<Self, ConfigError> {
+        Self::from_registry(dynamics, config, &Registry::with_builtins())
+    }
+
+    /// As [`Controller::new`], resolving the solver, objectives, weighting
+    /// and stiffness law named in `config` against `registry` (a user's
+    /// parts registered next to the built-ins).
+    pub fn from_registry(
+        dynamics: D,
+        config: &ControllerConfig,
+        registry: &Registry,
+    ) -> Result<Self, ConfigError> {
         let stages = BuiltinFormulation::stages_of(&config.formulation);
         let solvers = (0..stages)
-            .map(|_| Solver::new(config.solver.kind, &config.solver.settings))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| ConfigError::Invalid {
-                path: "solver".into(),
-                reason: e.to_string(),
-            })?;
-        Self::with_solvers(dynamics, config, solvers)
+            .map(|_| registry.build_solver(&config.solver))
+            .collect::<Result<Vec<_>, _>>()?;
+        Self::with_solvers_and_registry(dynamics, config, solvers, registry)
     }
 }
 
@@ -108,10 +117,23 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
     /// stage of the configured formulation (each solver is set up here).
     ///
     /// The `solver` section of `config` is not used: the solvers are given.
+    /// Named objectives, weighting and stiffness law are resolved against
+    /// the built-ins ([`Registry::with_builtins`]).
     pub fn with_solvers(
         dynamics: D,
         config: &ControllerConfig,
         solvers: Vec<S>,
+    ) -> Result<Self, ConfigError> {
+        Self::with_solvers_and_registry(dynamics, config, solvers, &Registry::with_builtins())
+    }
+
+    /// As [`Controller::with_solvers`], resolving the named parts of
+    /// `config` against `registry`.
+    pub fn with_solvers_and_registry(
+        dynamics: D,
+        config: &ControllerConfig,
+        solvers: Vec<S>,
+        registry: &Registry,
     ) -> Result<Self, ConfigError> {
         config.validate()?;
         let dims = dynamics.dims();
@@ -122,11 +144,11 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
             &limits,
         )?);
         let mut controller = Self {
-            supervisor: Supervisor::new(&config.supervisor)?,
+            supervisor: Supervisor::with_registry(&config.supervisor, registry)?,
             admittance: Admittance::new(&config.admittance)?,
             outer: OuterLoop::new(&config.outer_loop)?,
-            null_space: NullSpace::new(&config.null_space, dims, &limits)?,
-            redundancy: Redundancy::new(&config.redundancy, dims)?,
+            null_space: NullSpace::with_registry(&config.null_space, dims, &limits, registry)?,
+            redundancy: Redundancy::with_registry(&config.redundancy, dims, registry)?,
             formulation,
             solvers,
             terms: Terms::new(dims),

@@ -13,6 +13,7 @@ pub mod inner;
 pub mod interaction;
 pub mod linalg;
 pub mod motion;
+pub mod registry;
 pub mod so3;
 pub mod trajectory;
 
@@ -26,4 +27,5 @@ pub use inner::{
 };
 pub use motion::objectives::{NullSpaceObjective, Objective, ObjectiveContext};
 pub use motion::weighting::{JointWeighting, Weighting, WeightingContext};
+pub use registry::{Choice, Registry, RegistryError};
 pub use trajectory::TrajectorySample;

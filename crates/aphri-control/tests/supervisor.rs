@@ -270,7 +270,8 @@ fn supervisor_settings_read_from_toml_and_report_key_paths() {
     bad.stiffness = StiffnessConfig::Paper(PaperLaw {
         k_in: -1.0,
         ..PaperLaw::default()
-    });
+    })
+    .into();
     assert_eq!(
         Supervisor::new(&bad).unwrap_err(),
         ConfigError::Negative {

@@ -75,7 +75,7 @@ proptest! {
         let a_e = Vector6::from(a_e);
         let a_z = DVector::from_vec(a_z);
         for config in weightings() {
-            let settings = RedundancySettings { weighting: config.clone(), ..Default::default() };
+            let settings = RedundancySettings { weighting: config.clone().into(), ..Default::default() };
             let mut red = Redundancy::new(&settings, DIMS).unwrap();
             let ctx = WeightingContext { terms: &terms, prediction: &prediction };
             let mut a_q = DVector::zeros(DIMS.nv());
@@ -116,7 +116,7 @@ fn near_singular_task_is_damped_and_reported() {
         terms.jacobian[(5, c)] = j0[(0, c)] + 1e-7 * j0[(5, c)];
     }
     let settings = RedundancySettings {
-        weighting: WeightingConfig::Identity,
+        weighting: WeightingConfig::Identity.into(),
         ..Default::default()
     };
     let mut red = Redundancy::new(&settings, DIMS).unwrap();

@@ -1340,3 +1340,16 @@ impl InputSolver for ActiveSet {
         self.factor_valid = false;
     }
 }
+
+/// Registers `active-set` (see [`crate::SolverRegistry::with_builtins`]).
+pub(crate) fn register(registry: &mut crate::SolverRegistry) {
+    registry.insert_builtin("active-set", build);
+}
+
+/// `active-set` from its section of `settings`, validated.
+pub(crate) fn build(settings: &crate::SolverSettings) -> Result<crate::Solver, QpError> {
+    settings.active_set.validate()?;
+    Ok(crate::Solver::ActiveSet(ActiveSet::new(
+        settings.active_set.clone(),
+    )))
+}

@@ -568,3 +568,16 @@ impl InputSolver for Clarabel {
 
     fn reset(&mut self) {}
 }
+
+/// Registers `clarabel` (see [`crate::SolverRegistry::with_builtins`]).
+pub(crate) fn register(registry: &mut crate::SolverRegistry) {
+    registry.insert_builtin("clarabel", build);
+}
+
+/// `clarabel` from its section of `settings`, validated.
+pub(crate) fn build(settings: &crate::SolverSettings) -> Result<crate::Solver, QpError> {
+    settings.clarabel.validate()?;
+    Ok(crate::Solver::Clarabel(Box::new(Clarabel::new(
+        settings.clarabel.clone(),
+    ))))
+}

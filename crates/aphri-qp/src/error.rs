@@ -76,10 +76,28 @@ pub enum QpError {
         reason: String,
     },
     /// No solver of that name exists.
-    #[error("unknown solver {name:?} (expected one of: active-set, clarabel, osqp, psfl)")]
+    #[error("unknown solver {name:?} (registered: {registered})")]
     UnknownSolver {
         /// The name given.
         name: String,
+        /// The names that exist, comma-separated.
+        registered: String,
+    },
+    /// A solver cannot be registered under that name.
+    #[error("solver name {name:?}: {reason}")]
+    SolverName {
+        /// The name given.
+        name: String,
+        /// Why not.
+        reason: &'static str,
+    },
+    /// A user's settings section cannot be read.
+    #[error("settings section {section:?}: {reason}")]
+    Section {
+        /// The section (the solver's name).
+        section: String,
+        /// What is wrong with it.
+        reason: String,
     },
     /// The solver exists but is not compiled in (e.g. `osqp` without the cargo feature `osqp`).
     #[error("solver {solver} is unavailable: {reason}")]

@@ -21,6 +21,7 @@ mod osqp;
 mod problem;
 mod psfl;
 mod record;
+mod registry;
 mod replay;
 mod select;
 mod solution;
@@ -38,6 +39,7 @@ pub use psfl::{Psfl, PsflSettings};
 pub use record::{
     QpRecorder, RecordError, parse_line, read_sequence, read_sequence_from, to_json_line,
 };
+pub use registry::{SolverBuilder, SolverRegistry};
 pub use replay::{ReplayReport, replay, replay_repeated};
 pub use select::{Solver, SolverKind, SolverSettings};
 pub use solution::{Active, Solution, Status};

@@ -384,3 +384,28 @@ mod solver {
         }
     }
 }
+
+/// Registers `osqp`, with or without the cargo feature (see
+/// [`crate::SolverRegistry::with_builtins`]).
+pub(crate) fn register(registry: &mut crate::SolverRegistry) {
+    registry.insert_builtin("osqp", build);
+}
+
+/// `osqp` from its section of `settings`, validated; without the cargo
+/// feature [`QpError::Unavailable`].
+pub(crate) fn build(settings: &crate::SolverSettings) -> Result<crate::Solver, QpError> {
+    settings.osqp.validate()?;
+    #[cfg(feature = "osqp")]
+    {
+        Ok(crate::Solver::Osqp(Box::new(Osqp::new(
+            settings.osqp.clone(),
+        ))))
+    }
+    #[cfg(not(feature = "osqp"))]
+    {
+        Err(QpError::Unavailable {
+            solver: "osqp",
+            reason: "built without the cargo feature `osqp` (cargo build --features osqp)",
+        })
+    }
+}

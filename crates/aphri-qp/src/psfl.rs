@@ -139,3 +139,14 @@ impl InputSolver for Psfl {
 
     fn reset(&mut self) {}
 }
+
+/// Registers `psfl` (see [`crate::SolverRegistry::with_builtins`]).
+pub(crate) fn register(registry: &mut crate::SolverRegistry) {
+    registry.insert_builtin("psfl", build);
+}
+
+/// `psfl` from its section of `settings`, validated.
+pub(crate) fn build(settings: &crate::SolverSettings) -> Result<crate::Solver, QpError> {
+    settings.psfl.validate()?;
+    Ok(crate::Solver::Psfl(Psfl::new(settings.psfl.clone())))
+}

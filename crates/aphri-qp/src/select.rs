@@ -2,9 +2,11 @@
 //! and the [`Solver`] enum that dispatches statically over the built-in
 //! solvers (plus a boxed user solver).
 
+use std::collections::BTreeMap;
 use std::fmt;
 use std::str::FromStr;
 
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::clarabel::{Clarabel, ClarabelSettings};
@@ -60,6 +62,14 @@ impl fmt::Display for SolverKind {
     }
 }
 
+/// The configuration name, for name-based selection
+/// ([`SolverRegistry`](crate::SolverRegistry), a controller's `solver.kind`).
+impl From<SolverKind> for String {
+    fn from(kind: SolverKind) -> Self {
+        kind.name().to_owned()
+    }
+}
+
 impl FromStr for SolverKind {
     type Err = QpError;
 
@@ -69,14 +79,21 @@ impl FromStr for SolverKind {
             .find(|k| k.name() == s)
             .ok_or_else(|| QpError::UnknownSolver {
                 name: s.to_string(),
+                registered: SolverKind::ALL.map(SolverKind::name).join(", "),
             })
     }
 }
 
 /// Settings of every built-in solver, as read from configuration; each
 /// section and field is optional and defaults as documented on its type.
+///
+/// A section named after any other solver (a user's, see
+/// [`SolverRegistry`](crate::SolverRegistry)) is kept as TOML in
+/// [`SolverSettings::custom`] for that solver's builder to read; whoever
+/// builds from a registry checks that each such section names a registered
+/// solver ([`SolverRegistry::unknown_section`](crate::SolverRegistry::unknown_section)).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
+#[serde(default, rename_all = "kebab-case")]
 pub struct SolverSettings {
     /// Settings of `active-set`.
     pub active_set: ActiveSetSettings,
@@ -86,15 +103,35 @@ pub struct SolverSettings {
     pub osqp: OsqpSettings,
     /// Settings of `psfl`.
     pub psfl: PsflSettings,
+    /// Sections of users' solvers, by solver name.
+    #[serde(flatten)]
+    pub custom: BTreeMap<String, toml::Value>,
 }
 
 impl SolverSettings {
-    /// Validates every section.
+    /// Validates every built-in section.
     pub fn validate(&self) -> Result<(), QpError> {
         self.active_set.validate()?;
         self.clarabel.validate()?;
         self.osqp.validate()?;
         self.psfl.validate()
+    }
+
+    /// The user's section `name` (`[solver.settings.<name>]`), if given.
+    pub fn section(&self, name: &str) -> Option<&toml::Value> {
+        self.custom.get(name)
+    }
+
+    /// The user's section `name` read as `T`, or `T::default()` when absent;
+    /// a section that does not match `T` is [`QpError::Section`].
+    pub fn section_as<T: DeserializeOwned + Default>(&self, name: &str) -> Result<T, QpError> {
+        match self.custom.get(name) {
+            None => Ok(T::default()),
+            Some(value) => value.clone().try_into().map_err(|e| QpError::Section {
+                section: name.to_owned(),
+                reason: e.to_string(),
+            }),
+        }
     }
 }
 
@@ -124,36 +161,16 @@ impl fmt::Debug for Solver {
 
 impl Solver {
     /// The solver `kind` with its section of `settings` (validated), not yet
-    /// set up. `osqp` without the cargo feature is [`QpError::Unavailable`].
+    /// set up, built by the builder the kind registers in
+    /// [`SolverRegistry::with_builtins`](crate::SolverRegistry::with_builtins). `osqp` without the cargo feature
+    /// is [`QpError::Unavailable`].
     pub fn new(kind: SolverKind, settings: &SolverSettings) -> Result<Self, QpError> {
-        Ok(match kind {
-            SolverKind::ActiveSet => {
-                settings.active_set.validate()?;
-                Solver::ActiveSet(ActiveSet::new(settings.active_set.clone()))
-            }
-            SolverKind::Clarabel => {
-                settings.clarabel.validate()?;
-                Solver::Clarabel(Box::new(Clarabel::new(settings.clarabel.clone())))
-            }
-            SolverKind::Osqp => {
-                settings.osqp.validate()?;
-                #[cfg(feature = "osqp")]
-                {
-                    Solver::Osqp(Box::new(Osqp::new(settings.osqp.clone())))
-                }
-                #[cfg(not(feature = "osqp"))]
-                {
-                    return Err(QpError::Unavailable {
-                        solver: "osqp",
-                        reason: "built without the cargo feature `osqp` (cargo build --features osqp)",
-                    });
-                }
-            }
-            SolverKind::Psfl => {
-                settings.psfl.validate()?;
-                Solver::Psfl(Psfl::new(settings.psfl.clone()))
-            }
-        })
+        match kind {
+            SolverKind::ActiveSet => crate::active_set::build(settings),
+            SolverKind::Clarabel => crate::clarabel::build(settings),
+            SolverKind::Osqp => crate::osqp::build(settings),
+            SolverKind::Psfl => crate::psfl::build(settings),
+        }
     }
 
     /// [`Solver::new`] followed by [`InputSolver::setup`].

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use aphri::qp::{RecordError, Solver, SolverKind, SolverSettings, read_sequence, replay_repeated};
+use aphri::qp::{RecordError, SolverRegistry, SolverSettings, read_sequence, replay_repeated};
 
 /// Arguments of `aphri qp`.
 #[derive(Debug, clap::Args)]
@@ -27,9 +27,9 @@ pub enum QpCommand {
 pub struct ReplayArgs {
     /// Recorded QP sequence (JSON lines).
     pub file: PathBuf,
-    /// Solver: active-set, clarabel, osqp or psfl.
-    #[arg(long, default_value = "active-set")]
-    pub solver: SolverKind,
+    /// Solver, by its registered name: active-set, clarabel, osqp or psfl.
+    #[arg(long, default_value = "active-set", value_parser = registered_solver)]
+    pub solver: String,
     /// Solver settings as JSON (the `SolverSettings` format, e.g.
     /// `{"active-set": {"max_iterations": 100}}`); defaults otherwise.
     #[arg(long)]
@@ -38,6 +38,19 @@ pub struct ReplayArgs {
     /// statistics are over every solve of every pass.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     pub passes: u32,
+}
+
+/// Accepts a name registered in [`SolverRegistry::with_builtins`]; the
+/// error lists the registered names.
+fn registered_solver(name: &str) -> Result<String, String> {
+    let registry = SolverRegistry::with_builtins();
+    match registry.contains(name) {
+        true => Ok(name.to_owned()),
+        false => Err(format!(
+            "unknown solver {name:?} (registered: {})",
+            registry.names().collect::<Vec<_>>().join(", ")
+        )),
+    }
 }
 
 /// Runs the subcommand: exit code 0 on success, 1 on bad input or failure.
@@ -69,7 +82,10 @@ fn replay_file(args: &ReplayArgs) -> Result<String, String> {
         RecordError::Io { .. } | RecordError::Empty { .. } => e.to_string(),
         _ => format!("{}: {e}", args.file.display()),
     })?;
-    let mut solver = Solver::new(args.solver, &settings).map_err(|e| e.to_string())?;
+    let registry = SolverRegistry::with_builtins();
+    let mut solver = registry
+        .build(&args.solver, &settings)
+        .map_err(|e| e.to_string())?;
     let passes = usize::try_from(args.passes).map_err(|e| e.to_string())?;
     let report = replay_repeated(&seq, &mut solver, passes).map_err(|e| e.to_string())?;
     serde_json::to_string(&report).map_err(|e| e.to_string())

@@ -10,6 +10,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, check_finite, check_non_negative, check_positive};
+use crate::registry::{BoxedLaw, BuiltinKinds, Choice, Registry, parse_builtin};
 
 /// The stiffness and its slope at one signed distance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -299,5 +300,43 @@ impl StiffnessConfig {
             Self::Smoothstep(l) => Box::new(l),
             Self::Exponential(l) => Box::new(l),
         })
+    }
+}
+
+impl BuiltinKinds for StiffnessConfig {
+    const WHAT: &'static str = "stiffness law";
+    const KINDS: &'static [&'static str] = &["paper", "constant", "smoothstep", "exponential"];
+}
+
+/// `supervisor.stiffness`: a built-in law ([`StiffnessConfig`]) or a
+/// user's law registered by name ([`Registry::register_stiffness`]).
+pub type StiffnessChoice = Choice<StiffnessConfig>;
+
+impl StiffnessChoice {
+    /// Validates a built-in law; a named law is checked by its builder.
+    pub fn validate_at(&self, path: &str) -> Result<(), ConfigError> {
+        match self {
+            Choice::Builtin(config) => config.validate_at(path),
+            Choice::Named { .. } => Ok(()),
+        }
+    }
+
+    /// Builds a built-in law or resolves a named one against `registry`.
+    pub fn build_in(&self, path: &str, registry: &Registry) -> Result<BoxedLaw, ConfigError> {
+        match self {
+            Choice::Builtin(config) => config.build_at(path),
+            Choice::Named { kind, params } => registry.build_stiffness(kind, params, path),
+        }
+    }
+}
+
+/// Registers the built-in laws (see [`Registry::with_builtins`]).
+pub(crate) fn register(registry: &mut Registry) {
+    for kind in StiffnessConfig::KINDS {
+        // The built-in names are distinct and registered first.
+        let _ = registry.register_stiffness(*kind, move |params, path: &str| {
+            let config: StiffnessConfig = parse_builtin(kind, params, path)?;
+            config.build_at(path)
+        });
     }
 }

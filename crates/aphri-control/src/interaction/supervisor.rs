@@ -48,7 +48,8 @@ use thiserror::Error;
 use crate::error::ConfigError;
 use crate::interaction::admittance::Spring;
 use crate::interaction::region::{Region, RegionConfig};
-use crate::interaction::stiffness::{StiffnessConfig, StiffnessLaw};
+use crate::interaction::stiffness::{StiffnessChoice, StiffnessLaw};
+use crate::registry::Registry;
 
 /// Where the spring of eq. (17) is anchored; see the module documentation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -88,8 +89,8 @@ pub enum AnchorMode {
 pub struct SupervisorSettings {
     /// The interaction region.
     pub region: RegionConfig,
-    /// The stiffness law `K(d)`.
-    pub stiffness: StiffnessConfig,
+    /// The stiffness law `K(d)`, built-in or registered by name.
+    pub stiffness: StiffnessChoice,
     /// The anchor of the spring.
     pub anchor: AnchorMode,
 }
@@ -189,10 +190,31 @@ impl Supervisor {
         Self::new_at(settings, "supervisor")
     }
 
-    /// As [`Supervisor::new`], with key paths rooted at `path`.
+    /// As [`Supervisor::new`], with key paths rooted at `path`; a named
+    /// stiffness law is resolved against the built-ins' registry.
     pub fn new_at(settings: &SupervisorSettings, path: &str) -> Result<Self, ConfigError> {
+        Self::with_registry_at(settings, path, &Registry::with_builtins())
+    }
+
+    /// Builds the supervisor, resolving a named stiffness law against
+    /// `registry` (key paths rooted at `supervisor`).
+    pub fn with_registry(
+        settings: &SupervisorSettings,
+        registry: &Registry,
+    ) -> Result<Self, ConfigError> {
+        Self::with_registry_at(settings, "supervisor", registry)
+    }
+
+    /// As [`Supervisor::with_registry`], with key paths rooted at `path`.
+    pub fn with_registry_at(
+        settings: &SupervisorSettings,
+        path: &str,
+        registry: &Registry,
+    ) -> Result<Self, ConfigError> {
         let region = settings.region.build_at(&format!("{path}.region"))?;
-        let law = settings.stiffness.build_at(&format!("{path}.stiffness"))?;
+        let law = settings
+            .stiffness
+            .build_in(&format!("{path}.stiffness"), registry)?;
         Ok(Self::from_parts(region, law, settings.anchor))
     }
 

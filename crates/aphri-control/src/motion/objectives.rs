@@ -11,6 +11,7 @@ use nalgebra::{DVector, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, check_each, check_non_negative, check_positive};
+use crate::registry::{BuiltinKinds, Choice, ObjectiveBuild, Registry, parse_builtin};
 
 /// What an objective may look at.
 #[derive(Debug, Clone, Copy)]
@@ -110,6 +111,27 @@ pub enum ObjectiveConfig {
     },
 }
 
+impl BuiltinKinds for ObjectiveConfig {
+    const WHAT: &'static str = "objective";
+    const KINDS: &'static [&'static str] = &["joint-mid-range", "base-tilt", "rotor-clearance"];
+}
+
+/// An entry of `[[null_space.objectives]]`: a built-in
+/// ([`ObjectiveConfig`]) or a user's objective registered by name
+/// ([`Registry::register_objective`]).
+pub type ObjectiveChoice = Choice<ObjectiveConfig>;
+
+/// Registers the built-in objectives (see [`Registry::with_builtins`]).
+pub(crate) fn register(registry: &mut Registry) {
+    for kind in ObjectiveConfig::KINDS {
+        // The built-in names are distinct and registered first.
+        let _ = registry.register_objective(*kind, move |params, ctx: &ObjectiveBuild<'_>| {
+            let config: ObjectiveConfig = parse_builtin(kind, params, ctx.path)?;
+            NullSpaceObjective::from_config(&config, ctx.dims, ctx.limits, ctx.path)
+        });
+    }
+}
+
 /// Null-space settings: the objectives, the scale of their gradient and the damping `K_n`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -118,8 +140,9 @@ pub struct NullSpaceSettings {
     pub gradient_scale: Option<f64>,
     /// Diagonal of `K_n` (length `nv`) or one value for all. Default 2.
     pub damping: Gains,
-    /// The objectives. Default: joint mid-range (gain 1) and base tilt (gains 1, range +-0.5 rad).
-    pub objectives: Vec<ObjectiveConfig>,
+    /// The objectives, built-in or registered by name. Default: joint
+    /// mid-range (gain 1) and base tilt (gains 1, range +-0.5 rad).
+    pub objectives: Vec<ObjectiveChoice>,
 }
 
 impl Default for NullSpaceSettings {
@@ -130,12 +153,14 @@ impl Default for NullSpaceSettings {
             objectives: vec![
                 ObjectiveConfig::JointMidRange {
                     gain: Gains::Scalar(1.0),
-                },
+                }
+                .into(),
                 ObjectiveConfig::BaseTilt {
                     gain_roll: 1.0,
                     gain_pitch: 1.0,
                     range: [-0.5, 0.5],
-                },
+                }
+                .into(),
             ],
         }
     }
@@ -373,6 +398,23 @@ impl NullSpaceObjective {
         }
     }
 
+    /// Builds a built-in objective or resolves a named one against
+    /// `registry`; `path` names it in errors.
+    pub fn from_choice(
+        choice: &ObjectiveChoice,
+        dims: Dims,
+        limits: &Limits,
+        path: &str,
+        registry: &Registry,
+    ) -> Result<Self, ConfigError> {
+        match choice {
+            Choice::Builtin(config) => Self::from_config(config, dims, limits, path),
+            Choice::Named { kind, params } => {
+                registry.build_objective(kind, params, &ObjectiveBuild { dims, limits, path })
+            }
+        }
+    }
+
     /// Builds a built-in objective; `path` names it in errors.
     pub fn from_config(
         config: &ObjectiveConfig,
@@ -458,11 +500,23 @@ pub struct NullSpace {
 }
 
 impl NullSpace {
-    /// Builds the objectives of `settings` for a model.
+    /// Builds the objectives of `settings` for a model, named ones from the
+    /// built-ins' registry ([`Registry::with_builtins`]).
     pub fn new(
         settings: &NullSpaceSettings,
         dims: Dims,
         limits: &Limits,
+    ) -> Result<Self, ConfigError> {
+        Self::with_registry(settings, dims, limits, &Registry::with_builtins())
+    }
+
+    /// Builds the objectives of `settings` for a model, resolving named
+    /// ones against `registry`.
+    pub fn with_registry(
+        settings: &NullSpaceSettings,
+        dims: Dims,
+        limits: &Limits,
+        registry: &Registry,
     ) -> Result<Self, ConfigError> {
         let scale = match settings.gradient_scale {
             Some(s) => {
@@ -483,11 +537,12 @@ impl NullSpace {
             .iter()
             .enumerate()
             .map(|(i, o)| {
-                NullSpaceObjective::from_config(
+                NullSpaceObjective::from_choice(
                     o,
                     dims,
                     limits,
                     &format!("null_space.objectives[{i}]"),
+                    registry,
                 )
             })
             .collect::<Result<_, _>>()?;

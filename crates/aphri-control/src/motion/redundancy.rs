@@ -17,14 +17,18 @@ use crate::linalg::{
     cholesky_in_place, cholesky_inverse_trace, cholesky_solve_matrix, cholesky_solve_vector,
     copy_into, matmul_into,
 };
-use crate::motion::weighting::{JointWeighting, Weighting, WeightingConfig, WeightingContext};
+use crate::motion::weighting::{
+    JointWeighting, Weighting, WeightingChoice, WeightingConfig, WeightingContext,
+};
+use crate::registry::Registry;
 
 /// Settings of the redundancy resolution.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RedundancySettings {
-    /// The weighting `W` of eq. (14). Default: identity.
-    pub weighting: WeightingConfig,
+    /// The weighting `W` of eq. (14), built-in or registered by name.
+    /// Default: identity.
+    pub weighting: WeightingChoice,
     /// Smallest singular value of `J W^-1/2` below which damping starts
     /// (units of `J W^-1/2`). Default `1e-2`.
     pub singular_threshold: f64,
@@ -35,7 +39,7 @@ pub struct RedundancySettings {
 impl Default for RedundancySettings {
     fn default() -> Self {
         Self {
-            weighting: WeightingConfig::Identity,
+            weighting: WeightingConfig::Identity.into(),
             singular_threshold: 1e-2,
             max_damping: 0.1,
         }
@@ -86,9 +90,24 @@ pub struct Redundancy {
 
 impl Redundancy {
     /// Builds the resolution for a model of size `dims`.
+    /// A named weighting is resolved against the built-ins' registry.
     pub fn new(settings: &RedundancySettings, dims: Dims) -> Result<Self, ConfigError> {
+        Self::with_registry(settings, dims, &Registry::with_builtins())
+    }
+
+    /// Builds the resolution, resolving a named weighting against `registry`.
+    pub fn with_registry(
+        settings: &RedundancySettings,
+        dims: Dims,
+        registry: &Registry,
+    ) -> Result<Self, ConfigError> {
         settings.validate("redundancy")?;
-        let weighting = JointWeighting::from_config(&settings.weighting, dims)?;
+        let weighting = JointWeighting::from_choice(
+            &settings.weighting,
+            dims,
+            "redundancy.weighting",
+            registry,
+        )?;
         Self::with_weighting(settings, weighting, dims)
     }
 

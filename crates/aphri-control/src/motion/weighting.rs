@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{ConfigError, ControlError, check_positive};
 use crate::inner::Prediction;
 use crate::linalg::cholesky_solve_matrix;
+use crate::registry::{BuiltinKinds, Choice, Registry, WeightingBuild, parse_builtin};
 
 /// What a weighting may look at: the dynamics terms and the factor of `M`.
 #[derive(Debug, Clone, Copy)]
@@ -73,6 +74,37 @@ impl WeightingConfig {
     }
 }
 
+impl BuiltinKinds for WeightingConfig {
+    const WHAT: &'static str = "weighting";
+    const KINDS: &'static [&'static str] = &["identity", "diagonal", "inertia"];
+}
+
+/// `redundancy.weighting`: a built-in ([`WeightingConfig`]) or a user's
+/// weighting registered by name ([`Registry::register_weighting`]).
+pub type WeightingChoice = Choice<WeightingConfig>;
+
+impl WeightingChoice {
+    /// Checks a built-in's weights; a named weighting is checked by its
+    /// builder when the controller is built.
+    pub fn validate(&self, path: &str) -> Result<(), ConfigError> {
+        match self {
+            Choice::Builtin(config) => config.validate(path),
+            Choice::Named { .. } => Ok(()),
+        }
+    }
+}
+
+/// Registers the built-in weightings (see [`Registry::with_builtins`]).
+pub(crate) fn register(registry: &mut Registry) {
+    for kind in WeightingConfig::KINDS {
+        // The built-in names are distinct and registered first.
+        let _ = registry.register_weighting(*kind, move |params, ctx: &WeightingBuild<'_>| {
+            let config: WeightingConfig = parse_builtin(kind, params, ctx.path)?;
+            JointWeighting::from_config_at(&config, ctx.dims, ctx.path)
+        });
+    }
+}
+
 /// The weighting used by the controller: a built-in (static dispatch) or your own.
 pub enum JointWeighting {
     /// `W = I`.
@@ -105,7 +137,32 @@ impl JointWeighting {
 
     /// Builds a built-in weighting for a model of size `dims`.
     pub fn from_config(config: &WeightingConfig, dims: Dims) -> Result<Self, ConfigError> {
-        config.validate("redundancy.weighting")?;
+        Self::from_config_at(config, dims, "redundancy.weighting")
+    }
+
+    /// Builds a built-in weighting or resolves a named one against
+    /// `registry`; `path` names it in errors.
+    pub fn from_choice(
+        choice: &WeightingChoice,
+        dims: Dims,
+        path: &str,
+        registry: &Registry,
+    ) -> Result<Self, ConfigError> {
+        match choice {
+            Choice::Builtin(config) => Self::from_config_at(config, dims, path),
+            Choice::Named { kind, params } => {
+                registry.build_weighting(kind, params, &WeightingBuild { dims, path })
+            }
+        }
+    }
+
+    /// As [`JointWeighting::from_config`], with key paths rooted at `path`.
+    pub fn from_config_at(
+        config: &WeightingConfig,
+        dims: Dims,
+        path: &str,
+    ) -> Result<Self, ConfigError> {
+        config.validate(path)?;
         Ok(match config {
             WeightingConfig::Identity => Self::Identity,
             WeightingConfig::Diagonal {
