@@ -453,9 +453,8 @@ impl<C: Serialize> Serialize for Choice<C> {
         match self {
             Self::Builtin(c) => c.serialize(serializer),
             Self::Named { kind, params } => {
-                let mut table = toml::Table::new();
+                let mut table = params.clone();
                 table.insert("kind".into(), toml::Value::String(kind.clone()));
-                table.extend(params.iter().map(|(k, v)| (k.clone(), v.clone())));
                 table.serialize(serializer)
             }
         }
