@@ -13,6 +13,7 @@ pub mod inner;
 pub mod interaction;
 pub mod linalg;
 pub mod motion;
+pub mod registry;
 pub mod so3;
 pub mod testing;
 pub mod trajectory;
@@ -27,4 +28,5 @@ pub use inner::{
 };
 pub use motion::objectives::{NullSpaceObjective, Objective, ObjectiveContext};
 pub use motion::weighting::{JointWeighting, Weighting, WeightingContext};
+pub use registry::{Choice, Registry, RegistryError};
 pub use trajectory::TrajectorySample;

@@ -43,7 +43,7 @@ fn random_state() -> impl Strategy<Value = State> {
 /// A null space holding only `config` (gradient scale 1, no damping).
 fn only(config: &ObjectiveConfig, m: &aphri_model::Model) -> NullSpace {
     let settings = NullSpaceSettings {
-        objectives: vec![config.clone()],
+        objectives: vec![config.clone().into()],
         damping: Gains::Scalar(0.0),
         gradient_scale: Some(1.0),
     };
@@ -184,7 +184,7 @@ proptest! {
             WeightingConfig::Diagonal { base_translation: 20.0, base_rotation: 5.0, arm: 0.5 },
             WeightingConfig::Inertia,
         ] {
-            let settings = RedundancySettings { weighting, ..Default::default() };
+            let settings = RedundancySettings { weighting: weighting.into(), ..Default::default() };
             let mut red = Redundancy::new(&settings, m.dims()).unwrap();
             let ctx = WeightingContext { terms: &terms, prediction: &prediction };
             let mut a_q = DVector::zeros(9);
