@@ -85,6 +85,8 @@ pub struct Controller<D: Dynamics, S: InputSolver> {
     prediction: Prediction,
     feedback: FeedbackLinearization,
     safeguard: Safeguard,
+    /// The last desired rotation found to be a rotation.
+    checked_rotation: Matrix3<f64>,
     shortcut: bool,
     /// A shortcut step happened since the solvers last ran: restart them cold.
     solvers_stale: bool,
@@ -160,6 +162,7 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
             prediction: Prediction::new(dims),
             feedback: FeedbackLinearization::new(dims.nv(), dims.n_u()),
             safeguard: Safeguard::new(&config.fallback, &limits)?,
+            checked_rotation: Matrix3::identity(),
             shortcut: config.shortcut.enabled,
             solvers_stale: false,
             inner: InnerSolution::new(dims.n_u()),
@@ -302,14 +305,18 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
                 what: "desired sample",
             });
         }
-        let error = crate::so3::orthonormality_error(&desired.rotation);
-        let det = desired.rotation.matrix().determinant();
-        if error > ROTATION_TOL || (det - 1.0).abs() > ROTATION_TOL {
-            return Err(ControlError::NotARotation {
-                what: "desired rotation",
-                error,
-                det,
-            });
+        // A planner sends the same rotation for many steps: check a new one only.
+        if desired.rotation.matrix().as_slice() != self.checked_rotation.as_slice() {
+            let error = crate::so3::orthonormality_error(&desired.rotation);
+            let det = desired.rotation.matrix().determinant();
+            if error > ROTATION_TOL || (det - 1.0).abs() > ROTATION_TOL {
+                return Err(ControlError::NotARotation {
+                    what: "desired rotation",
+                    error,
+                    det,
+                });
+            }
+            self.checked_rotation = *desired.rotation.matrix();
         }
         state.validate(self.dims.n_a)?;
 

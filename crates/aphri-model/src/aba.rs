@@ -53,8 +53,8 @@ pub fn aba(
         let local = data.local[i];
         let ia_p = local.act_articulated(&ia);
         let pa_p = local.act_force(&pa);
-        data.ia[model.parents[i]].add_assign(&ia_p);
-        data.f[model.parents[i]] += pa_p;
+        data.ia[body.parent_index].add_assign(&ia_p);
+        data.f[body.parent_index] += pa_p;
         data.u[i] = u;
         data.d_inv[i] = d_inv;
         data.uu[i] = uu;
@@ -74,7 +74,7 @@ pub fn aba(
     );
     for i in 1..nb {
         let body = &model.bodies[i];
-        let ap = data.local[i].inv_act_motion(&data.a[model.parents[i]]) + data.c[i];
+        let ap = data.local[i].inv_act_motion(&data.a[body.parent_index]) + data.c[i];
         let u = &data.u[i];
         let ddq = (data.uu[i] - (u.lin.dot(&ap.lin) + u.ang.dot(&ap.ang))) * data.d_inv[i];
         let s = motion_subspace(body);

@@ -191,6 +191,7 @@ impl ModelBuilder {
                 link: base_link.to_owned(),
                 joint: "floating_base".to_owned(),
                 parent: None,
+                parent_index: 0,
                 kind: JointKind::Revolute,
                 axis: Vector3::z(),
                 placement: Transform::identity(),
@@ -303,6 +304,7 @@ impl ModelBuilder {
             link: spec.link,
             joint: spec.name,
             parent: Some(spec.parent),
+            parent_index: spec.parent,
             kind: spec.kind,
             axis,
             placement: spec.placement,
@@ -492,10 +494,8 @@ impl ModelBuilder {
             }
         };
         let total_mass = self.bodies.iter().map(|b| b.inertia.mass).sum();
-        let parents = self.bodies.iter().map(|b| b.parent.unwrap_or(0)).collect();
         Ok(Model {
             name: self.name,
-            parents,
             bodies: self.bodies,
             frames: self.frames,
             rotors,

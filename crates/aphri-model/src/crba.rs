@@ -20,7 +20,7 @@ pub(crate) fn crba_from_placements(model: &Model, data: &mut Data, mass: &mut DM
         *ic = body.inertia;
     }
     for i in (1..nb).rev() {
-        let parent = model.parents[i];
+        let parent = model.bodies[i].parent_index;
         let moved = data.local[i].act_inertia(&data.ic[i]);
         data.ic[parent] = data.ic[parent].add(&moved);
     }
@@ -33,7 +33,7 @@ pub(crate) fn crba_from_placements(model: &Model, data: &mut Data, mass: &mut DM
         let mut j = i;
         loop {
             f = data.local[j].act_force(&f);
-            j = model.parents[j];
+            j = model.bodies[j].parent_index;
             if j == 0 {
                 let fl = rot_b * f.lin;
                 for r in 0..3 {
@@ -76,7 +76,7 @@ pub(crate) fn crba_from_placements(model: &Model, data: &mut Data, mass: &mut DM
 #[inline]
 fn is_ancestor(model: &Model, a: usize, mut b: usize) -> bool {
     while b > a {
-        b = model.parents[b];
+        b = model.bodies[b].parent_index;
     }
     b == a
 }

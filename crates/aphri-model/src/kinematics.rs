@@ -108,7 +108,7 @@ pub(crate) fn body_placements(model: &Model, data: &mut Data, q: &Configuration)
     data.world[0] = Transform::new(rot_b, q.p_b);
     for (i, body) in model.bodies.iter().enumerate().skip(1) {
         let local = joint_placement(body, q.q_a[i - 1]);
-        data.world[i] = local.placed_under(&data.world[model.parents[i]]);
+        data.world[i] = local.placed_under(&data.world[body.parent_index]);
         data.local[i] = local;
     }
 }
@@ -151,7 +151,7 @@ pub(crate) fn velocity_pass(model: &Model, data: &mut Data, nu: &DVector<f64>) {
         let s = motion_subspace(body);
         let dq = nu[5 + i];
         let vj = Motion::new(s.lin * dq, s.ang * dq);
-        let vp = data.local[i].inv_act_motion(&data.v[model.parents[i]]);
+        let vp = data.local[i].inv_act_motion(&data.v[body.parent_index]);
         data.v[i] = vp + vj;
         data.c[i] = data.v[i].cross_motion(&vj);
     }
@@ -194,7 +194,7 @@ pub(crate) fn jacobian_from_axes(model: &Model, data: &Data, frame: usize, jac: 
             }
             JointKind::Prismatic => write_column(s, 5 + j, &axis, &Vector3::zeros()),
         }
-        j = model.parents[j];
+        j = body.parent_index;
     }
 }
 
@@ -301,14 +301,14 @@ pub(crate) fn jacobian_and_bias_from_placements(
     let w0 = data.rot_b * Vector3::new(nu[3], nu[4], nu[5]);
     data.v_world[0] = Motion::new(v_b, w0);
     for (i, body) in model.bodies.iter().enumerate().skip(1) {
-        let parent = data.v_world[model.parents[i]];
+        let parent = data.v_world[body.parent_index];
         let w = &data.world[i];
         let axis = data.axes[i];
         let dq = nu[5 + i];
         let mut lin = parent.lin
             + parent
                 .ang
-                .cross(&(w.trans - data.world[model.parents[i]].trans));
+                .cross(&(w.trans - data.world[body.parent_index].trans));
         let mut ang = parent.ang;
         match body.kind {
             JointKind::Revolute => ang += axis * dq,
@@ -326,7 +326,7 @@ pub(crate) fn jacobian_and_bias_from_placements(
         let body = &model.bodies[j];
         let axis = data.axes[j];
         let dq = nu[5 + j];
-        let da = data.v_world[model.parents[j]].ang.cross(&axis) * dq;
+        let da = data.v_world[body.parent_index].ang.cross(&axis) * dq;
         match body.kind {
             JointKind::Revolute => {
                 let pj = data.world[j].trans;
@@ -335,7 +335,7 @@ pub(crate) fn jacobian_and_bias_from_placements(
             }
             JointKind::Prismatic => lin += da,
         }
-        j = model.parents[j];
+        j = body.parent_index;
     }
     (
         Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z),

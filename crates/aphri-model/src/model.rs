@@ -30,6 +30,9 @@ pub struct Body {
     pub joint: String,
     /// Parent body index, smaller than the body's own; `None` for the base.
     pub parent: Option<usize>,
+    /// `parent` as the index the algorithms walk (0 for the base, which no
+    /// algorithm reads).
+    pub(crate) parent_index: usize,
     /// Joint kind (meaningless for the base).
     pub kind: JointKind,
     /// Unit joint axis in the body frame.
@@ -138,9 +141,6 @@ impl RotorParams {
 pub struct Model {
     pub(crate) name: String,
     pub(crate) bodies: Vec<Body>,
-    /// `parents[i]`: the parent of moving body `i >= 1` (entry 0 is unused),
-    /// the index table the algorithms walk.
-    pub(crate) parents: Vec<usize>,
     pub(crate) frames: Vec<Frame>,
     pub(crate) rotors: Vec<Rotor>,
     pub(crate) ee_frame: usize,

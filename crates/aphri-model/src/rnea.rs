@@ -55,7 +55,7 @@ pub fn rnea(
         if i > 0 {
             let s = motion_subspace(body);
             let ddq = qdd[5 + i];
-            let ap = data.local[i].inv_act_motion(&data.a[model.parents[i]]);
+            let ap = data.local[i].inv_act_motion(&data.a[body.parent_index]);
             data.a[i] = ap + data.c[i] + Motion::new(s.lin * ddq, s.ang * ddq);
         }
         let iv = body.inertia.mul_motion(&data.v[i]);
@@ -65,7 +65,7 @@ pub fn rnea(
         let body = &model.bodies[i];
         tau[5 + i] = project_force(body, &data.f[i]);
         let fp = data.local[i].act_force(&data.f[i]);
-        data.f[model.parents[i]] += fp;
+        data.f[body.parent_index] += fp;
     }
     let f0 = data.f[0];
     write_root(data, tau, &f0.lin, &f0.ang);
@@ -89,8 +89,8 @@ pub(crate) fn bias_from_passes(
         let body = &model.bodies[i];
         if i > 0 {
             let local = &data.local[i];
-            data.a[i] = local.inv_act_motion(&data.a[model.parents[i]]) + data.c[i];
-            data.up[i] = local.r_tr_mul(&data.up[model.parents[i]]);
+            data.a[i] = local.inv_act_motion(&data.a[body.parent_index]) + data.c[i];
+            data.up[i] = local.r_tr_mul(&data.up[body.parent_index]);
         }
         let inertia = &body.inertia;
         let iv = inertia.mul_motion(&data.v[i]);
@@ -104,8 +104,8 @@ pub(crate) fn bias_from_passes(
         let local = data.local[i];
         let fc = local.act_force(&data.f[i]);
         let fg = local.act_force(&data.fg[i]);
-        data.f[model.parents[i]] += fc;
-        data.fg[model.parents[i]] += fg;
+        data.f[body.parent_index] += fc;
+        data.fg[body.parent_index] += fg;
     }
     let f0 = data.f[0];
     let g0 = data.fg[0];

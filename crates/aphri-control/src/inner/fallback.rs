@@ -210,10 +210,20 @@ impl Safeguard {
             });
         }
         let u = out.u.as_mut_slice();
+        let (lower, upper) = (self.lower.as_slice(), self.upper.as_slice());
+        // The usual case, in one pass without branches: finite and inside.
+        let inside = u
+            .iter()
+            .zip(lower.iter().zip(upper))
+            .fold(true, |ok, (&v, (&lo, &hi))| {
+                ok & v.is_finite() & (lo <= v) & (v <= hi)
+            });
+        if inside {
+            return Ok(0.0);
+        }
         if let Some(index) = u.iter().position(|v| !v.is_finite()) {
             return Err(FallbackReason::NotFinite { index });
         }
-        let (lower, upper) = (self.lower.as_slice(), self.upper.as_slice());
         let tol = self.settings.bound_tolerance;
         let (mut worst, mut worst_excess, mut worst_scaled) = (0, 0.0_f64, 0.0_f64);
         for (i, (&lo, &hi)) in lower.iter().zip(upper).enumerate() {
