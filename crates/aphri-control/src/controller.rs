@@ -161,7 +161,7 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
             terms: Terms::new(dims),
             prediction: Prediction::new(dims),
             feedback: FeedbackLinearization::new(dims.nv(), dims.n_u()),
-            safeguard: Safeguard::new(&config.fallback, &limits)?,
+            safeguard: Safeguard::new(&config.fallback, &limits, dims.nv())?,
             checked_rotation: Matrix3::identity(),
             shortcut: config.shortcut.enabled,
             solvers_stale: false,

@@ -11,7 +11,6 @@ use super::qp_builder::QpBuilder;
 use super::single_stage::{SingleObjective, SingleStage};
 use super::{Formulation, FormulationConfig, FormulationInput, InnerSolution, ShortcutContext};
 use crate::error::{ConfigError, ControlError, check_each, check_non_negative, check_positive};
-use crate::linalg::copy_into;
 
 /// The built-in formulations, dispatched statically.
 // One per controller, kept inline: no indirection on the hot path.
@@ -203,10 +202,10 @@ impl<S: InputSolver> Formulation<S> for BuiltinFormulation {
 
     fn applied(&mut self, u: &DVector<f64>) {
         match self {
-            Self::Single(s) => copy_into(&mut s.builder.u_prev, u),
+            Self::Single(s) => s.builder.remember(u),
             Self::Prioritized(p) => {
-                copy_into(&mut p.first.u_prev, u);
-                copy_into(&mut p.second.u_prev, u);
+                p.first.remember(u);
+                p.second.remember(u);
             }
         }
     }

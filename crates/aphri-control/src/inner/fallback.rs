@@ -82,7 +82,8 @@ pub enum FallbackInput {
     /// The previous step's input (policy `hold`).
     Previous,
     /// The middle of the input box: `u_fl` did not exist (singular or
-    /// non-square `G`, or not finite) and there was no previous input.
+    /// non-square `G`, or not finite) and no previous input was kept (it is
+    /// kept for policy `hold` and when `G` is not square).
     BoxMidpoint,
 }
 
@@ -143,11 +144,18 @@ pub(crate) struct Safeguard {
     upper: DVector<f64>,
     previous: DVector<f64>,
     has_previous: bool,
+    /// Whether a fallback can need the previous input: policy `hold`, or
+    /// a `G` that is not square (no `u_fl`).
+    keep_previous: bool,
 }
 
 impl Safeguard {
-    /// For the input bounds of `limits`.
-    pub(crate) fn new(settings: &FallbackSettings, limits: &Limits) -> Result<Self, ConfigError> {
+    /// For the input bounds of `limits` of a model with `nv` velocities.
+    pub(crate) fn new(
+        settings: &FallbackSettings,
+        limits: &Limits,
+        nv: usize,
+    ) -> Result<Self, ConfigError> {
         settings.validate("fallback")?;
         let n = limits.input_lower.len();
         Ok(Self {
@@ -156,6 +164,7 @@ impl Safeguard {
             upper: limits.input_upper.clone(),
             previous: DVector::zeros(n),
             has_previous: false,
+            keep_previous: settings.policy == FallbackPolicy::Hold || n != nv,
         })
     }
 
@@ -164,10 +173,13 @@ impl Safeguard {
         self.has_previous = false;
     }
 
-    /// Records the input applied at this step.
+    /// Records the input applied at this step (when a fallback can need it).
+    #[inline]
     pub(crate) fn applied(&mut self, u: &DVector<f64>) {
-        copy_into(&mut self.previous, u);
-        self.has_previous = true;
+        if self.keep_previous {
+            copy_into(&mut self.previous, u);
+            self.has_previous = true;
+        }
     }
 
     /// Makes `out.u` an input inside the bounds: the formulation's own when
@@ -211,13 +223,13 @@ impl Safeguard {
         }
         let u = out.u.as_mut_slice();
         let (lower, upper) = (self.lower.as_slice(), self.upper.as_slice());
-        // The usual case, in one pass without branches: finite and inside.
-        let inside = u
-            .iter()
-            .zip(lower.iter().zip(upper))
-            .fold(true, |ok, (&v, (&lo, &hi))| {
-                ok & v.is_finite() & (lo <= v) & (v <= hi)
-            });
+        // The usual case: finite and inside (NaN fails both comparisons).
+        let n = u.len().min(lower.len()).min(upper.len());
+        let mut inside = true;
+        for i in 0..n {
+            let v = u[i];
+            inside &= (lower[i] <= v) & (v <= upper[i]) & (v.abs() < f64::INFINITY);
+        }
         if inside {
             return Ok(0.0);
         }

@@ -34,8 +34,9 @@ pub(super) struct QpBuilder {
     pub(super) rows: DMatrix<f64>,
     pub(super) rows_lower: DVector<f64>,
     pub(super) rows_upper: DVector<f64>,
-    /// The input applied at the previous step.
-    pub(super) u_prev: DVector<f64>,
+    /// The input applied at the previous step (kept when the
+    /// regularization is on).
+    u_prev: DVector<f64>,
 }
 
 impl QpBuilder {
@@ -215,6 +216,14 @@ impl QpBuilder {
 
     pub(super) fn qp(&self) -> &InputQp {
         &self.qp
+    }
+
+    /// Records the applied input for the regularization (only it reads it).
+    #[inline]
+    pub(super) fn remember(&mut self, u: &DVector<f64>) {
+        if self.regularization > 0.0 {
+            copy_into(&mut self.u_prev, u);
+        }
     }
 
     /// Row capacity of the stage.
