@@ -190,8 +190,7 @@ impl ModelBuilder {
             bodies: vec![Body {
                 link: base_link.to_owned(),
                 joint: "floating_base".to_owned(),
-                parent: None,
-                parent_index: 0,
+                parent_index: crate::model::NO_PARENT,
                 kind: JointKind::Revolute,
                 axis: Vector3::z(),
                 placement: Transform::identity(),
@@ -303,7 +302,6 @@ impl ModelBuilder {
         self.bodies.push(Body {
             link: spec.link,
             joint: spec.name,
-            parent: Some(spec.parent),
             parent_index: spec.parent,
             kind: spec.kind,
             axis,

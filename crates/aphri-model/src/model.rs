@@ -28,10 +28,9 @@ pub struct Body {
     pub link: String,
     /// Name of the joint that moves the body (the base's is `"floating_base"`).
     pub joint: String,
-    /// Parent body index, smaller than the body's own; `None` for the base.
-    pub parent: Option<usize>,
-    /// `parent` as the index the algorithms walk (0 for the base, which no
-    /// algorithm reads).
+    /// Parent body index, smaller than the body's own (see
+    /// [`Body::parent`]); the base's is never read by the algorithms, which
+    /// start at body 1.
     pub(crate) parent_index: usize,
     /// Joint kind (meaningless for the base).
     pub kind: JointKind,
@@ -54,6 +53,16 @@ pub struct Body {
     /// For a revolute joint about `±e_k` of an unrotated joint frame: `(k, ±1)`
     /// (the fast path of [`crate::joint_placement::JointPlacement`]).
     pub(crate) plane_axis: Option<(usize, f64)>,
+}
+
+/// What stands in `parent_index` for the base, which has no parent.
+pub(crate) const NO_PARENT: usize = usize::MAX;
+
+impl Body {
+    /// Parent body index, smaller than the body's own; `None` for the base.
+    pub fn parent(&self) -> Option<usize> {
+        (self.parent_index != NO_PARENT).then_some(self.parent_index)
+    }
 }
 
 /// A named frame rigidly attached to a body (every URDF link is one).

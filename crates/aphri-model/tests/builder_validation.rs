@@ -64,8 +64,8 @@ fn builder() -> ModelBuilder {
 #[test]
 fn a_valid_model_builds_with_typed_parents_and_unit_rotor_axes() {
     let m = builder().build().unwrap();
-    assert_eq!(m.bodies()[0].parent, None);
-    assert_eq!(m.bodies()[1].parent, Some(0));
+    assert_eq!(m.bodies()[0].parent(), None);
+    assert_eq!(m.bodies()[1].parent(), Some(0));
     for r in m.rotors() {
         assert!((r.axis.norm() - 1.0).abs() < 1e-15, "{}", r.axis.norm());
     }
