@@ -26,12 +26,39 @@
 
 use crate::{LinalgError, axpy, check_ld, check_len, dot, mul_add, span};
 
+/// Whether a slice of `len` entries holds a factor of dimension `k` with
+/// leading dimension `ld`: branch-free (a 128-bit product cannot overflow),
+/// so that the checks on the hot paths cost a few instructions.
+#[inline(always)]
+fn holds(len: usize, ld: usize, k: usize) -> bool {
+    let need = ld as u128 * k.saturating_sub(1) as u128 + k as u128;
+    (k <= ld) & (need <= len as u128)
+}
+
 /// `Ok` if `(l, ld, dinv)` can hold a factor of dimension `k`.
 #[inline(always)]
 fn check_factor(l: &[f64], ld: usize, dinv: &[f64], k: usize) -> Result<(), LinalgError> {
-    check_ld("l", ld, k)?;
-    check_len("l", l.len(), span(ld, k, k))?;
-    check_len("dinv", dinv.len(), k)
+    if holds(l.len(), ld, k) & (dinv.len() >= k) {
+        Ok(())
+    } else {
+        Err(factor_error("l", l.len(), ld, dinv.len(), k))
+    }
+}
+
+/// The error [`check_factor`] found, out of line.
+#[cold]
+#[inline(never)]
+fn factor_error(what: &'static str, len: usize, ld: usize, dinv: usize, k: usize) -> LinalgError {
+    let check = || {
+        check_ld(what, ld, k)?;
+        check_len(what, len, span(ld, k, k))?;
+        check_len("reciprocal pivots", dinv, k)
+    };
+    check().err().unwrap_or(LinalgError::Size {
+        what,
+        need: span(ld, k, k),
+        got: len,
+    })
 }
 
 /// `Ok` if every entry of `idx` is below `bound` (one pass, no early exit).
@@ -111,8 +138,10 @@ pub fn factor(
     ld: usize,
     dinv: &mut [f64],
 ) -> Result<(), LinalgError> {
-    check_len("p", p.len(), n.saturating_mul(n))?;
-    check_factor(l, ld, dinv, n)?;
+    if !((p.len() as u128 >= n as u128 * n as u128) & holds(l.len(), ld, n) & (dinv.len() >= n)) {
+        check_len("p", p.len(), n.saturating_mul(n))?;
+        return check_factor(l, ld, dinv, n);
+    }
     with_size!(
         n,
         factor_sized(p, l, ld, dinv),
@@ -132,14 +161,16 @@ pub fn factor_gathered(
     ld: usize,
     dinv: &mut [f64],
 ) -> Result<(), LinalgError> {
-    check_len("p", p.len(), n.saturating_mul(n))?;
-    check_indices("idx", idx, n)?;
-    check_factor(l, ld, dinv, idx.len())?;
-    with_size!(
-        idx.len(),
-        factor_gathered_sized(p, n, idx, l, ld, dinv),
+    let k = idx.len();
+    if !((p.len() as u128 >= n as u128 * n as u128) & holds(l.len(), ld, k) & (dinv.len() >= k)) {
+        check_len("p", p.len(), n.saturating_mul(n))?;
+        return check_factor(l, ld, dinv, k);
+    }
+    // The size-fixed kernels check the indices in their gather.
+    with_size!(idx.len(), factor_gathered_sized(p, n, idx, l, ld, dinv), {
+        check_indices("idx", idx, n)?;
         factor_any(p, n, Some(idx), l, ld, dinv)
-    )
+    })
 }
 
 /// [`factor`] for dimension `K`: the matrix is read column by column into a
@@ -154,7 +185,7 @@ fn factor_sized<const K: usize>(
     for (col, chunk) in a.iter_mut().zip(p[..K * K].chunks_exact(K)) {
         col.copy_from_slice(chunk);
     }
-    factor_local(a, l, ld, dinv)
+    factor_local(&mut a, l, ld, dinv)
 }
 
 /// [`factor_gathered`] for dimension `K`.
@@ -167,6 +198,13 @@ fn factor_gathered_sized<const K: usize>(
     dinv: &mut [f64],
 ) -> Result<(), LinalgError> {
     let idx = &idx[..K];
+    // Every index below n, checked once (the column loads below then
+    // cannot fail).
+    let max = idx.iter().fold(0, |m, &i| m.max(i));
+    if max >= n {
+        return Err(LinalgError::index("idx", max, n));
+    }
+    let p = &p[..n * n];
     let mut a = [[0.0; K]; K];
     for j in 0..K {
         let col = &p[idx[j] * n..idx[j] * n + n];
@@ -174,14 +212,14 @@ fn factor_gathered_sized<const K: usize>(
             a[j][i] = col[idx[i]];
         }
     }
-    factor_local(a, l, ld, dinv)
+    factor_local(&mut a, l, ld, dinv)
 }
 
 /// The size-fixed factorization of the local `K x K` array `a` (`a[col][row]`)
 /// into `l` and `dinv`; on failure `l` is left as it was.
 #[inline(always)]
 fn factor_local<const K: usize>(
-    mut a: [[f64; K]; K],
+    a: &mut [[f64; K]; K],
     l: &mut [f64],
     ld: usize,
     dinv: &mut [f64],
@@ -320,9 +358,9 @@ pub fn forward_from(
     k: usize,
     x: &mut [f64],
 ) -> Result<(), LinalgError> {
-    check_factor(l, ld, dinv, k)?;
-    check_len("x", x.len(), k)?;
-    if from > k {
+    if !(holds(l.len(), ld, k) & (dinv.len() >= k) & (x.len() >= k) & (from <= k)) {
+        check_factor(l, ld, dinv, k)?;
+        check_len("x", x.len(), k)?;
         return Err(LinalgError::index("from", from, k + 1));
     }
     with_size!(
@@ -391,8 +429,10 @@ pub fn backward(
     k: usize,
     x: &mut [f64],
 ) -> Result<(), LinalgError> {
-    check_factor(l, ld, dinv, k)?;
-    check_len("x", x.len(), k)?;
+    if !(holds(l.len(), ld, k) & (dinv.len() >= k) & (x.len() >= k)) {
+        check_factor(l, ld, dinv, k)?;
+        return check_len("x", x.len(), k);
+    }
     with_size!(
         k,
         backward_sized(l, ld, dinv, x),
@@ -481,19 +521,21 @@ pub fn solve_columns(
 /// through both solves. A factor with `ld == K` (the owning [`Cholesky`])
 /// gets a copy with every index constant.
 fn solve_columns_sized<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], x: &mut [f64]) {
-    let each = |l: &[f64], ld: usize, x: &mut [f64]| {
-        for chunk in x.chunks_exact_mut(K) {
-            let mut v = [0.0; K];
-            v.copy_from_slice(chunk);
-            forward_local(l, ld, dinv, 0, &mut v);
-            backward_local(l, ld, dinv, &mut v);
-            chunk.copy_from_slice(&v);
-        }
-    };
     if ld == K {
-        each(&l[..K * K], K, x);
+        solve_each::<K>(&l[..K * K], K, dinv, x);
     } else {
-        each(l, ld, x);
+        solve_each::<K>(l, ld, dinv, x);
+    }
+}
+
+#[inline(always)]
+fn solve_each<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], x: &mut [f64]) {
+    for chunk in x.chunks_exact_mut(K) {
+        let mut v = [0.0; K];
+        v.copy_from_slice(chunk);
+        forward_local(l, ld, dinv, 0, &mut v);
+        backward_local(l, ld, dinv, &mut v);
+        chunk.copy_from_slice(&v);
     }
 }
 
@@ -571,8 +613,10 @@ pub fn unit_form(
     m: &mut [f64],
     d2: &mut [f64],
 ) -> Result<(), LinalgError> {
-    check_factor(l, ld, dinv, k)?;
-    check_factor(m, ld, d2, k)?;
+    if !(holds(l.len(), ld, k) & holds(m.len(), ld, k) & (dinv.len() >= k) & (d2.len() >= k)) {
+        check_factor(l, ld, dinv, k)?;
+        return Err(factor_error("m", m.len(), ld, d2.len(), k));
+    }
     with_size!(
         k,
         unit_form_sized(l, ld, dinv, m, d2),
@@ -627,14 +671,18 @@ pub fn solve_gathered_neg(
     rhs: &[f64],
     out: &mut [f64],
 ) -> Result<(), LinalgError> {
-    check_factor(m, ld, d2, idx.len())?;
-    check_indices("idx", idx, rhs.len().min(out.len()))?;
-    with_size!(
-        idx.len(),
-        solve_gathered_sized(m, ld, d2, idx, rhs, out),
-        solve_gathered_any(m, ld, d2, idx, rhs, out)
-    );
-    Ok(())
+    let k = idx.len();
+    if !(holds(m.len(), ld, k) & (d2.len() >= k) & (out.len() >= rhs.len())) {
+        check_factor(m, ld, d2, k)?;
+        return check_len("out", out.len(), rhs.len());
+    }
+    // The size-fixed kernels check the indices in their gather (where the
+    // bounds checks were anyway), before writing anything.
+    with_size!(idx.len(), solve_gathered_sized(m, ld, d2, idx, rhs, out), {
+        check_indices("idx", idx, rhs.len())?;
+        solve_gathered_any(m, ld, d2, idx, rhs, out);
+        Ok(())
+    })
 }
 
 fn solve_gathered_sized<const K: usize>(
@@ -644,11 +692,14 @@ fn solve_gathered_sized<const K: usize>(
     idx: &[usize],
     rhs: &[f64],
     out: &mut [f64],
-) {
+) -> Result<(), LinalgError> {
     let (idx, d2) = (&idx[..K], &d2[..K]);
     let mut v = [0.0; K];
     for (x, &j) in v.iter_mut().zip(idx) {
-        *x = rhs[j];
+        match rhs.get(j) {
+            Some(&r) => *x = r,
+            None => return Err(LinalgError::index("idx", j, rhs.len())),
+        }
     }
     for j in 0..K {
         let col = &m[j * ld..j * ld + K];
@@ -672,6 +723,7 @@ fn solve_gathered_sized<const K: usize>(
     for (x, &j) in v.iter().zip(idx) {
         out[j] = -x;
     }
+    Ok(())
 }
 
 /// [`solve_gathered_neg`] for any size, without a local array: the solves

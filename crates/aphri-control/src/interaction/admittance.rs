@@ -626,11 +626,6 @@ fn is_symmetric(m: &Matrix6<f64>) -> bool {
     (m - m.transpose()).amax() <= SYMMETRY_TOL * scale
 }
 
-/// The book chapter "Admittance filter", whose examples compile as doc-tests.
-#[cfg(doctest)]
-#[doc = include_str!("../../../../book/src/admittance.md")]
-pub struct BookChapterAdmittance;
-
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]

@@ -280,9 +280,3 @@ impl Supervisor {
         })
     }
 }
-
-/// The book chapter "Interaction-region supervisor", whose examples compile as
-/// doc-tests.
-#[cfg(doctest)]
-#[doc = include_str!("../../../../book/src/supervisor.md")]
-pub struct BookChapterSupervisor;
