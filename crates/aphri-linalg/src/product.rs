@@ -127,6 +127,14 @@ pub fn add_gram(
 /// sequential sum over `q` (products commute exactly), so `P_ij = P_ji`
 /// exactly without mirroring; it equals [`gram_any`]'s dot products (two
 /// partial sums) to rounding.
+///
+/// The one exception to the FMA policy: the column sums are a multiply and
+/// an add whatever the feature `fma` (the final scaling by `w` follows the
+/// policy). LLVM vectorizes this form across the column but leaves the
+/// fused one scalar and rolled (x86-64-v3, `unroll-threshold=1000`: 729
+/// multiply-adds of the 9 x 9 case as 180 scalar FMAs in loops instead of
+/// 140 + 140 four-wide multiplies and adds), which cost the controller's
+/// QP construction a fifth more instructions in the `fma` build.
 fn gram_fixed<const N: usize, const K: usize>(
     p: &mut [f64],
     f: &mut [f64],
@@ -147,7 +155,7 @@ fn gram_fixed<const N: usize, const K: usize>(
     let mut s = [0.0; N];
     for q in 0..K {
         for i in 0..N {
-            s[i] = mul_add(t[q][i], r[q], s[i]);
+            s[i] += t[q][i] * r[q];
         }
     }
     for i in 0..N {
@@ -158,7 +166,7 @@ fn gram_fixed<const N: usize, const K: usize>(
         for q in 0..K {
             let e_qj = t[q][j];
             for i in 0..N {
-                s[i] = mul_add(t[q][i], e_qj, s[i]);
+                s[i] += t[q][i] * e_qj;
             }
         }
         for i in 0..N {

@@ -233,7 +233,7 @@ proptest! {
     }
 
     /// The size-fixed Gram kernel adds each entry's terms in index order
-    /// (through `mul_add`, as the policy says): equal to that sequential sum
+    /// (unfused, its exception to the FMA policy): equal to that sequential sum
     /// bit for bit, hence exactly symmetric, and equal to nalgebra's
     /// `E'E`, `E'r` to rounding; other sizes to rounding.
     #[test]
@@ -262,7 +262,7 @@ proptest! {
         let fixed = (6..=12).contains(&n) && (k == n || (k == 6 && n > 6));
         if fixed {
             let sequential = |a: usize, b: &[f64]| {
-                (0..k).fold(0.0, |s, q| mul_add(e[a * k + q], b[q], s))
+                (0..k).fold(0.0, |s, q| s + e[a * k + q] * b[q])
             };
             let p_seq = DMatrix::from_fn(n, n, |i, j| {
                 mul_add(w, sequential(i, &e[j * k..j * k + k]), start[(i, j)])
