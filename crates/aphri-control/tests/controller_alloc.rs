@@ -3,18 +3,18 @@
 //! active-set and PSFL solvers.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-mod alloc_counter;
-mod controller_common;
+use aphri_testkit::{CountingAllocator, allocations_in};
 
-use alloc_counter::allocations_in;
-use aphri::control::inner::feedback_linearization::ShortcutSettings;
-use aphri::control::inner::{FormulationConfig, TiltGuardSettings};
-use aphri::control::motion::redundancy::RedundancySettings;
-use aphri::control::motion::weighting::WeightingConfig;
-use aphri::control::{Controller, ControllerConfig, SolverConfig};
-use aphri::model::RigidBodyDynamics;
-use aphri::qp::{SolverKind, SolverSettings};
-use controller_common::{Plant, ee_sample, hover_state, model};
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+use aphri_control::inner::feedback_linearization::ShortcutSettings;
+use aphri_control::inner::{FormulationConfig, TiltGuardSettings};
+use aphri_control::motion::redundancy::RedundancySettings;
+use aphri_control::motion::weighting::WeightingConfig;
+use aphri_control::{Controller, ControllerConfig, SolverConfig};
+use aphri_model::RigidBodyDynamics;
+use aphri_qp::{SolverKind, SolverSettings};
+use aphri_testkit::plant::{Plant, ee_sample, hover_state, model};
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
 
 #[test]
@@ -108,5 +108,48 @@ fn controller_step_does_not_allocate() {
                 );
             }
         }
+    }
+}
+
+/// The claims for the other solvers, as the book states them: OSQP's solve
+/// allocates nothing after setup, so neither does the step; Clarabel's
+/// interior-point solve allocates at every call, so the step does whenever
+/// it solves a QP (never on shortcut steps).
+#[test]
+fn controller_step_allocations_with_clarabel_and_osqp() {
+    let m = model();
+    let kinds: &[SolverKind] = if cfg!(feature = "osqp") {
+        &[SolverKind::Clarabel, SolverKind::Osqp]
+    } else {
+        &[SolverKind::Clarabel]
+    };
+    for &kind in kinds {
+        let config = ControllerConfig {
+            shortcut: ShortcutSettings { enabled: false },
+            solver: SolverConfig {
+                kind,
+                settings: SolverSettings::default(),
+            },
+            ..Default::default()
+        };
+        let mut controller = Controller::new(RigidBodyDynamics::new(m.clone()), &config).unwrap();
+        let mut plant = Plant::new(m.clone());
+        let mut state = hover_state(&m);
+        let desired = ee_sample(&mut plant.dynamics, &state);
+        let push = Vector6::new(8.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut per_step = Vec::new();
+        for k in 0..100 {
+            let n = allocations_in(|| controller.step(&state, &push, &desired, 1e-3).map(|_| ()));
+            if k > 0 {
+                per_step.push(n);
+            }
+            let u = controller.report().u.clone();
+            state = plant.step(&state, &u, &push, 1e-3);
+        }
+        match kind {
+            SolverKind::Osqp => assert!(per_step.iter().all(|&n| n == 0), "{per_step:?}"),
+            _ => assert!(per_step.iter().all(|&n| n > 0), "{kind}: {per_step:?}"),
+        }
+        eprintln!("{kind}: allocations per step {:?}", &per_step[..10]);
     }
 }

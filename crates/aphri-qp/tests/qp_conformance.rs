@@ -8,7 +8,7 @@
 
 mod qp_common;
 
-use aphri::qp::{
+use aphri_qp::{
     ActiveSet, Clarabel, InputQp, InputSolver, Psfl, Solution, Solver, SolverKind, SolverSettings,
     Status, kkt_residual,
 };
@@ -45,20 +45,10 @@ fn conform(solver: &mut Solver, qp: &InputQp, reference: &Solution, log_cond: f6
         Some(SolverKind::ActiveSet) | Some(SolverKind::Clarabel) => {
             assert_kkt(&name, qp, &sol, KKT_TOL);
             // Equal to 1e-9, or else the difference is Clarabel's own
-            // inaccuracy: a higher objective (the active-set answer is the
-            // better one), or a lower one by no more than its infeasibility
-            // allows: by convexity obj(u) >= obj* - sum |y*_i| viol_i(u).
-            let d = rel_diff(sol.objective, reference.objective);
-            let slack = dual_weighted_violation(qp, &sol, reference);
-            assert!(
-                d <= OBJ_TOL
-                    || sol.objective > reference.objective
-                    || reference.objective - sol.objective
-                        <= OBJ_TOL * (1.0 + reference.objective.abs()) + slack,
-                "{name}: objective {} vs active-set {} ({d:e}, slack {slack:e})",
-                sol.objective,
-                reference.objective
-            );
+            // inaccuracy, bounded on both sides by its KKT residuals: higher
+            // by no more than its complementarity and stationarity gaps allow,
+            // lower by no more than its infeasibility allows.
+            assert_objective_agrees(&name, qp, &sol, reference, OBJ_TOL);
         }
         #[cfg(feature = "osqp")]
         Some(SolverKind::Osqp) => {
@@ -70,20 +60,10 @@ fn conform(solver: &mut Solver, qp: &InputQp, reference: &Solution, log_cond: f6
             // must hold to its tolerance.
             if sol.status == Status::Optimal || (log_cond <= 4.0 && qp.m() == 0) {
                 assert_kkt(&name, qp, &sol, OSQP_KKT_TOL);
-                // As for Clarabel: a lower objective only by what the
-                // infeasibility within OSQP's tolerance allows (with a large
-                // multiplier, a violation of 1e-5 is worth 1e-2 here).
-                let d = rel_diff(sol.objective, reference.objective);
-                let slack = dual_weighted_violation(qp, &sol, reference);
-                assert!(
-                    d <= 1e-4
-                        || sol.objective > reference.objective
-                        || reference.objective - sol.objective
-                            <= 1e-4 * (1.0 + reference.objective.abs()) + slack,
-                    "osqp: objective {} vs {} (slack {slack:e})",
-                    sol.objective,
-                    reference.objective
-                );
+                // As for Clarabel: lower only by what the infeasibility within
+                // OSQP's tolerance allows (with a large multiplier, a violation
+                // of 1e-5 is worth 1e-2 here), higher only by what its gaps allow.
+                assert_objective_agrees(&name, qp, &sol, reference, 1e-4);
             }
         }
         Some(SolverKind::Psfl) => {
@@ -106,6 +86,64 @@ fn conform(solver: &mut Solver, qp: &InputQp, reference: &Solution, log_cond: f6
         }
         _ => unreachable!(),
     }
+}
+
+/// `sol`'s objective against the optimum `reference`, on both sides.
+///
+/// Lower: by convexity, `obj(u) >= obj* - sum |y*_i| viol_i(u)` with the
+/// optimal multipliers `y*`. Higher: with `r = P u + f + y_box + A'y_rows`
+/// (`sol`'s stationarity residual), `obj(u) - obj* <= (P u + f)'(u - u*)
+/// = r'(u - u*) - y'(g(u) - g(u*))`, and each `-y_j (g_j(u) - g_j(u*))` is at
+/// most `y_j (bound_j - g_j(u))` for the bound its sign points to, since
+/// `u*` satisfies it.
+fn assert_objective_agrees(
+    name: &str,
+    qp: &InputQp,
+    sol: &Solution,
+    reference: &Solution,
+    tol: f64,
+) {
+    let d = rel_diff(sol.objective, reference.objective);
+    let allowed = tol * (1.0 + reference.objective.abs());
+    let below = dual_weighted_violation(qp, sol, reference);
+    let above = excess_bound(qp, sol, reference);
+    assert!(
+        d <= tol
+            || (sol.objective < reference.objective
+                && reference.objective - sol.objective <= allowed + below)
+            || (sol.objective > reference.objective
+                && sol.objective - reference.objective <= allowed + above),
+        "{name}: objective {} vs active-set {} ({d:e}; may be lower by {below:e}, higher by {above:e})",
+        sol.objective,
+        reference.objective
+    );
+}
+
+/// Upper bound on `obj(sol.u) - obj(reference.u)` from `sol`'s KKT
+/// residuals (see [`assert_objective_agrees`]).
+fn excess_bound(qp: &InputQp, sol: &Solution, reference: &Solution) -> f64 {
+    let a = qp.a();
+    let m = qp.m();
+    let y_rows = sol.y_rows.rows(0, m);
+    let r = qp.p() * &sol.u + qp.f() + &sol.y_box + a.transpose() * y_rows;
+    let mut bound = r.dot(&(&sol.u - &reference.u)).max(0.0);
+    let side = |y: f64, x: f64, lo: f64, hi: f64| {
+        if y > 0.0 {
+            y * (hi - x)
+        } else if y < 0.0 {
+            y * (lo - x)
+        } else {
+            0.0
+        }
+    };
+    for j in 0..qp.n() {
+        bound += side(sol.y_box[j], sol.u[j], qp.lower()[j], qp.upper()[j]).max(0.0);
+    }
+    let au = a * &sol.u;
+    for i in 0..m {
+        bound += side(sol.y_rows[i], au[i], qp.lower_a()[i], qp.upper_a()[i]).max(0.0);
+    }
+    bound
 }
 
 /// `sum |y_ref| * violation(sol)` over bounds and rows.
@@ -176,7 +214,7 @@ fn sized_shape_strategy(
 /// "Inner loop", "Known rare failures"), and a random seed would turn those
 /// into a CI run that fails a few times in a hundred. Soak runs set
 /// `PROPTEST_RNG_SEED` (any number) and `PROPTEST_CASES`; what they find
-/// becomes a named test, as the two at the end of this file.
+/// becomes a named test, as those at the end of this file.
 fn config() -> ProptestConfig {
     let seeded = std::env::var("PROPTEST_RNG_SEED").is_ok();
     ProptestConfig {
@@ -316,10 +354,21 @@ proptest! {
             prop_assert!(kkt_residual(&second, &sol).max() <= KKT_TOL);
         }
         // Clarabel is stateless across solves; the same comparison holds.
+        let cap = first.row_capacity().max(second.row_capacity());
         let mut cl = Clarabel::default();
-        cl.setup(shape.n, second.row_capacity()).unwrap();
-        let _ = solve(&mut cl, &first);
-        let _ = solve(&mut cl, &second);
+        cl.setup(shape.n, cap).unwrap();
+        let mut warm_cl = Solution::new(shape.n, cap);
+        cl.solve(&first, &mut warm_cl).unwrap();
+        cl.solve(&second, &mut warm_cl).unwrap();
+        let mut cold_cl = Solution::new(shape.n, cap);
+        let mut fresh = Clarabel::default();
+        fresh.setup(shape.n, cap).unwrap();
+        fresh.solve(&second, &mut cold_cl).unwrap();
+        prop_assert_eq!(warm_cl.status, cold_cl.status, "clarabel after {:?}", first_status);
+        if cold_cl.status == Status::Optimal {
+            prop_assert!(rel_dist(&warm_cl.u, &cold_cl.u) <= 1e-8, "clarabel warm {} cold {}", warm_cl.u, cold_cl.u);
+            prop_assert!(rel_diff(warm_cl.objective, cold_cl.objective) <= 1e-10);
+        }
     }
 }
 
@@ -372,4 +421,219 @@ fn clarabel_converges_when_p_is_nearly_singular() {
             conform(&mut s, &qp, &reference, shape.log_cond);
         }
     }
+}
+
+// The open cases of the book's "Known rare failures" (soak runs of 13 Dec
+// 2026). The soak output kept only the seed and a summary (size, condition
+// number, symptom), so each shape below was recovered by regenerating the
+// seed over the strategy's discrete options and a grid of condition numbers
+// and keeping a shape that shows the recorded symptom: the same seed and
+// size, and the same failure, but the condition number may differ from the
+// soak's draw in its last digits. Each test asserts the right answer; those
+// that still fail are ignored with the reason, and
+// `open_rare_failures_are_at_least_honest` checks what the solvers do say.
+
+/// Seed 13337838428490407655: n = 8, m = 5, six inputs fixed; two equality
+/// rows nearly parallel over the two free inputs meet only through a sliver.
+fn barely_feasible_parallel_rows() -> InputQp {
+    let shape = Shape {
+        n: 8,
+        m: 5,
+        log_cond: 2.5,
+        inside: false,
+        fixed: 0.5,
+        infinite: 0.5,
+        equal_rows: 0.3,
+        infeasible: false,
+    };
+    random_qp(&mut Rng(13337838428490407655), shape)
+}
+
+/// Seed 5023181963757011550 (n = 15) and 4906928302591846867 (n = 23):
+/// infeasible rows on which the active set cycles.
+fn cycling_infeasible_problems() -> [InputQp; 2] {
+    let n15 = Shape {
+        n: 15,
+        m: 2,
+        log_cond: 4.4,
+        inside: true,
+        fixed: 0.0,
+        infinite: 0.0,
+        equal_rows: 0.0,
+        infeasible: true,
+    };
+    let n23 = Shape {
+        n: 23,
+        m: 1,
+        log_cond: 6.2,
+        inside: false,
+        fixed: 0.0,
+        infinite: 0.0,
+        equal_rows: 0.3,
+        infeasible: true,
+    };
+    [
+        random_qp(&mut Rng(5023181963757011550), n15),
+        random_qp(&mut Rng(4906928302591846867), n23),
+    ]
+}
+
+/// Seed 11186982026035086217 (n = 9, box only, condition number 3.6e7:
+/// numerical failure) and 15608520319267769174 (n = 6, box only, 2.6e6:
+/// iteration limit).
+fn clarabel_nearly_singular_problems() -> [InputQp; 2] {
+    let n9 = Shape {
+        n: 9,
+        m: 0,
+        log_cond: 7.552216666666666,
+        inside: false,
+        fixed: 0.0,
+        infinite: 0.5,
+        equal_rows: 0.0,
+        infeasible: false,
+    };
+    let n6 = Shape {
+        n: 6,
+        m: 0,
+        log_cond: 6.4065,
+        inside: false,
+        fixed: 0.2,
+        infinite: 0.5,
+        equal_rows: 0.0,
+        infeasible: false,
+    };
+    [
+        random_qp(&mut Rng(11186982026035086217), n9),
+        random_qp(&mut Rng(15608520319267769174), n6),
+    ]
+}
+
+/// Seed 9536513804417833249: n = 12, barely infeasible rows.
+fn osqp_barely_infeasible_problem() -> InputQp {
+    let shape = Shape {
+        n: 12,
+        m: 2,
+        log_cond: 1.7,
+        inside: false,
+        fixed: 0.0,
+        infinite: 0.5,
+        equal_rows: 0.3,
+        infeasible: true,
+    };
+    random_qp(&mut Rng(9536513804417833249), shape)
+}
+
+#[test]
+#[ignore = "seed 13337838428490407655: the default dependency_tol (1e-10) counts two nearly parallel equality rows as dependent and the feasible problem is reported Infeasible"]
+fn active_set_solves_barely_feasible_parallel_rows() {
+    let qp = barely_feasible_parallel_rows();
+    let sol = solve_cold(ActiveSet::default(), &qp);
+    assert_kkt("active-set", &qp, &sol, KKT_TOL);
+}
+
+/// The same problem is feasible (Clarabel solves it), and with a tighter
+/// `dependency_tol` the active set finds Clarabel's optimum.
+#[test]
+fn barely_feasible_parallel_rows_are_solved_with_a_tighter_dependency_tol() {
+    let qp = barely_feasible_parallel_rows();
+    let fixed = (0..qp.n())
+        .filter(|&j| qp.lower()[j] == qp.upper()[j])
+        .count();
+    assert_eq!(fixed, 6, "the recorded case fixes six of the eight inputs");
+    let clarabel = solve_cold(Clarabel::default(), &qp);
+    assert_kkt("clarabel", &qp, &clarabel, KKT_TOL);
+    let settings = aphri_qp::ActiveSetSettings {
+        dependency_tol: 1e-12,
+        ..Default::default()
+    };
+    let tight = solve_cold(ActiveSet::new(settings), &qp);
+    assert_kkt("active-set, dependency_tol 1e-12", &qp, &tight, KKT_TOL);
+    assert!(
+        rel_diff(tight.objective, clarabel.objective) <= 1e-6,
+        "{} vs clarabel {}",
+        tight.objective,
+        clarabel.objective
+    );
+}
+
+#[test]
+#[ignore = "seeds 5023181963757011550 (n = 15) and 4906928302591846867 (n = 23): the active set cycles on infeasible rows and ends at the iteration cap instead of Infeasible"]
+fn active_set_reports_cycling_cases_infeasible() {
+    for qp in cycling_infeasible_problems() {
+        let sol = solve_cold(ActiveSet::default(), &qp);
+        assert_eq!(sol.status, Status::Infeasible, "n {}", qp.n());
+    }
+}
+
+/// Clarabel reports both cycling problems infeasible: the rows are.
+#[test]
+fn cycling_cases_are_infeasible() {
+    for qp in cycling_infeasible_problems() {
+        let sol = solve_cold(Clarabel::default(), &qp);
+        assert_eq!(sol.status, Status::Infeasible, "n {}", qp.n());
+    }
+}
+
+#[test]
+#[ignore = "seeds 11186982026035086217 (n = 9, cond 3.6e7: NumericalFailure) and 15608520319267769174 (n = 6, cond 2.6e6: IterationLimit): Clarabel with a nearly singular P"]
+fn clarabel_solves_nearly_singular_box_problems() {
+    for qp in clarabel_nearly_singular_problems() {
+        let sol = solve_cold(Clarabel::default(), &qp);
+        assert_kkt("clarabel", &qp, &sol, KKT_TOL);
+    }
+}
+
+#[cfg(feature = "osqp")]
+#[test]
+#[ignore = "seed 9536513804417833249 (n = 12): OSQP's asymptotic infeasibility detection runs out of iterations on barely infeasible rows"]
+fn osqp_reports_barely_infeasible_rows() {
+    let qp = osqp_barely_infeasible_problem();
+    let sol = solve_cold(aphri_qp::Osqp::default(), &qp);
+    assert_eq!(sol.status, Status::Infeasible);
+}
+
+/// Where the open cases fail, the statuses still do not lie about an
+/// answer: nothing is called optimal that is not, the nearly singular box
+/// problems are solved by the active set, and the infeasible ones are
+/// infeasible for the other solvers.
+#[test]
+fn open_rare_failures_are_at_least_honest() {
+    let mut problems = vec![
+        barely_feasible_parallel_rows(),
+        osqp_barely_infeasible_problem(),
+    ];
+    problems.extend(cycling_infeasible_problems());
+    problems.extend(clarabel_nearly_singular_problems());
+    for qp in &problems {
+        for mut s in all_solvers(qp) {
+            let sol = solve(&mut s, qp);
+            if sol.status == Status::Optimal {
+                let tol = if s.kind() == Some(SolverKind::Osqp) {
+                    1e-5
+                } else {
+                    KKT_TOL
+                };
+                let judged = if sol.rows_ignored {
+                    let mut q = qp.clone();
+                    q.clear_rows();
+                    q
+                } else {
+                    qp.clone()
+                };
+                assert_kkt(s.name(), &judged, &sol, tol);
+            }
+        }
+    }
+    for qp in clarabel_nearly_singular_problems() {
+        assert_kkt(
+            "active-set",
+            &qp,
+            &solve_cold(ActiveSet::default(), &qp),
+            KKT_TOL,
+        );
+    }
+    assert_eq!(
+        solve_cold(Clarabel::default(), &osqp_barely_infeasible_problem()).status,
+        Status::Infeasible
+    );
 }
