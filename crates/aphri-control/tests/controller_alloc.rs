@@ -41,11 +41,11 @@ fn controller_step_does_not_allocate() {
                     shortcut: ShortcutSettings { enabled: shortcut },
                     formulation: formulation.clone(),
                     solver: SolverConfig {
-                        kind,
+                        kind: kind.into(),
                         settings: SolverSettings::default(),
                     },
                     redundancy: RedundancySettings {
-                        weighting,
+                        weighting: weighting.into(),
                         ..Default::default()
                     },
                     ..Default::default()
@@ -127,7 +127,7 @@ fn controller_step_allocations_with_clarabel_and_osqp() {
         let config = ControllerConfig {
             shortcut: ShortcutSettings { enabled: false },
             solver: SolverConfig {
-                kind,
+                kind: kind.into(),
                 settings: SolverSettings::default(),
             },
             ..Default::default()
