@@ -175,7 +175,11 @@ impl ControlError {
     pub fn factor(what: &'static str, e: aphri_linalg::LinalgError) -> Self {
         match e {
             aphri_linalg::LinalgError::NotPositiveDefinite { index, pivot } => {
-                Self::NotPositiveDefinite { what, index, pivot }
+                Self::NotPositiveDefinite {
+                    what,
+                    index: index as usize,
+                    pivot,
+                }
             }
             e => Self::Linalg(e),
         }

@@ -72,10 +72,8 @@ pub(crate) fn add_gram(
     product::add_gram(p.as_mut_slice(), f.as_mut_slice(), n, e, ld, k, r, w)
 }
 
-#[cold]
-#[inline(never)]
 fn shape(what: &'static str, need: usize, got: usize) -> LinalgError {
-    LinalgError::Size { what, need, got }
+    LinalgError::size(what, need, got)
 }
 
 #[cfg(test)]

@@ -54,11 +54,9 @@ fn factor_error(what: &'static str, len: usize, ld: usize, dinv: usize, k: usize
         check_len(what, len, span(ld, k, k))?;
         check_len("reciprocal pivots", dinv, k)
     };
-    check().err().unwrap_or(LinalgError::Size {
-        what,
-        need: span(ld, k, k),
-        got: len,
-    })
+    check()
+        .err()
+        .unwrap_or_else(|| LinalgError::size(what, span(ld, k, k), len))
 }
 
 /// `Ok` if every entry of `idx` is below `bound` (one pass, no early exit).
@@ -198,18 +196,21 @@ fn factor_gathered_sized<const K: usize>(
     dinv: &mut [f64],
 ) -> Result<(), LinalgError> {
     let idx = &idx[..K];
-    // Every index below n, checked once (the column loads below then
-    // cannot fail).
-    let max = idx.iter().fold(0, |m, &i| m.max(i));
-    if max >= n {
-        return Err(LinalgError::index("idx", max, n));
-    }
     let p = &p[..n * n];
     let mut a = [[0.0; K]; K];
+    // The indices are checked where the gather's bounds checks are anyway
+    // (a compare and a branch each, no separate pass), before anything is
+    // written.
     for j in 0..K {
-        let col = &p[idx[j] * n..idx[j] * n + n];
+        if idx[j] >= n {
+            return Err(LinalgError::index("idx", idx[j], n));
+        }
+        let col = &p[idx[j] * n..][..n];
         for i in 0..K {
-            a[j][i] = col[idx[i]];
+            match col.get(idx[i]) {
+                Some(&x) => a[j][i] = x,
+                None => return Err(LinalgError::index("idx", idx[i], n)),
+            }
         }
     }
     factor_local(&mut a, l, ld, dinv)
@@ -224,6 +225,19 @@ fn factor_local<const K: usize>(
     ld: usize,
     dinv: &mut [f64],
 ) -> Result<(), LinalgError> {
+    let inv = factor_array(a)?;
+    for j in 0..K {
+        l[j * ld + j..j * ld + K].copy_from_slice(&a[j][j..]);
+    }
+    dinv[..K].copy_from_slice(&inv);
+    Ok(())
+}
+
+/// The one size-fixed factorization: `a` (`a[col][row]`, lower triangle
+/// read) becomes its factor `L` on and below the diagonal (what lands above
+/// it is never read); the reciprocal pivots are returned.
+#[inline(always)]
+fn factor_array<const K: usize>(a: &mut [[f64; K]; K]) -> Result<[f64; K], LinalgError> {
     // Whole-column updates (constant length, so they vectorize without
     // remainders): entry `i` of a column only combines entries `i` of
     // earlier columns, so the extra work above the diagonal never reaches
@@ -239,8 +253,10 @@ fn factor_local<const K: usize>(
             }
         }
         let d = a[j][j];
-        if !(d > 0.0 && d.is_finite()) {
-            return Err(LinalgError::NotPositiveDefinite { index: j, pivot: d });
+        // Two float compares (NaN fails both); `is_finite` became a long
+        // integer sequence per pivot.
+        if !(d > 0.0 && d < f64::INFINITY) {
+            return Err(LinalgError::not_positive_definite(j, d));
         }
         let r = d.sqrt();
         inv[j] = 1.0 / r;
@@ -249,11 +265,48 @@ fn factor_local<const K: usize>(
         }
         a[j][j] = r;
     }
-    for j in 0..K {
-        l[j * ld + j..j * ld + K].copy_from_slice(&a[j][j..]);
+    Ok(inv)
+}
+
+/// A factor of a symmetric positive definite `N x N` matrix on stack
+/// arrays, its size fixed by its type (the admittance's 6x6 system): the
+/// size-fixed kernels of this module with every index a constant and nothing
+/// to check, since the arrays cannot be the wrong size.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FixedCholesky<const N: usize> {
+    /// `L` by columns (`l[col][row]`); above the diagonal, never read.
+    l: [[f64; N]; N],
+    dinv: [f64; N],
+}
+
+impl<const N: usize> FixedCholesky<N> {
+    /// Factors the column-major `a` (`a[col][row]`; only its lower triangle
+    /// is read). Fails with [`LinalgError::NotPositiveDefinite`] if a pivot
+    /// is not positive or not finite.
+    #[inline]
+    pub fn new(a: &[[f64; N]; N]) -> Result<Self, LinalgError> {
+        let mut l = *a;
+        let dinv = factor_array(&mut l)?;
+        Ok(Self { l, dinv })
     }
-    dinv[..K].copy_from_slice(&inv);
-    Ok(())
+
+    /// `x <- S^{-1} x`.
+    #[inline]
+    pub fn solve_in_place(&self, x: &mut [f64; N]) {
+        let l = self.l.as_flattened();
+        forward_local(l, N, &self.dinv, 0, x);
+        backward_local(l, N, &self.dinv, x);
+    }
+
+    /// The reciprocal pivots `1 / L[j][j]`.
+    pub fn reciprocal_pivots(&self) -> &[f64; N] {
+        &self.dinv
+    }
+
+    /// `L[row][col]` for `row >= col` (zero above the diagonal).
+    pub fn entry(&self, row: usize, col: usize) -> f64 {
+        if row >= col { self.l[col][row] } else { 0.0 }
+    }
 }
 
 /// The run-time factorization, of `P` or (with `idx`) of `P[idx, idx]`.
@@ -282,8 +335,7 @@ fn factor_any(
             let prev = &done[c * ld + j..c * ld + k];
             axpy(-prev[0], prev, col);
         }
-        pivot(col, &mut dinv[j])
-            .map_err(|d| LinalgError::NotPositiveDefinite { index: j, pivot: d })?;
+        pivot(col, &mut dinv[j]).map_err(|d| LinalgError::not_positive_definite(j, d))?;
     }
     Ok(())
 }
@@ -294,7 +346,8 @@ fn factor_any(
 #[inline]
 fn norm2(a: f64, b: f64) -> f64 {
     let r = (a * a + b * b).sqrt();
-    if r.is_finite() && r > 1e-150 {
+    // (Float compares only, NaN failing both: see `pivot`.)
+    if r < f64::INFINITY && r > 1e-150 {
         r
     } else {
         a.hypot(b)
@@ -306,7 +359,9 @@ fn norm2(a: f64, b: f64) -> f64 {
 #[inline]
 fn pivot(col: &mut [f64], dinv: &mut f64) -> Result<(), f64> {
     let d = col[0];
-    if !(d > 0.0 && d.is_finite()) {
+    // Two float compares (NaN fails both); `is_finite` became a long
+    // integer sequence per pivot.
+    if !(d > 0.0 && d < f64::INFINITY) {
         return Err(d);
     }
     let r = d.sqrt();
@@ -895,7 +950,7 @@ pub fn rank1_downdate(
         let wj = w[j];
         let d = (ljj - wj) * (ljj + wj);
         if d.is_nan() || d <= 0.0 {
-            return Err(LinalgError::NotPositiveDefinite { index: j, pivot: d });
+            return Err(LinalgError::not_positive_definite(j, d));
         }
         let r = d.sqrt();
         let c = r / ljj;
@@ -1030,14 +1085,14 @@ mod tests {
         let p = spd(4, 1);
         let (mut l, mut dinv) = (vec![0.0; 16], vec![0.0; 4]);
         let short = factor(&p[..15], 4, &mut l, 4, &mut dinv);
-        assert!(matches!(short, Err(LinalgError::Size { what: "p", .. })));
+        assert!(matches!(short, Err(LinalgError::Size(e)) if e.what == "p"));
         assert!(matches!(
             factor(&p, 4, &mut l, 3, &mut dinv),
-            Err(LinalgError::LeadingDimension { .. })
+            Err(LinalgError::LeadingDimension(_))
         ));
         assert!(matches!(
             factor_gathered(&p, 4, &[0, 4], &mut l, 4, &mut dinv),
-            Err(LinalgError::Index { index: 4, .. })
+            Err(LinalgError::Index(e)) if e.index == 4
         ));
         factor(&p, 4, &mut l, 4, &mut dinv).unwrap();
         let mut x = [1.0; 3];

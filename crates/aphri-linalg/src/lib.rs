@@ -51,8 +51,8 @@ mod error;
 pub mod lu;
 pub mod product;
 
-pub use cholesky::Cholesky;
-pub use error::LinalgError;
+pub use cholesky::{Cholesky, FixedCholesky};
+pub use error::{IndexError, LeadingDimensionError, LinalgError, SizeError};
 
 /// `a * b + c`: the workspace's one FMA policy. With the cargo feature
 /// `fma` it is fused (`f64::mul_add`: one rounding, an instruction where the

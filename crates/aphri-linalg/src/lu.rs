@@ -34,8 +34,8 @@ fn solve_any(a: &mut [f64], b: &mut [f64], n: usize) -> Result<(), LinalgError> 
                 p = i;
             }
         }
-        if !(best > 0.0 && best.is_finite()) {
-            return Err(LinalgError::Singular { index: k });
+        if !(best > 0.0 && best < f64::INFINITY) {
+            return Err(LinalgError::singular(k));
         }
         if p != k {
             for j in k..n {
@@ -74,6 +74,6 @@ fn solve_any(a: &mut [f64], b: &mut [f64], n: usize) -> Result<(), LinalgError> 
     if b.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(LinalgError::Singular { index: n })
+        Err(LinalgError::singular(n))
     }
 }

@@ -302,7 +302,7 @@ fn singular_systems_are_reported() {
     assert!(lu::solve_in_place(a.as_mut_slice(), b.as_mut_slice()).is_err());
     assert!(matches!(
         lu::solve_in_place(&mut [1.0; 3], &mut [1.0; 2]),
-        Err(LinalgError::Size { .. })
+        Err(LinalgError::Size(_))
     ));
     let mut indefinite = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
     let mut c = cholesky::Cholesky::new(2);

@@ -43,7 +43,7 @@
 //! rotation is advanced by the exponential map of the midpoint angular
 //! velocity, `R_e+ = exp(dt w_m) R_e`, then re-orthonormalized.
 
-use aphri_linalg::cholesky;
+use aphri_linalg::FixedCholesky;
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -578,41 +578,34 @@ impl Admittance {
     }
 }
 
-/// Cholesky factor of a symmetric positive definite 6x6 matrix, on stack
-/// arrays in the layout of [`aphri_linalg::cholesky`] (nalgebra's generic
-/// `solve` was a fifth of the step).
+/// Cholesky factor of a symmetric positive definite 6x6 matrix: the
+/// size-fixed [`FixedCholesky`] of aphri-linalg, whose sizes are those of its
+/// arrays, so that nothing is checked per call (nalgebra's generic `solve`
+/// was a fifth of the step; the slice kernels' run-time size dispatch and
+/// checks were an eighth).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Factor6 {
-    l: [f64; 36],
-    dinv: [f64; 6],
-}
+struct Factor6(FixedCholesky<6>);
 
 impl Factor6 {
     /// `None` unless every pivot is positive (NaN included); only the lower
     /// triangle of `s` is read.
     fn new(s: &Matrix6<f64>) -> Option<Self> {
-        let mut f = Self {
-            l: [0.0; 36],
-            dinv: [0.0; 6],
-        };
-        cholesky::factor(s.as_slice(), 6, &mut f.l, 6, &mut f.dinv).ok()?;
-        Some(f)
+        FixedCholesky::new(&s.data.0).ok().map(Self)
     }
 
     /// `S^-1 b`.
     fn solve(&self, b: &Vector6<f64>) -> Vector6<f64> {
-        let mut x = *b;
-        // The sizes are those of the arrays: the kernel cannot refuse them.
-        let solved = cholesky::solve_columns(&self.l, 6, &self.dinv, 6, x.as_mut_slice());
-        debug_assert!(solved.is_ok());
-        x
+        let mut x = b.data.0[0];
+        self.0.solve_in_place(&mut x);
+        Vector6::from(x)
     }
 
     /// `S^-1`.
     fn inverse(&self) -> Matrix6<f64> {
         let mut x = Matrix6::identity();
-        let solved = cholesky::solve_columns(&self.l, 6, &self.dinv, 6, x.as_mut_slice());
-        debug_assert!(solved.is_ok());
+        for col in &mut x.data.0 {
+            self.0.solve_in_place(col);
+        }
         x
     }
 }
@@ -638,7 +631,7 @@ mod tests {
         let b = Vector6::new(1.0, -2.0, 0.5, 3.0, 0.0, -1.0);
         let ours = Factor6::new(&s).unwrap();
         let theirs = nalgebra::Cholesky::new(s).unwrap();
-        let l = Matrix6::from_fn(|i, j| if i >= j { ours.l[j * 6 + i] } else { 0.0 });
+        let l = Matrix6::from_fn(|i, j| ours.0.entry(i, j));
         assert!((l - theirs.l()).amax() < 1e-12);
         assert!((ours.solve(&b) - theirs.solve(&b)).amax() < 1e-12);
         assert!((s * ours.solve(&b) - b).amax() < 1e-12);
