@@ -35,6 +35,15 @@ fn holds(len: usize, ld: usize, k: usize) -> bool {
     (k <= ld) & (need <= len as u128)
 }
 
+/// [`holds`] for the constant dimension `K >= 1` of a size-fixed kernel: a
+/// multiply by a constant and two compares, checked after the size dispatch
+/// so that the dispatch's constant folds into it.
+#[inline(always)]
+fn holds_k<const K: usize>(len: usize, ld: usize) -> bool {
+    let need = ld.checked_mul(K - 1).and_then(|x| x.checked_add(K));
+    (K <= ld) & need.is_some_and(|need| need <= len)
+}
+
 /// `Ok` if `(l, ld, dinv)` can hold a factor of dimension `k`.
 #[inline(always)]
 fn check_factor(l: &[f64], ld: usize, dinv: &[f64], k: usize) -> Result<(), LinalgError> {
@@ -225,7 +234,7 @@ fn factor_local<const K: usize>(
     ld: usize,
     dinv: &mut [f64],
 ) -> Result<(), LinalgError> {
-    let inv = factor_array(a)?;
+    let inv = factor_array(a, true)?;
     for j in 0..K {
         l[j * ld + j..j * ld + K].copy_from_slice(&a[j][j..]);
     }
@@ -237,8 +246,11 @@ fn factor_local<const K: usize>(
 /// read) becomes its factor `L` on and below the diagonal (what lands above
 /// it is never read); the reciprocal pivots are returned.
 #[inline(always)]
-fn factor_array<const K: usize>(a: &mut [[f64; K]; K]) -> Result<[f64; K], LinalgError> {
-    // Whole-column updates (constant length, so they vectorize without
+fn factor_array<const K: usize>(
+    a: &mut [[f64; K]; K],
+    whole: bool,
+) -> Result<[f64; K], LinalgError> {
+    // With `whole`, whole-column updates (constant length, so they vectorize without
     // remainders): entry `i` of a column only combines entries `i` of
     // earlier columns, so the extra work above the diagonal never reaches
     // the factor, which is bit for bit that of the triangular loops.
@@ -248,7 +260,8 @@ fn factor_array<const K: usize>(a: &mut [[f64; K]; K]) -> Result<[f64; K], Linal
             let ljc = a[c][j];
             let (done, rest) = a.split_at_mut(j);
             let (col_c, col_j) = (&done[c], &mut rest[0]);
-            for i in 0..K {
+            let top = if whole { 0 } else { j };
+            for i in top..K {
                 col_j[i] = mul_add(-ljc, col_c[i], col_j[i]);
             }
         }
@@ -260,7 +273,7 @@ fn factor_array<const K: usize>(a: &mut [[f64; K]; K]) -> Result<[f64; K], Linal
         }
         let r = d.sqrt();
         inv[j] = 1.0 / r;
-        for i in 0..K {
+        for i in (if whole { 0 } else { j + 1 })..K {
             a[j][i] *= inv[j];
         }
         a[j][j] = r;
@@ -286,7 +299,7 @@ impl<const N: usize> FixedCholesky<N> {
     #[inline]
     pub fn new(a: &[[f64; N]; N]) -> Result<Self, LinalgError> {
         let mut l = *a;
-        let dinv = factor_array(&mut l)?;
+        let dinv = factor_array(&mut l, false)?;
         Ok(Self { l, dinv })
     }
 
@@ -413,25 +426,47 @@ pub fn forward_from(
     k: usize,
     x: &mut [f64],
 ) -> Result<(), LinalgError> {
+    with_size!(k, forward_sized(l, ld, dinv, from, x), {
+        forward_checks(l, ld, dinv, from, k, x)?;
+        forward_any(l, ld, dinv, from, k, x);
+        Ok(())
+    })
+}
+
+/// The checks of [`forward_from`].
+#[inline(always)]
+fn forward_checks(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    from: usize,
+    k: usize,
+    x: &[f64],
+) -> Result<(), LinalgError> {
     if !(holds(l.len(), ld, k) & (dinv.len() >= k) & (x.len() >= k) & (from <= k)) {
         check_factor(l, ld, dinv, k)?;
         check_len("x", x.len(), k)?;
         return Err(LinalgError::index("from", from, k + 1));
     }
-    with_size!(
-        k,
-        forward_sized(l, ld, dinv, from, x),
-        forward_any(l, ld, dinv, from, k, x)
-    );
     Ok(())
 }
 
 /// [`forward_from`] for dimension `K`, `x` held in a local array.
-fn forward_sized<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], from: usize, x: &mut [f64]) {
+fn forward_sized<const K: usize>(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    from: usize,
+    x: &mut [f64],
+) -> Result<(), LinalgError> {
+    if !(holds_k::<K>(l.len(), ld) & (dinv.len() >= K) & (x.len() >= K) & (from <= K)) {
+        return forward_checks(l, ld, dinv, from, K, x);
+    }
     let mut v = [0.0; K];
     v.copy_from_slice(&x[..K]);
     forward_local(l, ld, dinv, from, &mut v);
     x[..K].copy_from_slice(&v);
+    Ok(())
 }
 
 /// `v <- L^{-1} v` on a local array, `v` zero before index `from`: the one
@@ -484,24 +519,44 @@ pub fn backward(
     k: usize,
     x: &mut [f64],
 ) -> Result<(), LinalgError> {
+    with_size!(k, backward_sized(l, ld, dinv, x), {
+        backward_checks(l, ld, dinv, k, x)?;
+        backward_any(l, ld, dinv, k, x);
+        Ok(())
+    })
+}
+
+/// The checks of [`backward`].
+#[inline(always)]
+fn backward_checks(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    k: usize,
+    x: &[f64],
+) -> Result<(), LinalgError> {
     if !(holds(l.len(), ld, k) & (dinv.len() >= k) & (x.len() >= k)) {
         check_factor(l, ld, dinv, k)?;
         return check_len("x", x.len(), k);
     }
-    with_size!(
-        k,
-        backward_sized(l, ld, dinv, x),
-        backward_any(l, ld, dinv, k, x)
-    );
     Ok(())
 }
 
 /// [`backward`] for dimension `K`, `x` held in a local array.
-fn backward_sized<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], x: &mut [f64]) {
+fn backward_sized<const K: usize>(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    x: &mut [f64],
+) -> Result<(), LinalgError> {
+    if !(holds_k::<K>(l.len(), ld) & (dinv.len() >= K) & (x.len() >= K)) {
+        return backward_checks(l, ld, dinv, K, x);
+    }
     let mut v = [0.0; K];
     v.copy_from_slice(&x[..K]);
     backward_local(l, ld, dinv, &mut v);
     x[..K].copy_from_slice(&v);
+    Ok(())
 }
 
 /// `v <- L^{-T} v` on a local array: the one backward substitution of the
@@ -668,15 +723,27 @@ pub fn unit_form(
     m: &mut [f64],
     d2: &mut [f64],
 ) -> Result<(), LinalgError> {
+    with_size!(k, unit_form_sized(l, ld, dinv, m, d2), {
+        unit_form_checks(l, ld, dinv, k, m, d2)?;
+        unit_form_any(l, ld, dinv, k, m, d2);
+        Ok(())
+    })
+}
+
+/// The checks of [`unit_form`].
+#[inline(always)]
+fn unit_form_checks(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    k: usize,
+    m: &[f64],
+    d2: &[f64],
+) -> Result<(), LinalgError> {
     if !(holds(l.len(), ld, k) & holds(m.len(), ld, k) & (dinv.len() >= k) & (d2.len() >= k)) {
         check_factor(l, ld, dinv, k)?;
         return Err(factor_error("m", m.len(), ld, d2.len(), k));
     }
-    with_size!(
-        k,
-        unit_form_sized(l, ld, dinv, m, d2),
-        unit_form_any(l, ld, dinv, k, m, d2)
-    );
     Ok(())
 }
 
@@ -689,7 +756,11 @@ fn unit_form_sized<const K: usize>(
     dinv: &[f64],
     m: &mut [f64],
     d2: &mut [f64],
-) {
+) -> Result<(), LinalgError> {
+    let ok = holds_k::<K>(l.len(), ld) & holds_k::<K>(m.len(), ld);
+    if !(ok & (dinv.len() >= K) & (d2.len() >= K)) {
+        return unit_form_checks(l, ld, dinv, K, m, d2);
+    }
     for (j, (&s, d2j)) in dinv[..K].iter().zip(&mut d2[..K]).enumerate() {
         let col = j * ld..j * ld + K;
         for (mij, &lij) in m[col.clone()].iter_mut().zip(&l[col]) {
@@ -697,6 +768,7 @@ fn unit_form_sized<const K: usize>(
         }
         *d2j = s * s;
     }
+    Ok(())
 }
 
 fn unit_form_any(l: &[f64], ld: usize, dinv: &[f64], k: usize, m: &mut [f64], d2: &mut [f64]) {
@@ -726,18 +798,32 @@ pub fn solve_gathered_neg(
     rhs: &[f64],
     out: &mut [f64],
 ) -> Result<(), LinalgError> {
-    let k = idx.len();
-    if !(holds(m.len(), ld, k) & (d2.len() >= k) & (out.len() >= rhs.len())) {
-        check_factor(m, ld, d2, k)?;
-        return check_len("out", out.len(), rhs.len());
-    }
-    // The size-fixed kernels check the indices in their gather (where the
-    // bounds checks were anyway), before writing anything.
+    // The size-fixed kernels check the sizes with their constant dimension
+    // and the indices in their gather (where the bounds checks were
+    // anyway), before writing anything.
     with_size!(idx.len(), solve_gathered_sized(m, ld, d2, idx, rhs, out), {
+        solve_gathered_checks(m, ld, d2, idx.len(), rhs, out)?;
         check_indices("idx", idx, rhs.len())?;
         solve_gathered_any(m, ld, d2, idx, rhs, out);
         Ok(())
     })
+}
+
+/// The size checks of [`solve_gathered_neg`].
+#[inline(always)]
+fn solve_gathered_checks(
+    m: &[f64],
+    ld: usize,
+    d2: &[f64],
+    k: usize,
+    rhs: &[f64],
+    out: &[f64],
+) -> Result<(), LinalgError> {
+    if !(holds(m.len(), ld, k) & (d2.len() >= k) & (out.len() >= rhs.len())) {
+        check_factor(m, ld, d2, k)?;
+        return check_len("out", out.len(), rhs.len());
+    }
+    Ok(())
 }
 
 fn solve_gathered_sized<const K: usize>(
@@ -748,6 +834,9 @@ fn solve_gathered_sized<const K: usize>(
     rhs: &[f64],
     out: &mut [f64],
 ) -> Result<(), LinalgError> {
+    if !(holds_k::<K>(m.len(), ld) & (d2.len() >= K) & (out.len() >= rhs.len())) {
+        return solve_gathered_checks(m, ld, d2, K, rhs, out);
+    }
     let (idx, d2) = (&idx[..K], &d2[..K]);
     let mut v = [0.0; K];
     for (x, &j) in v.iter_mut().zip(idx) {
