@@ -426,6 +426,24 @@ pub fn forward_from(
     k: usize,
     x: &mut [f64],
 ) -> Result<(), LinalgError> {
+    // The empty solve (an empty working set: common) in the caller, without
+    // a call; it has nothing to check but `from`.
+    if (k == 0) & (from == 0) {
+        return Ok(());
+    }
+    forward_dispatch(l, ld, dinv, from, k, x)
+}
+
+/// [`forward_from`] past the empty case.
+#[inline(never)]
+fn forward_dispatch(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    from: usize,
+    k: usize,
+    x: &mut [f64],
+) -> Result<(), LinalgError> {
     with_size!(k, forward_sized(l, ld, dinv, from, x), {
         forward_checks(l, ld, dinv, from, k, x)?;
         forward_any(l, ld, dinv, from, k, x);
@@ -513,6 +531,22 @@ fn forward_any(l: &[f64], ld: usize, dinv: &[f64], from: usize, k: usize, x: &mu
 /// `x <- L^{-T} x` for the leading `k` entries of `x` (`dinv`: reciprocal pivots).
 #[inline]
 pub fn backward(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    k: usize,
+    x: &mut [f64],
+) -> Result<(), LinalgError> {
+    // The empty solve in the caller, without a call: nothing to check.
+    if k == 0 {
+        return Ok(());
+    }
+    backward_dispatch(l, ld, dinv, k, x)
+}
+
+/// [`backward`] past the empty case.
+#[inline(never)]
+fn backward_dispatch(
     l: &[f64],
     ld: usize,
     dinv: &[f64],
