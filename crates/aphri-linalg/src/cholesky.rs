@@ -266,13 +266,16 @@ fn factor_array<const K: usize>(
             }
         }
         let d = a[j][j];
-        // Two float compares (NaN fails both); `is_finite` became a long
-        // integer sequence per pivot.
-        if !(d > 0.0 && d < f64::INFINITY) {
+        let r = d.sqrt();
+        let s = 1.0 / r;
+        // `d > 0` rejects NaN, zero and negative pivots, `s > 0` an infinite
+        // one (`s = 0`): two float compares on different values. On one
+        // value (`d > 0 && d.is_finite()`, or `d < INFINITY`) LLVM may
+        // rewrite them into a long integer sequence per pivot.
+        if !(d > 0.0 && s > 0.0) {
             return Err(LinalgError::not_positive_definite(j, d));
         }
-        let r = d.sqrt();
-        inv[j] = 1.0 / r;
+        inv[j] = s;
         for i in (if whole { 0 } else { j + 1 })..K {
             a[j][i] *= inv[j];
         }
@@ -296,7 +299,7 @@ impl<const N: usize> FixedCholesky<N> {
     /// Factors the column-major `a` (`a[col][row]`; only its lower triangle
     /// is read). Fails with [`LinalgError::NotPositiveDefinite`] if a pivot
     /// is not positive or not finite.
-    #[inline]
+    #[inline(always)]
     pub fn new(a: &[[f64; N]; N]) -> Result<Self, LinalgError> {
         let mut l = *a;
         let dinv = factor_array(&mut l, false)?;

@@ -589,6 +589,7 @@ struct Factor6(FixedCholesky<6>);
 impl Factor6 {
     /// `None` unless every pivot is positive (NaN included); only the lower
     /// triangle of `s` is read.
+    #[inline(always)]
     fn new(s: &Matrix6<f64>) -> Option<Self> {
         FixedCholesky::new(&s.data.0).ok().map(Self)
     }
