@@ -4,11 +4,12 @@ use thiserror::Error;
 
 /// A kernel refused its arguments (sizes) or its matrix (numerics).
 ///
-/// Sixteen bytes, so that a kernel's `Result<(), LinalgError>` comes back in
-/// two registers instead of through memory: the details of a size error
-/// (rare, a caller's bug) are boxed by a cold constructor, the numerical
-/// failures (part of normal operation: a fallback on an indefinite matrix)
-/// are held inline with a 32-bit index.
+/// Sixteen bytes (it was forty): the details of a size error (rare, a
+/// caller's bug) are boxed by a cold constructor, the numerical failures
+/// (part of normal operation: a fallback on an indefinite matrix) are held
+/// inline with a 32-bit index. (A kernel's `Result<(), LinalgError>` still
+/// comes back through memory, the layout being no scalar pair; the cost per
+/// call is a store and a compare.)
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum LinalgError {
     /// A slice is shorter than its dimensions need.
