@@ -32,7 +32,8 @@ SOLVER_ORDER = ["active-set", "psfl", "osqp", "clarabel"]
 BENCHES = [
     ("dynamics", [
         ("fk", "placements of all bodies and frames"),
-        ("jacobian", "EE Jacobian (6 x 9) and Jdot nu"),
+        ("jacobian", "EE Jacobian (6 x 9), the route Dynamics::terms takes"),
+        ("jacobian_and_bias", "J and Jdot nu in one world-frame sweep (the tests' oracle)"),
         ("crba", "joint-space inertia M (9 x 9)"),
         ("bias", "c(q, nu) and g(q), one RNEA sweep"),
         ("aba", "forward dynamics (articulated-body algorithm)"),
@@ -47,9 +48,10 @@ BENCHES = [
         ("kernels/nalgebra-dynamic-9x9", "the same, nalgebra DMatrix (clone included)"),
     ]),
     ("controller", [
-        ("step", "Controller::step, default configuration (shortcut on)"),
-        ("step-qp", "Controller::step, QP at every step"),
-        ("step-prioritized", "Controller::step, two-stage formulation"),
+        ("step-qp", "Controller::step, QP at every step (goal 3 µs)"),
+        ("step-shortcut", "Controller::step, the shortcut steps only"),
+        ("step-mix", "Controller::step, default configuration over the recorded run"),
+        ("step-prioritized", "Controller::step, two-stage formulation, recorded run"),
         ("terms", "Dynamics::terms on the recorded run"),
         ("qp", "the inner-loop solves alone on the recorded run"),
     ]),
