@@ -4,11 +4,9 @@
 //! This facade re-exports the library crates:
 //! - [`model`]: URDF + manifest import and rigid-body dynamics;
 //! - [`qp`]: the inner-loop input solvers;
-//! - [`control`]: supervisor, admittance, outer loop, redundancy resolution and formulations;
-//! - [`linalg`]: the dense kernels the solvers and the controller share.
+//! - [`control`]: supervisor, admittance, outer loop, redundancy resolution and formulations.
 
 pub use aphri_control as control;
-pub use aphri_linalg as linalg;
 pub use aphri_model as model;
 pub use aphri_qp as qp;
 

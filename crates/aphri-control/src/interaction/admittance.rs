@@ -43,8 +43,7 @@
 //! rotation is advanced by the exponential map of the midpoint angular
 //! velocity, `R_e+ = exp(dt w_m) R_e`, then re-orthonormalized.
 
-use aphri_linalg::FixedCholesky;
-use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
+use nalgebra::{Cholesky, Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -121,7 +120,7 @@ impl Matrix6Config {
                         reason: "matrix is not symmetric".to_owned(),
                     });
                 }
-                if Factor6::new(&m).is_none() {
+                if Cholesky::new(m).is_none() {
                     return Err(ConfigError::Invalid {
                         path: path.to_owned(),
                         reason: "matrix is not positive definite".to_owned(),
@@ -324,7 +323,7 @@ pub struct Admittance {
     desired_position: Vector3<f64>,
     reference: TrajectorySample,
     /// Factor of `M + dt/2 D + dt^2/4 K` for the last (K_t, dt).
-    factor: Option<(Matrix3<f64>, f64, Factor6)>,
+    factor: Option<(Matrix3<f64>, f64, Cholesky6)>,
 }
 
 impl Admittance {
@@ -340,7 +339,7 @@ impl Admittance {
         settings.validate_at(path)?;
         let mass = settings.mass.to_matrix(&format!("{path}.mass"))?;
         let damping = settings.damping.to_matrix(&format!("{path}.damping"))?;
-        let mass_inv = Factor6::new(&mass)
+        let mass_inv = Cholesky::new(mass)
             .ok_or_else(|| ConfigError::Invalid {
                 path: format!("{path}.mass"),
                 reason: "matrix is not positive definite".to_owned(),
@@ -546,7 +545,7 @@ impl Admittance {
         kt: &Matrix3<f64>,
         k: &Matrix6<f64>,
         dt: f64,
-    ) -> Result<Factor6, StepError> {
+    ) -> Result<Cholesky6, StepError> {
         if let Some((last_k, last_dt, factor)) = &self.factor
             && last_k == kt
             && *last_dt == dt
@@ -556,7 +555,7 @@ impl Admittance {
         let s = self.mass + self.damping * (0.5 * dt) + k * (0.25 * dt * dt);
         // Symmetric part only: the factorization reads the lower triangle.
         let s = (s + s.transpose()) * 0.5;
-        let factor = Factor6::new(&s).ok_or(StepError::Spring)?;
+        let factor = Cholesky6::new(&s).ok_or(StepError::Spring)?;
         self.factor = Some((*kt, dt, factor));
         Ok(factor)
     }
@@ -578,36 +577,61 @@ impl Admittance {
     }
 }
 
-/// Cholesky factor of a symmetric positive definite 6x6 matrix: the
-/// size-fixed [`FixedCholesky`] of aphri-linalg, whose sizes are those of its
-/// arrays, so that nothing is checked per call (nalgebra's generic `solve`
-/// was a fifth of the step; the slice kernels' run-time size dispatch and
-/// checks were an eighth).
+/// Cholesky factor `L` (lower, `S = L L'`) of a symmetric positive definite
+/// 6x6 matrix, written out for the fixed size: nalgebra's generic `solve`
+/// was a fifth of the step.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Factor6(FixedCholesky<6>);
+struct Cholesky6 {
+    l: Matrix6<f64>,
+    inv_diag: Vector6<f64>,
+}
 
-impl Factor6 {
-    /// `None` unless every pivot is positive (NaN included); only the lower
-    /// triangle of `s` is read.
-    #[inline(always)]
+impl Cholesky6 {
+    /// `None` unless every pivot is positive (NaN included).
     fn new(s: &Matrix6<f64>) -> Option<Self> {
-        FixedCholesky::new(&s.data.0).ok().map(Self)
-    }
-
-    /// `S^-1 b`.
-    fn solve(&self, b: &Vector6<f64>) -> Vector6<f64> {
-        let mut x = b.data.0[0];
-        self.0.solve_in_place(&mut x);
-        Vector6::from(x)
-    }
-
-    /// `S^-1`.
-    fn inverse(&self) -> Matrix6<f64> {
-        let mut x = Matrix6::identity();
-        for col in &mut x.data.0 {
-            self.0.solve_in_place(col);
+        let mut l = Matrix6::zeros();
+        let mut inv_diag = Vector6::zeros();
+        for j in 0..6 {
+            let mut d = s[(j, j)];
+            for k in 0..j {
+                d -= l[(j, k)] * l[(j, k)];
+            }
+            if d.is_nan() || d <= 0.0 {
+                return None;
+            }
+            let root = d.sqrt();
+            l[(j, j)] = root;
+            inv_diag[j] = 1.0 / root;
+            for i in (j + 1)..6 {
+                let mut v = s[(i, j)];
+                for k in 0..j {
+                    v -= l[(i, k)] * l[(j, k)];
+                }
+                l[(i, j)] = v * inv_diag[j];
+            }
         }
-        x
+        Some(Self { l, inv_diag })
+    }
+
+    /// `S^-1 b`: forward then backward substitution.
+    fn solve(&self, b: &Vector6<f64>) -> Vector6<f64> {
+        let l = &self.l;
+        let mut y = *b;
+        for i in 0..6 {
+            let mut v = y[i];
+            for k in 0..i {
+                v -= l[(i, k)] * y[k];
+            }
+            y[i] = v * self.inv_diag[i];
+        }
+        for i in (0..6).rev() {
+            let mut v = y[i];
+            for k in (i + 1)..6 {
+                v -= l[(k, i)] * y[k];
+            }
+            y[i] = v * self.inv_diag[i];
+        }
+        y
     }
 }
 
@@ -626,22 +650,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn factor6_matches_nalgebra() {
+    fn cholesky6_matches_nalgebra() {
         let a = Matrix6::from_fn(|i, j| ((i * 7 + j * 3) % 5) as f64 - 2.0);
         let s = a * a.transpose() + Matrix6::identity() * 0.5;
         let b = Vector6::new(1.0, -2.0, 0.5, 3.0, 0.0, -1.0);
-        let ours = Factor6::new(&s).unwrap();
-        let theirs = nalgebra::Cholesky::new(s).unwrap();
-        let l = Matrix6::from_fn(|i, j| ours.0.entry(i, j));
-        assert!((l - theirs.l()).amax() < 1e-12);
+        let ours = Cholesky6::new(&s).unwrap();
+        let theirs = Cholesky::new(s).unwrap();
+        assert!((ours.l - theirs.l()).amax() < 1e-12);
         assert!((ours.solve(&b) - theirs.solve(&b)).amax() < 1e-12);
         assert!((s * ours.solve(&b) - b).amax() < 1e-12);
-        assert!((ours.inverse() - theirs.inverse()).amax() < 1e-12);
         let mut indefinite = s;
         indefinite[(4, 4)] = -1.0;
-        assert!(Factor6::new(&indefinite).is_none());
+        assert!(Cholesky6::new(&indefinite).is_none());
         let mut nan = s;
         nan[(2, 2)] = f64::NAN;
-        assert!(Factor6::new(&nan).is_none());
+        assert!(Cholesky6::new(&nan).is_none());
     }
 }
