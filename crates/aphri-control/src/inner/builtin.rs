@@ -40,26 +40,15 @@ impl BuiltinFormulation {
     ) -> Result<Self, ConfigError> {
         let path = "formulation";
         let guard_capacity = 2;
+        let (tilt_guard, regularization) = config.stage_settings();
+        let stage =
+            |rows: usize| QpBuilder::new(dims, limits, tilt_guard, regularization, rows, path);
         Ok(match config {
-            FormulationConfig::JointSpace {
-                tilt_guard,
-                regularization,
-            } => Self::Single(SingleStage {
+            FormulationConfig::JointSpace { .. } => Self::Single(SingleStage {
                 objective: SingleObjective::Joint,
-                builder: QpBuilder::new(
-                    dims,
-                    limits,
-                    tilt_guard,
-                    *regularization,
-                    guard_capacity,
-                    path,
-                )?,
+                builder: stage(guard_capacity)?,
             }),
-            FormulationConfig::WeightedJointSpace {
-                weights,
-                tilt_guard,
-                regularization,
-            } => {
+            FormulationConfig::WeightedJointSpace { weights, .. } => {
                 check_positive(
                     &format!("{path}.weights.base_translation"),
                     weights.base_translation,
@@ -76,32 +65,14 @@ impl BuiltinFormulation {
                 });
                 Self::Single(SingleStage {
                     objective: SingleObjective::Weighted(w),
-                    builder: QpBuilder::new(
-                        dims,
-                        limits,
-                        tilt_guard,
-                        *regularization,
-                        guard_capacity,
-                        path,
-                    )?,
+                    builder: stage(guard_capacity)?,
                 })
             }
-            FormulationConfig::TaskSpace {
-                mu,
-                tilt_guard,
-                regularization,
-            } => {
+            FormulationConfig::TaskSpace { mu, .. } => {
                 check_positive(&format!("{path}.mu"), *mu)?;
                 Self::Single(SingleStage {
                     objective: SingleObjective::Task { mu: *mu },
-                    builder: QpBuilder::new(
-                        dims,
-                        limits,
-                        tilt_guard,
-                        *regularization,
-                        guard_capacity,
-                        path,
-                    )?,
+                    builder: stage(guard_capacity)?,
                 })
             }
             FormulationConfig::Prioritized {
@@ -109,8 +80,7 @@ impl BuiltinFormulation {
                 mu1,
                 mu2,
                 hold_tolerance,
-                tilt_guard,
-                regularization,
+                ..
             } => {
                 check_each(
                     &format!("{path}.stage1_weights"),
@@ -132,22 +102,8 @@ impl BuiltinFormulation {
                     mu1: *mu1,
                     mu2: *mu2,
                     hold_tolerance: *hold_tolerance,
-                    first: QpBuilder::new(
-                        dims,
-                        limits,
-                        tilt_guard,
-                        *regularization,
-                        guard_capacity,
-                        path,
-                    )?,
-                    second: QpBuilder::new(
-                        dims,
-                        limits,
-                        tilt_guard,
-                        *regularization,
-                        hold + guard_capacity,
-                        path,
-                    )?,
+                    first: stage(guard_capacity)?,
+                    second: stage(hold + guard_capacity)?,
                 })
             }
         })

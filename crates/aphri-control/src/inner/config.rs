@@ -104,6 +104,32 @@ fn default_hold() -> f64 {
 }
 
 impl FormulationConfig {
+    /// The settings every stage of the formulation shares: its tilt guard
+    /// and its regularization weight.
+    pub fn stage_settings(&self) -> (&TiltGuardSettings, f64) {
+        match self {
+            Self::JointSpace {
+                tilt_guard,
+                regularization,
+            }
+            | Self::WeightedJointSpace {
+                tilt_guard,
+                regularization,
+                ..
+            }
+            | Self::TaskSpace {
+                tilt_guard,
+                regularization,
+                ..
+            }
+            | Self::Prioritized {
+                tilt_guard,
+                regularization,
+                ..
+            } => (tilt_guard, *regularization),
+        }
+    }
+
     /// One of each built-in with its documented defaults (weighted
     /// joint-space: base rotation weighted 10, the rest 1) and the given tilt
     /// guard: the set an experiment sweeps to compare formulations.
