@@ -427,13 +427,16 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
                 a_e: &outer.a_e,
                 limits: &self.limits,
             };
+            // The fallback is the controller's to report: a formulation
+            // only adds its own (a later stage that failed).
+            self.inner.stats.fallback = None;
             self.formulation
                 .get()
                 .solve(&input, &mut self.solvers, &mut self.inner)?;
             self.inner.stats.shortcut = false;
             // Whatever the formulation returned, the applied input is inside
             // the bounds: its own, or the fallback's.
-            let fell_back = self.safeguard.enforce(
+            self.safeguard.enforce(
                 &mut self.inner,
                 FallbackContext {
                     dynamics: &mut self.dynamics,
@@ -444,7 +447,7 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
                     a_q: &self.report.a_q,
                 },
             )?;
-            if fell_back || self.inner.stats.fallback.is_some() {
+            if self.inner.stats.fallback.is_some() {
                 // A failed solve leaves no warm start worth keeping.
                 self.solvers_stale = true;
             }

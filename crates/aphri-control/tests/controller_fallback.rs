@@ -10,8 +10,9 @@ use aphri_testkit::{CountingAllocator, allocations_in};
 static GLOBAL: CountingAllocator = CountingAllocator;
 use aphri_control::inner::feedback_linearization::ShortcutSettings;
 use aphri_control::{
-    Controller, ControllerConfig, Fallback, FallbackInput, FallbackPolicy, FallbackReason,
-    FallbackSettings, FormulationConfig, SolverConfig, StepReport, TiltGuardSettings,
+    ControlError, Controller, ControllerConfig, Fallback, FallbackInput, FallbackPolicy,
+    FallbackReason, FallbackSettings, Formulation, FormulationConfig, FormulationInput,
+    InnerSolution, SolverConfig, StepReport, TiltGuardSettings,
 };
 use aphri_model::{Limits, RigidBodyDynamics, State};
 use aphri_qp::{
@@ -389,4 +390,62 @@ fn an_infeasible_tilt_guard_is_dropped_and_the_input_stays_in_the_box() {
         assert!(report.inner.fallback.is_none(), "{:?}", report.inner);
         assert_inside(&report.u, &limits, &format!("{formulation:?}"));
     }
+}
+
+/// A user's formulation that writes only `u` and the status, never the
+/// fallback field: every other step its answer lies 1 N above a bound.
+struct Alternating {
+    step: usize,
+    upper: DVector<f64>,
+}
+
+impl Formulation<Solver> for Alternating {
+    fn name(&self) -> &str {
+        "alternating"
+    }
+
+    fn stages(&self) -> usize {
+        1
+    }
+
+    fn row_capacity(&self, _stage: usize) -> usize {
+        0
+    }
+
+    fn solve(
+        &mut self,
+        _input: &FormulationInput<'_>,
+        _solvers: &mut [Solver],
+        out: &mut InnerSolution,
+    ) -> Result<(), ControlError> {
+        out.u.copy_from(&self.upper);
+        if self.step % 2 == 1 {
+            out.u[0] += 1.0;
+        }
+        out.stats.status = Status::Optimal;
+        self.step += 1;
+        Ok(())
+    }
+}
+
+#[test]
+fn a_fallback_is_reported_for_its_own_step_only() {
+    // The report of a good step after a fallback step says no fallback,
+    // even from a formulation that never clears the field itself.
+    let m = model();
+    let cfg = config(FormulationConfig::default(), FallbackPolicy::Psfl);
+    let controller = Controller::new(RigidBodyDynamics::new(m.clone()), &cfg).unwrap();
+    let upper = controller.limits().input_upper.clone();
+    let solvers = vec![Solver::ActiveSet(ActiveSet::new(
+        ActiveSetSettings::default(),
+    ))];
+    let mut controller = controller
+        .with_formulation(Box::new(Alternating { step: 0, upper }), solvers)
+        .unwrap();
+    let mut step = 0;
+    let (fallbacks, _) = run(&mut controller, 20, |r| {
+        assert_eq!(r.inner.fallback.is_some(), step % 2 == 1, "step {step}");
+        step += 1;
+    });
+    assert_eq!(fallbacks, 10);
 }

@@ -185,24 +185,23 @@ impl Safeguard {
     /// Makes `out.u` an input inside the bounds: the formulation's own when
     /// it can be used (moved onto the bounds if it lies within the tolerance
     /// outside them), else the fallback input. Writes
-    /// `out.stats.fallback` (unless the formulation already reported one)
-    /// and `out.stats.bound_correction`; returns `true` when the fallback
-    /// was applied here.
+    /// `out.stats.fallback` (a fallback replaces whatever the formulation
+    /// reported) and `out.stats.bound_correction`.
     pub(crate) fn enforce<D: Dynamics>(
         &mut self,
         out: &mut InnerSolution,
         ctx: FallbackContext<'_, D>,
-    ) -> Result<bool, ControlError> {
+    ) -> Result<(), ControlError> {
         match self.check(out) {
             Ok(correction) => {
                 out.stats.bound_correction = correction;
-                Ok(false)
+                Ok(())
             }
             Err(reason) => {
                 let input = self.replace(&mut out.u, reason, ctx)?;
                 out.stats.fallback = Some(Fallback { input, reason });
                 out.stats.bound_correction = 0.0;
-                Ok(true)
+                Ok(())
             }
         }
     }

@@ -142,7 +142,10 @@ pub trait Formulation<S: InputSolver>: Send {
     /// statuses. Must not allocate. Whatever it writes, the controller
     /// applies `out.u` only if `out.stats.status` is `Optimal` or `Clipped`
     /// and `out.u` is finite and inside the input bounds; otherwise it
-    /// applies its fallback input (see [`FallbackSettings`]).
+    /// applies its fallback input (see [`FallbackSettings`]). The
+    /// controller clears `out.stats.fallback` before the call; a formulation
+    /// sets it only to report a fallback of its own (a later stage that
+    /// failed).
     fn solve(
         &mut self,
         input: &FormulationInput<'_>,

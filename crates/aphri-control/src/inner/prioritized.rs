@@ -53,7 +53,6 @@ impl Prioritized {
         out.stats.iterations = c.solution.iterations;
         out.stats.guard_rows = guard;
         out.stats.guard_dropped = dropped1;
-        out.stats.fallback = None;
         out.stats.status = status1;
         c.finish(out);
         if !succeeded(status1) {

@@ -66,7 +66,6 @@ impl SingleStage {
         out.stats.iterations = c.solution.iterations;
         out.stats.guard_rows = guard;
         out.stats.guard_dropped = dropped;
-        out.stats.fallback = None;
         c.finish(out);
         Ok(())
     }
