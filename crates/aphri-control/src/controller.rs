@@ -445,6 +445,7 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
                     terms: &self.terms,
                     w_h,
                     a_q: &self.report.a_q,
+                    limits: &self.limits,
                 },
             )?;
             if self.inner.stats.fallback.is_some() {

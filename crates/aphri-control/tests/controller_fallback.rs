@@ -392,11 +392,13 @@ fn an_infeasible_tilt_guard_is_dropped_and_the_input_stays_in_the_box() {
     }
 }
 
-/// A user's formulation that writes only `u` and the status, never the
-/// fallback field: every other step its answer lies 1 N above a bound.
+/// A user's formulation that writes only `u` and the overall status, never
+/// the fallback field or the stage statuses: every other step its answer
+/// lies 1 N above a bound, or (with `by_status`) it says `NumericalFailure`.
 struct Alternating {
     step: usize,
     upper: DVector<f64>,
+    by_status: bool,
 }
 
 impl Formulation<Solver> for Alternating {
@@ -419,10 +421,14 @@ impl Formulation<Solver> for Alternating {
         out: &mut InnerSolution,
     ) -> Result<(), ControlError> {
         out.u.copy_from(&self.upper);
-        if self.step % 2 == 1 {
-            out.u[0] += 1.0;
-        }
         out.stats.status = Status::Optimal;
+        if self.step % 2 == 1 {
+            if self.by_status {
+                out.stats.status = Status::NumericalFailure;
+            } else {
+                out.u[0] += 1.0;
+            }
+        }
         self.step += 1;
         Ok(())
     }
@@ -431,21 +437,38 @@ impl Formulation<Solver> for Alternating {
 #[test]
 fn a_fallback_is_reported_for_its_own_step_only() {
     // The report of a good step after a fallback step says no fallback,
-    // even from a formulation that never clears the field itself.
+    // even from a formulation that never clears the field itself; a
+    // failure told by the overall status alone is reported with it.
     let m = model();
-    let cfg = config(FormulationConfig::default(), FallbackPolicy::Psfl);
-    let controller = Controller::new(RigidBodyDynamics::new(m.clone()), &cfg).unwrap();
-    let upper = controller.limits().input_upper.clone();
-    let solvers = vec![Solver::ActiveSet(ActiveSet::new(
-        ActiveSetSettings::default(),
-    ))];
-    let mut controller = controller
-        .with_formulation(Box::new(Alternating { step: 0, upper }), solvers)
-        .unwrap();
-    let mut step = 0;
-    let (fallbacks, _) = run(&mut controller, 20, |r| {
-        assert_eq!(r.inner.fallback.is_some(), step % 2 == 1, "step {step}");
-        step += 1;
-    });
-    assert_eq!(fallbacks, 10);
+    for by_status in [false, true] {
+        let cfg = config(FormulationConfig::default(), FallbackPolicy::Psfl);
+        let controller = Controller::new(RigidBodyDynamics::new(m.clone()), &cfg).unwrap();
+        let upper = controller.limits().input_upper.clone();
+        let solvers = vec![Solver::ActiveSet(ActiveSet::new(
+            ActiveSetSettings::default(),
+        ))];
+        let formulation = Alternating {
+            step: 0,
+            upper,
+            by_status,
+        };
+        let mut controller = controller
+            .with_formulation(Box::new(formulation), solvers)
+            .unwrap();
+        let mut step = 0;
+        let (fallbacks, _) = run(&mut controller, 20, |r| {
+            assert_eq!(r.inner.fallback.is_some(), step % 2 == 1, "step {step}");
+            if let (true, Some(f)) = (by_status, r.inner.fallback) {
+                assert_eq!(
+                    f.reason,
+                    FallbackReason::Status {
+                        stage: 0,
+                        status: Status::NumericalFailure
+                    }
+                );
+            }
+            step += 1;
+        });
+        assert_eq!(fallbacks, 10);
+    }
 }

@@ -133,6 +133,8 @@ pub(crate) struct FallbackContext<'a, D: Dynamics> {
     pub terms: &'a Terms,
     pub w_h: &'a Vector6<f64>,
     pub a_q: &'a DVector<f64>,
+    /// The input bounds the answer must respect.
+    pub limits: &'a Limits,
 }
 
 /// Checks the inner loop's answers and applies the fallback; remembers the
@@ -140,8 +142,6 @@ pub(crate) struct FallbackContext<'a, D: Dynamics> {
 #[derive(Debug, Clone)]
 pub(crate) struct Safeguard {
     settings: FallbackSettings,
-    lower: DVector<f64>,
-    upper: DVector<f64>,
     previous: DVector<f64>,
     has_previous: bool,
     /// Whether a fallback can need the previous input: policy `hold`, or
@@ -160,8 +160,6 @@ impl Safeguard {
         let n = limits.input_lower.len();
         Ok(Self {
             settings: settings.clone(),
-            lower: limits.input_lower.clone(),
-            upper: limits.input_upper.clone(),
             previous: DVector::zeros(n),
             has_previous: false,
             keep_previous: settings.policy == FallbackPolicy::Hold || n != nv,
@@ -192,7 +190,7 @@ impl Safeguard {
         out: &mut InnerSolution,
         ctx: FallbackContext<'_, D>,
     ) -> Result<(), ControlError> {
-        match self.check(out) {
+        match self.check(out, ctx.limits) {
             Ok(correction) => {
                 out.stats.bound_correction = correction;
                 Ok(())
@@ -207,21 +205,23 @@ impl Safeguard {
     }
 
     /// `Ok(correction)` after clamping `out.u` when the answer can be used.
-    fn check(&self, out: &mut InnerSolution) -> Result<f64, FallbackReason> {
+    fn check(&self, out: &mut InnerSolution, limits: &Limits) -> Result<f64, FallbackReason> {
         let stats = &out.stats;
         if !succeeded(stats.status) {
-            let stage = stats
+            // The first stage that failed, else (a formulation that sets
+            // only the overall status) the overall status as stage 0's.
+            let failed = stats
                 .stage_status
                 .iter()
-                .position(|s| !succeeded(*s))
-                .unwrap_or(0);
-            return Err(FallbackReason::Status {
-                stage,
-                status: stats.stage_status[stage],
-            });
+                .position(|s| !succeeded(*s) && *s != Status::Unsolved);
+            let (stage, status) = match failed {
+                Some(i) => (i, stats.stage_status[i]),
+                None => (0, stats.status),
+            };
+            return Err(FallbackReason::Status { stage, status });
         }
         let u = out.u.as_mut_slice();
-        let (lower, upper) = (self.lower.as_slice(), self.upper.as_slice());
+        let (lower, upper) = (limits.input_lower.as_slice(), limits.input_upper.as_slice());
         // The usual case: finite and inside (NaN fails both comparisons).
         let n = u.len().min(lower.len()).min(upper.len());
         let mut inside = true;
@@ -264,7 +264,10 @@ impl Safeguard {
         reason: FallbackReason,
         ctx: FallbackContext<'_, D>,
     ) -> Result<FallbackInput, ControlError> {
-        let (lower, upper) = (self.lower.as_slice(), self.upper.as_slice());
+        let (lower, upper) = (
+            ctx.limits.input_lower.as_slice(),
+            ctx.limits.input_upper.as_slice(),
+        );
         match self.settings.policy {
             FallbackPolicy::Project if !matches!(reason, FallbackReason::NotFinite { .. }) => {
                 clamp(u.as_mut_slice(), lower, upper);
@@ -283,6 +286,7 @@ impl Safeguard {
             terms,
             w_h,
             a_q,
+            ..
         } = ctx;
         if feedback.compute(dynamics, q, terms, w_h, a_q)? {
             copy_into(u, feedback.input());
