@@ -22,6 +22,56 @@ pub fn aba(
     tau: &DVector<f64>,
     qdd: &mut DVector<f64>,
 ) -> Result<(), ModelError> {
+    aba_impl(model, data, q, nu, tau, None, qdd)
+}
+
+/// [`aba`] with external forces on the bodies: `f_ext[i]` acts on body `i`,
+/// in body `i`'s coordinates and about its frame origin (the form of
+/// [`body_force`]). It solves `M qdd + c + g = tau + sum_i J_i^T f_ext[i]`
+/// without forming a Jacobian: each force enters the body's bias force.
+/// `f_ext` has one entry per body.
+pub fn aba_with_forces(
+    model: &Model,
+    data: &mut Data,
+    q: &Configuration,
+    nu: &DVector<f64>,
+    tau: &DVector<f64>,
+    f_ext: &[Force],
+    qdd: &mut DVector<f64>,
+) -> Result<(), ModelError> {
+    if f_ext.len() != model.bodies.len() {
+        return Err(ModelError::Dimension {
+            what: "external forces",
+            expected: model.bodies.len(),
+            got: f_ext.len(),
+        });
+    }
+    aba_impl(model, data, q, nu, tau, Some(f_ext), qdd)
+}
+
+/// A wrench given in the world frame (force `f` applied at the world point
+/// `point`, and a pure torque `torque`) as the body-frame spatial force about
+/// the origin of a body placed at `body` (body to world).
+pub fn body_force(
+    body: &crate::spatial::Transform,
+    point: &Vector3<f64>,
+    f: &Vector3<f64>,
+    torque: &Vector3<f64>,
+) -> Force {
+    let moment = torque + (point - body.trans).cross(f);
+    Force::new(body.rot.tr_mul(f), body.rot.tr_mul(&moment))
+}
+
+#[inline(always)]
+fn aba_impl(
+    model: &Model,
+    data: &mut Data,
+    q: &Configuration,
+    nu: &DVector<f64>,
+    tau: &DVector<f64>,
+    f_ext: Option<&[Force]>,
+    qdd: &mut DVector<f64>,
+) -> Result<(), ModelError> {
     check_state(model, q, Some(nu))?;
     crate::state::check_vector(tau, model.nv(), "tau")?;
     check_len(qdd, model.nv(), "qdd")?;
@@ -33,6 +83,9 @@ pub fn aba(
         data.ia[i] = inertia.to_articulated();
         let iv = inertia.mul_motion(&data.v[i]);
         data.f[i] = data.v[i].cross_force(&iv);
+        if let Some(f_ext) = f_ext {
+            data.f[i] = data.f[i] - f_ext[i];
+        }
     }
     for i in (1..nb).rev() {
         let body = &model.bodies[i];

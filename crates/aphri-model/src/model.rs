@@ -262,6 +262,40 @@ impl Model {
         self.total_mass
     }
 
+    /// Replaces the spatial inertia of body `body` (body frame, about its
+    /// origin), e.g. to build a perturbed plant from a nominal model. The
+    /// inertia is checked as the loader checks a link's (positive mass,
+    /// rotational inertia about the centre of mass positive definite and
+    /// within the triangle inequality); the total mass follows.
+    pub fn set_body_inertia(
+        &mut self,
+        body: usize,
+        inertia: crate::spatial::Inertia,
+    ) -> Result<(), crate::ModelError> {
+        let n = self.bodies.len();
+        let b = self
+            .bodies
+            .get_mut(body)
+            .ok_or(crate::ModelError::Dimension {
+                what: "body index",
+                expected: n,
+                got: body,
+            })?;
+        let com = inertia.com();
+        let cc = com * com.transpose() - nalgebra::Matrix3::identity() * com.norm_squared();
+        let ic = inertia.rot + cc * inertia.mass;
+        if inertia.h.iter().any(|x| !x.is_finite()) {
+            return Err(crate::ModelError::NonFiniteValue {
+                element: format!("link `{}`", b.link),
+                attribute: "first moment of mass".into(),
+            });
+        }
+        crate::builder::check_inertia(&b.link, inertia.mass, &ic)?;
+        b.inertia = inertia;
+        self.total_mass = self.bodies.iter().map(|b| b.inertia.mass).sum();
+        Ok(())
+    }
+
     /// Gravity acceleration in the world frame, `(0, 0, -9.81)` m/s^2.
     pub fn gravity(&self) -> Vector3<f64> {
         Vector3::new(0.0, 0.0, -GRAVITY)

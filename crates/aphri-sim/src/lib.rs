@@ -1,0 +1,16 @@
+//! Simulator of an aerial manipulator guided and pushed by a person.
+//!
+//! The plant integrates forward dynamics by the articulated-body algorithm
+//! (never the controller's CRBA/RNEA path) on the configuration manifold,
+//! with its own actuator model; a [`HumanInput`] pushes the end effector; a
+//! [`DesiredTrajectory`] feeds the controller. A scenario file describes a
+//! run completely.
+
+pub mod desired;
+pub mod error;
+pub mod human;
+pub mod waypoints;
+
+pub use desired::{DesiredTrajectory, Hold};
+pub use error::SimError;
+pub use human::{EeState, HumanInput};
