@@ -25,41 +25,40 @@ pub fn aba(
     aba_impl(model, data, q, nu, tau, None, qdd)
 }
 
-/// [`aba`] with external forces on the bodies: `f_ext[i]` acts on body `i`,
-/// in body `i`'s coordinates and about its frame origin (the form of
-/// [`body_force`]). It solves `M qdd + c + g = tau + sum_i J_i^T f_ext[i]`
-/// without forming a Jacobian: each force enters the body's bias force.
-/// `f_ext` has one entry per body.
-pub fn aba_with_forces(
+/// A wrench applied at a frame's origin: force and torque in world coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameWrench {
+    /// Index of the frame (e.g. [`Model::ee_frame`]).
+    pub frame: usize,
+    /// Force at the frame origin, world frame, N.
+    pub force: Vector3<f64>,
+    /// Torque, world frame, N m.
+    pub torque: Vector3<f64>,
+}
+
+/// [`aba`] with a wrench at a frame: solves
+/// `M qdd + c + g = tau + J_frame^T (force, torque)` without forming the
+/// Jacobian; the wrench enters the bias force of the frame's body, moved into
+/// that body's coordinates once the bodies are placed.
+pub fn aba_with_wrench(
     model: &Model,
     data: &mut Data,
     q: &Configuration,
     nu: &DVector<f64>,
     tau: &DVector<f64>,
-    f_ext: &[Force],
+    wrench: &FrameWrench,
     qdd: &mut DVector<f64>,
 ) -> Result<(), ModelError> {
-    if f_ext.len() != model.bodies.len() {
-        return Err(ModelError::Dimension {
-            what: "external forces",
-            expected: model.bodies.len(),
-            got: f_ext.len(),
+    if wrench.frame >= model.frames.len() {
+        return Err(ModelError::BadIndex {
+            what: "frame",
+            index: wrench.frame,
         });
     }
-    aba_impl(model, data, q, nu, tau, Some(f_ext), qdd)
-}
-
-/// A wrench given in the world frame (force `f` applied at the world point
-/// `point`, and a pure torque `torque`) as the body-frame spatial force about
-/// the origin of a body placed at `body` (body to world).
-pub fn body_force(
-    body: &crate::spatial::Transform,
-    point: &Vector3<f64>,
-    f: &Vector3<f64>,
-    torque: &Vector3<f64>,
-) -> Force {
-    let moment = torque + (point - body.trans).cross(f);
-    Force::new(body.rot.tr_mul(f), body.rot.tr_mul(&moment))
+    if !(wrench.force.iter().chain(wrench.torque.iter())).all(|v| v.is_finite()) {
+        return Err(ModelError::NotFinite { what: "wrench" });
+    }
+    aba_impl(model, data, q, nu, tau, Some(wrench), qdd)
 }
 
 #[inline(always)]
@@ -69,7 +68,7 @@ fn aba_impl(
     q: &Configuration,
     nu: &DVector<f64>,
     tau: &DVector<f64>,
-    f_ext: Option<&[Force]>,
+    wrench: Option<&FrameWrench>,
     qdd: &mut DVector<f64>,
 ) -> Result<(), ModelError> {
     check_state(model, q, Some(nu))?;
@@ -83,9 +82,15 @@ fn aba_impl(
         data.ia[i] = inertia.to_articulated();
         let iv = inertia.mul_motion(&data.v[i]);
         data.f[i] = data.v[i].cross_force(&iv);
-        if let Some(f_ext) = f_ext {
-            data.f[i] = data.f[i] - f_ext[i];
-        }
+    }
+    if let Some(w) = wrench {
+        // Body coordinates about the body origin: R^T f at the frame's
+        // point p (in the body), and R^T torque + p x R^T f.
+        let frame = &model.frames[w.frame];
+        let rot = &data.world[frame.body].rot;
+        let f = rot.tr_mul(&w.force);
+        let n = rot.tr_mul(&w.torque) + frame.placement.trans.cross(&f);
+        data.f[frame.body] = data.f[frame.body] - Force::new(f, n);
     }
     for i in (1..nb).rev() {
         let body = &model.bodies[i];

@@ -29,7 +29,7 @@ pub mod spatial;
 mod state;
 mod urdf;
 
-pub use aba::{aba, aba_with_forces, body_force};
+pub use aba::{FrameWrench, aba, aba_with_wrench};
 pub use actuation::input_map;
 pub use builder::{JointSpec, ModelBuilder};
 pub use crba::crba;

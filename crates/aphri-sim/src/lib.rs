@@ -9,8 +9,16 @@
 pub mod desired;
 pub mod error;
 pub mod human;
+pub mod integrator;
+pub mod joint_stops;
+pub mod mismatch;
+pub mod noise;
+pub mod plant;
+pub mod rotors;
 pub mod waypoints;
 
 pub use desired::{DesiredTrajectory, Hold};
 pub use error::SimError;
 pub use human::{EeState, HumanInput};
+pub use integrator::{Integrator, IntegratorChoice, IntegratorKind, Rk4, SemiImplicitEuler};
+pub use plant::{Plant, PlantSettings, PlantState};
