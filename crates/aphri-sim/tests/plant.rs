@@ -1,4 +1,5 @@
 //! The plant's forward dynamics and integrators against independent routes.
+#![allow(clippy::unwrap_used, missing_docs)]
 
 use std::sync::Arc;
 
