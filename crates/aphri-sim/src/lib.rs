@@ -14,7 +14,10 @@ pub mod joint_stops;
 pub mod mismatch;
 pub mod noise;
 pub mod plant;
+pub mod record;
 pub mod rotors;
+pub mod simulation;
+pub mod summary;
 pub mod waypoints;
 
 pub use desired::{DesiredTrajectory, Hold};
@@ -22,3 +25,6 @@ pub use error::SimError;
 pub use human::{EeState, HumanInput};
 pub use integrator::{Integrator, IntegratorChoice, IntegratorKind, Rk4, SemiImplicitEuler};
 pub use plant::{Plant, PlantSettings, PlantState};
+pub use record::{RecordSettings, Recording};
+pub use simulation::{RunResult, RunSettings, RunStatus, Simulation, StopReason, StopSettings};
+pub use summary::{Stats, Summary};

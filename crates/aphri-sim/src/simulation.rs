@@ -1,0 +1,569 @@
+//! A run: the plant, the controller at its own rate, the human, the desired
+//! trajectory, measurement, recording and the divergence checks.
+//!
+//! Timeline of control step `k` (time `t_k = k / control_rate`): the human
+//! wrench is evaluated at `t_k` from the true EE state; the controller gets
+//! the measured state and wrench (noise added, the wrench zeroed when it is
+//! not measured) and the desired sample at `t_k`; its input is held for the
+//! `physics_rate / control_rate` physics steps that follow, the human wrench
+//! being evaluated again at the start of each physics step and held over it.
+
+use std::time::Instant;
+
+use aphri_control::{Controller, TrajectorySample};
+use aphri_model::{Dynamics, Model, RigidBodyDynamics, State};
+use aphri_qp::{InputSolver, Solver};
+use nalgebra::{DVector, Rotation3, UnitQuaternion, Vector3, Vector6};
+use serde::{Deserialize, Serialize};
+
+use crate::desired::DesiredTrajectory;
+use crate::error::{SimError, positive};
+use crate::human::{EeState, HumanInput};
+use crate::integrator::{Integrator, IntegratorChoice, IntegratorKind};
+use crate::noise::Noise;
+use crate::plant::{Plant, PlantSettings, PlantState};
+use crate::record::{RecordSettings, Recording, columns, status_code};
+use crate::summary::{Stats, Summary};
+
+/// `[stop]`: when a run is declared unstable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StopSettings {
+    /// Largest base tilt (angle between `z_B` and `z_W`), deg. Default 60.
+    pub max_tilt_deg: f64,
+    /// Largest distance between the desired and the actual EE position, m. Default 2.
+    pub max_ee_distance: f64,
+}
+
+impl Default for StopSettings {
+    fn default() -> Self {
+        Self {
+            max_tilt_deg: 60.0,
+            max_ee_distance: 2.0,
+        }
+    }
+}
+
+/// The timing and bookkeeping of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSettings {
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Controller rate, Hz.
+    pub control_rate: f64,
+    /// Physics rate, Hz: an integer multiple of the control rate.
+    pub physics_rate: f64,
+    /// Integrator.
+    pub integrator: IntegratorKind,
+    /// Divergence bounds.
+    pub stop: StopSettings,
+    /// Whether the controller is told the human wrench (the paper's
+    /// assumption) or gets zero.
+    pub measure_wrench: bool,
+    /// Seed of the measurement noise.
+    pub seed: u64,
+    /// What is recorded.
+    pub record: RecordSettings,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        Self {
+            duration: 10.0,
+            control_rate: 1000.0,
+            physics_rate: 2000.0,
+            integrator: IntegratorKind::Rk4,
+            stop: StopSettings::default(),
+            measure_wrench: true,
+            seed: 0,
+            record: RecordSettings::default(),
+        }
+    }
+}
+
+impl RunSettings {
+    /// Checks the rates, the duration and the bounds; returns the number of
+    /// physics steps per control step.
+    pub fn validate(&self) -> Result<usize, SimError> {
+        positive("duration", self.duration)?;
+        positive("rates.control", self.control_rate)?;
+        positive("rates.physics", self.physics_rate)?;
+        positive("stop.max_tilt_deg", self.stop.max_tilt_deg)?;
+        positive("stop.max_ee_distance", self.stop.max_ee_distance)?;
+        self.record
+            .validate()
+            .map_err(|e| e.in_file("<scenario>", "record"))?;
+        let ratio = self.physics_rate / self.control_rate;
+        let n = ratio.round();
+        if n < 1.0 || (ratio - n).abs() > 1e-9 * ratio {
+            return Err(SimError::invalid(
+                "rates.physics",
+                format!(
+                    "must be an integer multiple of rates.control ({} Hz), got {} Hz",
+                    self.control_rate, self.physics_rate
+                ),
+            ));
+        }
+        Ok(n as usize)
+    }
+
+    /// Number of control steps of the run.
+    pub fn control_steps(&self) -> usize {
+        (self.duration * self.control_rate).round() as usize
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RunStatus {
+    /// The whole duration was simulated.
+    Completed,
+    /// The run was stopped early: see [`StopReason`].
+    Unstable,
+}
+
+/// Why a run was declared unstable.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StopReason {
+    /// The plant's state or its derivative is not finite (or ABA failed).
+    NonFiniteState(String),
+    /// The base tilted past the bound.
+    Tilt {
+        /// Tilt, deg.
+        deg: f64,
+    },
+    /// The EE is farther from the desired position than the bound.
+    EeDistance {
+        /// Distance, m.
+        m: f64,
+    },
+    /// The controller returned an error.
+    Controller(String),
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StopReason::NonFiniteState(what) => write!(f, "non-finite state: {what}"),
+            StopReason::Tilt { deg } => write!(f, "base tilt {deg:.1} deg over the bound"),
+            StopReason::EeDistance { m } => {
+                write!(f, "EE {m:.3} m from the desired position, over the bound")
+            }
+            StopReason::Controller(e) => write!(f, "controller error: {e}"),
+        }
+    }
+}
+
+/// The outcome of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunResult {
+    /// Completed or unstable.
+    pub status: RunStatus,
+    /// Why it stopped early.
+    pub reason: Option<StopReason>,
+    /// Simulated time reached, s.
+    pub time: f64,
+    /// Control steps taken.
+    pub steps: usize,
+}
+
+/// One run of the closed loop.
+pub struct Simulation<H: HumanInput, T: DesiredTrajectory, S: InputSolver = Solver> {
+    controller: Controller<RigidBodyDynamics, S>,
+    plant: Plant,
+    integrator: IntegratorChoice,
+    human: H,
+    desired: T,
+    noise: Noise,
+    settings: RunSettings,
+    substeps: usize,
+    x: PlantState,
+    measured: State,
+    sample: TrajectorySample,
+    applied: DVector<f64>,
+    recording: Recording,
+    stats: Stats,
+    step: usize,
+    result: Option<RunResult>,
+    started: bool,
+}
+
+/// The tilt of a base attitude: the angle between `z_B` and `z_W`, deg.
+pub fn tilt_deg(quat: &UnitQuaternion<f64>) -> f64 {
+    let z = quat * Vector3::z();
+    z.z.clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
+    /// A run from `initial` of the plant built from `nominal` with `plant`
+    /// settings, driven by `controller` (on the nominal model).
+    pub fn new(
+        nominal: &Model,
+        plant: &PlantSettings,
+        controller: Controller<RigidBodyDynamics, S>,
+        initial: State,
+        human: H,
+        desired: T,
+        settings: RunSettings,
+    ) -> Result<Self, SimError> {
+        let substeps = settings.validate()?;
+        initial.validate(nominal.n_a())?;
+        let plant_model = Plant::new(nominal, plant)?;
+        let x = PlantState {
+            rigid: initial.clone(),
+            rotor_speed: DVector::zeros(nominal.n_p()),
+        };
+        let integrator = IntegratorChoice::new(settings.integrator, &x);
+        let rows = if settings.record.enabled {
+            settings.control_steps() / settings.record.every + 1
+        } else {
+            0
+        };
+        let recording = Recording::new(columns(nominal.n_a(), nominal.n_p()), rows);
+        let mut sample = TrajectorySample::at_rest(Vector3::zeros(), Rotation3::identity());
+        desired.sample(0.0, &mut sample);
+        Ok(Self {
+            controller,
+            plant: plant_model,
+            integrator,
+            human,
+            desired,
+            noise: Noise::new(plant.noise, settings.seed),
+            stats: Stats::new(settings.control_steps() + 1),
+            substeps,
+            measured: initial,
+            x,
+            sample,
+            applied: DVector::zeros(nominal.n_p() + nominal.n_a()),
+            recording,
+            settings,
+            step: 0,
+            result: None,
+            started: false,
+        })
+    }
+
+    /// The run's settings.
+    pub fn settings(&self) -> &RunSettings {
+        &self.settings
+    }
+
+    /// The plant's current state.
+    pub fn state(&self) -> &PlantState {
+        &self.x
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &Controller<RigidBodyDynamics, S> {
+        &self.controller
+    }
+
+    /// What was recorded so far.
+    pub fn recording(&self) -> &Recording {
+        &self.recording
+    }
+
+    /// The result, once the run has ended.
+    pub fn result(&self) -> Option<&RunResult> {
+        self.result.as_ref()
+    }
+
+    /// Statistics of the run so far.
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+
+    /// Current simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.step as f64 / self.settings.control_rate
+    }
+
+    fn stop(&mut self, reason: StopReason) -> RunResult {
+        let r = RunResult {
+            status: RunStatus::Unstable,
+            reason: Some(reason),
+            time: self.time(),
+            steps: self.step,
+        };
+        self.result = Some(r.clone());
+        r
+    }
+
+    fn ee_state(&mut self) -> Result<EeState, StopReason> {
+        let ee = self
+            .plant
+            .ee_state(&self.x.rigid)
+            .map_err(|e| StopReason::NonFiniteState(e.to_string()))?;
+        Ok(ee)
+    }
+
+    /// One control step and the physics steps it holds its input over.
+    /// Returns the result once the run has ended (then further calls return
+    /// it again without stepping).
+    pub fn step(&mut self) -> Option<RunResult> {
+        if let Some(r) = &self.result {
+            return Some(r.clone());
+        }
+        let t = self.time();
+        let ee = match self.ee_state() {
+            Ok(ee) => ee,
+            Err(reason) => return Some(self.stop(reason)),
+        };
+        self.desired.sample(t, &mut self.sample);
+        // Divergence checks on the state at t.
+        let tilt = tilt_deg(&self.x.rigid.q.quat_b);
+        if tilt > self.settings.stop.max_tilt_deg {
+            return Some(self.stop(StopReason::Tilt { deg: tilt }));
+        }
+        let distance = (ee.position - self.sample.position).norm();
+        if distance > self.settings.stop.max_ee_distance {
+            return Some(self.stop(StopReason::EeDistance { m: distance }));
+        }
+        if self.step >= self.settings.control_steps() {
+            let r = RunResult {
+                status: RunStatus::Completed,
+                reason: None,
+                time: t,
+                steps: self.step,
+            };
+            self.result = Some(r.clone());
+            return Some(r);
+        }
+
+        let w_h = self.human.wrench(t, &ee);
+        if !w_h.iter().all(|v| v.is_finite()) {
+            return Some(self.stop(StopReason::NonFiniteState(format!(
+                "the human model returned a non-finite wrench at t = {t} s"
+            ))));
+        }
+        self.noise.measure_state(&self.x.rigid, &mut self.measured);
+        let w_meas = if self.settings.measure_wrench {
+            self.noise.measure_wrench(&w_h)
+        } else {
+            Vector6::zeros()
+        };
+        let dt = 1.0 / self.settings.control_rate;
+        if let Err(e) = self
+            .controller
+            .step(&self.measured, &w_meas, &self.sample, dt)
+        {
+            return Some(self.stop(StopReason::Controller(e.to_string())));
+        }
+        let report = self.controller.report();
+        self.plant.command(&report.u);
+        if !self.started {
+            // The rotors start spun up to the first command.
+            let w0 = self.plant.commanded_speed();
+            self.x.rotor_speed.as_mut_slice().copy_from_slice(w0);
+            self.started = true;
+        }
+        if !self.plant.rotors().has_lag() {
+            let w = self.plant.commanded_speed();
+            self.x.rotor_speed.as_mut_slice().copy_from_slice(w);
+        }
+        self.plant.applied(&self.x, &mut self.applied);
+
+        // Statistics and the row of this step.
+        let limits = self.controller.limits();
+        let sat = saturated(&report.u, &self.applied, limits);
+        self.stats.add(report, tilt, sat.any);
+        if self.settings.record.enabled && self.step % self.settings.record.every == 0 {
+            let x = &self.x;
+            let sample = &self.sample;
+            let applied = &self.applied;
+            self.recording.push_with(|row| {
+                let mut w = RowWriter { row, i: 0 };
+                w.push(t);
+                write_state(&mut w, &x.rigid);
+                let ee_twist = [ee.linear_velocity, ee.angular_velocity];
+                write_pose(&mut w, &ee.position, &ee.rotation, &ee_twist);
+                write_sample(&mut w, sample);
+                write_sample(&mut w, &report.reference);
+                w.extend(report.pose_error.iter().copied());
+                w.push(report.pose_error.norm_squared());
+                w.push(tilt);
+                w.extend(report.u.iter().copied());
+                w.extend(applied.iter().copied());
+                w.extend(x.rotor_speed.iter().copied());
+                for k in 0..report.u.len() {
+                    w.push(if sat.flags(k) { 1.0 } else { 0.0 });
+                }
+                w.extend(w_h.iter().copied());
+                w.extend(w_meas.iter().copied());
+                w.push(report.supervisor.stiffness);
+                w.push(report.supervisor.signed_distance);
+                w.push(report.supervisor.injected_power);
+                w.push(status_code(report.inner.status));
+                w.push(report.inner.iterations as f64);
+                w.push(if report.inner.shortcut { 1.0 } else { 0.0 });
+                w.push(if report.inner.fallback.is_some() {
+                    1.0
+                } else {
+                    0.0
+                });
+                w.push(report.solve_time_ns as f64);
+                debug_assert_eq!(w.i, w.row.len(), "row width");
+            });
+        }
+
+        // Physics steps with the input held.
+        let h = 1.0 / self.settings.physics_rate;
+        for s in 0..self.substeps {
+            let w = if s == 0 {
+                w_h
+            } else {
+                let ee = match self.ee_state() {
+                    Ok(ee) => ee,
+                    Err(reason) => return Some(self.stop(reason)),
+                };
+                let w = self.human.wrench(t + s as f64 * h, &ee);
+                if !w.iter().all(|v| v.is_finite()) {
+                    return Some(self.stop(StopReason::NonFiniteState(format!(
+                        "the human model returned a non-finite wrench at t = {} s",
+                        t + s as f64 * h
+                    ))));
+                }
+                w
+            };
+            self.plant.set_human_wrench(&w);
+            if let Err(e) = self.integrator.step(&mut self.plant, &mut self.x, h) {
+                return Some(self.stop(StopReason::NonFiniteState(e.to_string())));
+            }
+        }
+        self.step += 1;
+        if let Err(e) = self.x.rigid.validate(self.plant.model().n_a()) {
+            return Some(self.stop(StopReason::NonFiniteState(e.to_string())));
+        }
+        None
+    }
+
+    /// Runs to the end (or to the first instability), timing it.
+    pub fn run(&mut self) -> RunResult {
+        let start = Instant::now();
+        let result = loop {
+            if let Some(r) = self.step() {
+                break r;
+            }
+        };
+        self.stats.set_wall_time(start.elapsed().as_secs_f64());
+        result
+    }
+
+    /// The summary of the run so far (of the whole run after [`Simulation::run`]).
+    pub fn summary(&self) -> Summary {
+        let result = self.result.clone().unwrap_or(RunResult {
+            status: RunStatus::Completed,
+            reason: None,
+            time: self.time(),
+            steps: self.step,
+        });
+        self.stats.summary(&result)
+    }
+}
+
+/// Which inputs are saturated: the controller's input at a bound (within
+/// `1e-9 (1 + |bound|)`) or the plant's applied input differing from it.
+struct Saturation<'a> {
+    u: &'a DVector<f64>,
+    applied: &'a DVector<f64>,
+    lower: &'a DVector<f64>,
+    upper: &'a DVector<f64>,
+    any: bool,
+}
+
+impl Saturation<'_> {
+    fn flags(&self, k: usize) -> bool {
+        let tol = |b: f64| 1e-9 * (1.0 + b.abs());
+        let u = self.u[k];
+        u <= self.lower[k] + tol(self.lower[k])
+            || u >= self.upper[k] - tol(self.upper[k])
+            || (self.applied[k] - u).abs() > tol(u)
+    }
+}
+
+fn saturated<'a>(
+    u: &'a DVector<f64>,
+    applied: &'a DVector<f64>,
+    limits: &'a aphri_model::Limits,
+) -> Saturation<'a> {
+    let mut s = Saturation {
+        u,
+        applied,
+        lower: &limits.input_lower,
+        upper: &limits.input_upper,
+        any: false,
+    };
+    s.any = (0..u.len()).any(|k| s.flags(k));
+    s
+}
+
+/// Fills a row in column order.
+struct RowWriter<'a> {
+    row: &'a mut [f64],
+    i: usize,
+}
+
+impl RowWriter<'_> {
+    fn push(&mut self, v: f64) {
+        if let Some(slot) = self.row.get_mut(self.i) {
+            *slot = v;
+        }
+        self.i += 1;
+    }
+
+    fn extend(&mut self, values: impl Iterator<Item = f64>) {
+        for v in values {
+            self.push(v);
+        }
+    }
+}
+
+fn write_state(w: &mut RowWriter<'_>, s: &State) {
+    w.extend(s.q.p_b.iter().copied());
+    let q = s.q.quat_b.as_ref();
+    w.extend([q.w, q.i, q.j, q.k].into_iter());
+    w.extend(s.q.q_a.iter().copied());
+    w.extend(s.nu.iter().copied());
+}
+
+fn write_pose(
+    w: &mut RowWriter<'_>,
+    p: &Vector3<f64>,
+    r: &nalgebra::Matrix3<f64>,
+    twist: &[Vector3<f64>; 2],
+) {
+    w.extend(p.iter().copied());
+    let rv = Rotation3::from_matrix_unchecked(*r).scaled_axis();
+    w.extend(rv.iter().copied());
+    w.extend(twist[0].iter().copied());
+    w.extend(twist[1].iter().copied());
+}
+
+fn write_sample(w: &mut RowWriter<'_>, s: &TrajectorySample) {
+    write_pose(
+        w,
+        &s.position,
+        s.rotation.matrix(),
+        &[s.linear_velocity, s.angular_velocity],
+    );
+}
+
+/// The EE pose of `state` on `dynamics`'s model, at rest: the desired
+/// sample of a run that holds its start.
+pub fn ee_at_rest(
+    dynamics: &mut RigidBodyDynamics,
+    state: &State,
+) -> Result<TrajectorySample, SimError> {
+    let mut terms = dynamics.new_terms();
+    dynamics.terms(&state.q, &state.nu, &mut terms)?;
+    Ok(TrajectorySample::at_rest(
+        terms.ee_position,
+        Rotation3::from_matrix_unchecked(terms.ee_rotation),
+    ))
+}
