@@ -373,7 +373,7 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
         let limits = self.controller.limits();
         let sat = saturated(&report.u, &self.applied, limits);
         self.stats.add(report, tilt, sat.any);
-        if self.settings.record.enabled && self.step % self.settings.record.every == 0 {
+        if self.settings.record.enabled && self.step.is_multiple_of(self.settings.record.every) {
             let x = &self.x;
             let sample = &self.sample;
             let applied = &self.applied;
