@@ -14,3 +14,4 @@ pub mod waypoints;
 pub use desired::{DesiredTrajectory, Hold};
 pub use error::SimError;
 pub use human::{EeState, HumanInput};
+pub use waypoints::{Waypoint, WaypointSettings, Waypoints};
