@@ -13,5 +13,9 @@ pub mod waypoints;
 
 pub use desired::{DesiredTrajectory, Hold};
 pub use error::SimError;
-pub use human::{EeState, HumanInput};
+pub use human::{
+    BuildContext, EeState, Hand, HandSettings, Human, HumanInput, HumanSettings, NoneSettings,
+    PhaseSettings, PhaseSpan, Phased, PhasedSettings, PulseTrain, PulseTrainSettings, Replay,
+    ReplaySettings, Sum, SumSettings,
+};
 pub use waypoints::{Waypoint, WaypointSettings, Waypoints};
