@@ -124,16 +124,14 @@ pub struct Waypoints {
 
 impl Waypoints {
     /// Builds the trajectory from the settings (validated here) and the
-    /// start pose (the EE pose at t = 0). When the first waypoint is later
-    /// than t = 0 the trajectory starts at rest at the start pose.
-    pub fn new(
-        settings: &WaypointSettings,
-        start_position: &Vector3<f64>,
-        start_rotation: &Rotation3<f64>,
-    ) -> Result<Self, SimError> {
+    /// start pose (the EE pose at t = 0; its velocities are not used). When
+    /// the first waypoint is later than t = 0 the trajectory starts at rest
+    /// at the start pose.
+    pub fn new(settings: &WaypointSettings, start: &TrajectorySample) -> Result<Self, SimError> {
         settings.validate()?;
-        finite("start.position", start_position.as_slice())?;
-        finite("start.rotation", start_rotation.matrix().as_slice())?;
+        finite("start.position", start.position.as_slice())?;
+        finite("start.rotation", start.rotation.matrix().as_slice())?;
+        let (start_position, start_rotation) = (&start.position, &start.rotation);
         let origin = if settings.relative {
             *start_position
         } else {

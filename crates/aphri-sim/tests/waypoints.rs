@@ -21,6 +21,10 @@ fn sample(w: &Waypoints, t: f64) -> TrajectorySample {
     s
 }
 
+fn rest_at_origin() -> TrajectorySample {
+    TrajectorySample::at_rest(Vector3::zeros(), Rotation3::identity())
+}
+
 fn waypoint(t: f64, position: [f64; 3], rpy: Option<[f64; 3]>) -> Waypoint {
     Waypoint { t, position, rpy }
 }
@@ -83,7 +87,7 @@ proptest! {
         (set, p0, r0) in waypoint_sets(),
         u in -0.1..1.1f64,
     ) {
-        let w = Waypoints::new(&set, &p0, &r0).unwrap();
+        let w = Waypoints::new(&set, &TrajectorySample::at_rest(p0, r0)).unwrap();
         let t = u * w.end_time();
         let h = 1e-6;
         let (s, before, after) = (sample(&w, t), sample(&w, t - h), sample(&w, t + h));
@@ -116,7 +120,7 @@ proptest! {
     /// At every waypoint's time the sample is that waypoint, exactly, at rest.
     #[test]
     fn passes_through_the_waypoints_exactly((set, p0, r0) in waypoint_sets()) {
-        let w = Waypoints::new(&set, &p0, &r0).unwrap();
+        let w = Waypoints::new(&set, &TrajectorySample::at_rest(p0, r0)).unwrap();
         let origin = if set.relative { p0 } else { Vector3::zeros() };
         let mut rotation = r0;
         for wp in &set.waypoints {
@@ -141,7 +145,7 @@ proptest! {
     /// rotation about phi by s(tau) |phi|; at tau = 1/2 it is halfway.
     #[test]
     fn orientation_follows_the_geodesic((set, p0, r0) in waypoint_sets(), tau in 0.0..1.0f64) {
-        let w = Waypoints::new(&set, &p0, &r0).unwrap();
+        let w = Waypoints::new(&set, &TrajectorySample::at_rest(p0, r0)).unwrap();
         let times: Vec<f64> = w.times().collect();
         for pair in times.windows(2) {
             let (ta, tb) = (pair[0], pair[1]);
@@ -193,7 +197,7 @@ fn holds_before_the_start_and_after_the_end() {
         waypoint(3.0, [1.0, 2.0, 1.0], None),
     ]);
     let p0 = Vector3::new(0.0, 0.0, 1.0);
-    let w = Waypoints::new(&set, &p0, &Rotation3::identity()).unwrap();
+    let w = Waypoints::new(&set, &TrajectorySample::at_rest(p0, Rotation3::identity())).unwrap();
     assert_eq!(w.end_time(), 3.0);
     assert_eq!(w.times().collect::<Vec<_>>(), vec![0.0, 1.0, 3.0]);
     let start = TrajectorySample::at_rest(p0, Rotation3::identity());
@@ -221,7 +225,7 @@ fn a_first_waypoint_at_zero_replaces_the_start_pose() {
         waypoint(2.0, [2.0, 1.0, 1.0], None),
     ]);
     let r0 = rotation_from_rpy(&[0.1, 0.2, 0.3]);
-    let w = Waypoints::new(&set, &Vector3::zeros(), &r0).unwrap();
+    let w = Waypoints::new(&set, &TrajectorySample::at_rest(Vector3::zeros(), r0)).unwrap();
     assert_eq!(w.times().collect::<Vec<_>>(), vec![0.0, 2.0]);
     assert_eq!(
         sample(&w, 0.0),
@@ -234,7 +238,7 @@ fn relative_positions_are_offsets_from_the_start() {
     let mut set = settings(vec![waypoint(1.0, [0.5, 0.0, -0.25], None)]);
     set.relative = true;
     let p0 = Vector3::new(1.0, 2.0, 3.0);
-    let w = Waypoints::new(&set, &p0, &Rotation3::identity()).unwrap();
+    let w = Waypoints::new(&set, &TrajectorySample::at_rest(p0, Rotation3::identity())).unwrap();
     assert_eq!(sample(&w, 1.0).position, Vector3::new(1.5, 2.0, 2.75));
     assert_eq!(sample(&w, 0.0).position, p0);
 }
@@ -242,13 +246,13 @@ fn relative_positions_are_offsets_from_the_start() {
 #[test]
 fn a_nan_time_gives_a_non_finite_sample() {
     let set = settings(vec![waypoint(1.0, [0.5, 0.0, 0.0], None)]);
-    let w = Waypoints::new(&set, &Vector3::zeros(), &Rotation3::identity()).unwrap();
+    let w = Waypoints::new(&set, &rest_at_origin()).unwrap();
     assert!(!sample(&w, f64::NAN).is_finite());
 }
 
 #[test]
 fn bad_settings_name_their_key() {
-    let build = |s: &WaypointSettings| Waypoints::new(s, &Vector3::zeros(), &Rotation3::identity());
+    let build = |s: &WaypointSettings| Waypoints::new(s, &rest_at_origin());
     let cases: Vec<(WaypointSettings, &str)> = vec![
         (settings(vec![]), "waypoints"),
         (
@@ -300,8 +304,7 @@ fn bad_settings_name_their_key() {
     let ok = settings(vec![waypoint(1.0, [0.0; 3], None)]);
     let nan_start = Waypoints::new(
         &ok,
-        &Vector3::new(f64::NAN, 0.0, 0.0),
-        &Rotation3::identity(),
+        &TrajectorySample::at_rest(Vector3::new(f64::NAN, 0.0, 0.0), Rotation3::identity()),
     );
     assert!(nan_start.is_err());
 }
@@ -348,7 +351,7 @@ fn sample_does_not_allocate() {
         waypoint(1.5, [1.0, 2.0, 1.0], Some([0.0, 0.5, -1.0])),
         waypoint(2.5, [0.0, 2.0, 1.0], None),
     ]);
-    let w = Waypoints::new(&set, &Vector3::zeros(), &Rotation3::identity()).unwrap();
+    let w = Waypoints::new(&set, &rest_at_origin()).unwrap();
     let mut out = TrajectorySample::at_rest(Vector3::zeros(), Rotation3::identity());
     let n = allocations_in(|| {
         for k in -100..400 {

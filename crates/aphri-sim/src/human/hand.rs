@@ -90,8 +90,8 @@ impl Hand {
     /// Validates the settings; the hand's path starts at `ctx.ee_start`.
     pub fn new(settings: &HandSettings, ctx: &BuildContext) -> Result<Self, SimError> {
         settings.validate()?;
-        let target = Waypoints::new(&settings.target, &ctx.ee_start, &Rotation3::identity())
-            .map_err(|e| nested(e, "target"))?;
+        let start = TrajectorySample::at_rest(ctx.ee_start, Rotation3::identity());
+        let target = Waypoints::new(&settings.target, &start).map_err(|e| nested(e, "target"))?;
         Ok(Self {
             stiffness: settings.stiffness,
             damping: settings.damping,
