@@ -16,15 +16,22 @@ pub mod noise;
 pub mod plant;
 pub mod record;
 pub mod rotors;
+pub mod scenario;
 pub mod simulation;
 pub mod summary;
 pub mod waypoints;
 
 pub use desired::{DesiredTrajectory, Hold};
 pub use error::SimError;
-pub use human::{EeState, HumanInput};
+pub use human::{
+    BuildContext, EeState, Hand, HandSettings, Human, HumanInput, HumanSettings, NoneSettings,
+    PhaseSettings, PhaseSpan, Phased, PhasedSettings, PulseTrain, PulseTrainSettings, Replay,
+    ReplaySettings, Sum, SumSettings,
+};
+pub use waypoints::{Waypoint, WaypointSettings, Waypoints};
 pub use integrator::{Integrator, IntegratorChoice, IntegratorKind, Rk4, SemiImplicitEuler};
 pub use plant::{Plant, PlantSettings, PlantState};
 pub use record::{RecordSettings, Recording};
 pub use simulation::{RunResult, RunSettings, RunStatus, Simulation, StopReason, StopSettings};
 pub use summary::{Stats, Summary};
+pub use scenario::{Desired, Scenario, ScenarioSpec};
