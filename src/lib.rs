@@ -4,11 +4,13 @@
 //! This facade re-exports the library crates:
 //! - [`model`]: URDF + manifest import and rigid-body dynamics;
 //! - [`qp`]: the inner-loop input solvers;
-//! - [`control`]: supervisor, admittance, outer loop, redundancy resolution and formulations.
+//! - [`control`]: supervisor, admittance, outer loop, redundancy resolution and formulations;
+//! - [`sim`]: the simulator, human input, scenarios and recording.
 
 pub use aphri_control as control;
 pub use aphri_model as model;
 pub use aphri_qp as qp;
+pub use aphri_sim as sim;
 
 /// The book's chapters (`book/src`), compiled by `cargo test --doc`: every
 /// ```` ```rust ```` block of the design notes is a doc-test, so an example

@@ -90,6 +90,11 @@ impl Stats {
         self.wall_time = seconds;
     }
 
+    /// Control steps added so far.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
     /// Max of `e_E' e_E` so far.
     pub fn max_sq_error(&self) -> f64 {
         self.max_sq_error

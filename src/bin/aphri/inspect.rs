@@ -33,16 +33,16 @@ pub struct InspectArgs {
     pub describe: bool,
 }
 
-/// One input line.
+/// One input line (also the `state` of `aphri control --stdio`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct StateLine {
-    p_b: Vec<f64>,
-    quat_b: Vec<f64>,
-    q_a: Vec<f64>,
-    v_b: Vec<f64>,
-    omega_b: Vec<f64>,
-    dq_a: Vec<f64>,
+pub struct StateLine {
+    pub p_b: Vec<f64>,
+    pub quat_b: Vec<f64>,
+    pub q_a: Vec<f64>,
+    pub v_b: Vec<f64>,
+    pub omega_b: Vec<f64>,
+    pub dq_a: Vec<f64>,
 }
 
 /// Runs the subcommand.
@@ -147,6 +147,12 @@ fn evaluate_lines(
 
 fn parse_state(line: &str, n_a: usize) -> Result<(Configuration, DVector<f64>), String> {
     let s: StateLine = serde_json::from_str(line).map_err(|e| format!("bad JSON: {e}"))?;
+    state_from(s, n_a)
+}
+
+/// The configuration and velocity of a [`StateLine`], checked: lengths,
+/// finiteness, unit quaternion within [`QUATERNION_TOLERANCE`].
+pub fn state_from(s: StateLine, n_a: usize) -> Result<(Configuration, DVector<f64>), String> {
     let len = |name: &str, v: &[f64], n: usize| -> Result<(), String> {
         if v.len() != n {
             return Err(format!("`{name}` has length {}, expected {n}", v.len()));

@@ -1,0 +1,123 @@
+//! The simulator: a 20 s run of the Table I pulse train (five 1 s pulses of
+//! 10 N along x_W, 1 kHz control, 2 kHz RK4 physics, active-set solver) and
+//! its parts. Group `simulator`:
+//! - `run-20s`: the whole run, recording every step (goal: at least 100x
+//!   faster than real time, i.e. under 200 ms);
+//! - `run-20s-unrecorded`: the same without recording (recording must cost
+//!   under 10 %);
+//! - `control-period`: one control step and its two physics steps;
+//! - `rk4-step`: one RK4 step of the plant (four derivatives);
+//! - `derivative`: one derivative of the plant (rotor forces, ABA with the
+//!   wrench at the EE).
+#![allow(clippy::unwrap_used, missing_docs)]
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use aphri::control::{Controller, ControllerConfig};
+use aphri::model::RigidBodyDynamics;
+use aphri::sim::simulation::ee_at_rest;
+use aphri::sim::{
+    EeState, Hold, HumanInput, Integrator, Plant, PlantSettings, PlantState, Rk4, RunSettings,
+    RunStatus, Simulation,
+};
+use aphri_testkit::plant::{hover_state, model};
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::{DVector, Vector6};
+
+/// Five 1 s pulses of 10 N along x_W from t = 2 s, 1 s apart.
+struct Pulses;
+
+impl HumanInput for Pulses {
+    fn wrench(&mut self, t: f64, _ee: &EeState) -> Vector6<f64> {
+        let k = ((t - 2.0) / 2.0).floor();
+        let on = t >= 2.0 && k < 5.0 && (t - 2.0 - 2.0 * k) < 1.0;
+        Vector6::new(if on { 10.0 } else { 0.0 }, 0.0, 0.0, 0.0, 0.0, 0.0)
+    }
+}
+
+fn simulation(record: bool) -> Simulation<Pulses, Hold> {
+    let m = model();
+    let mut dynamics = RigidBodyDynamics::new(m.clone());
+    let initial = hover_state(&m);
+    let hold = Hold(ee_at_rest(&mut dynamics, &initial).unwrap());
+    let controller = Controller::new(dynamics, &ControllerConfig::default()).unwrap();
+    let mut settings = RunSettings {
+        duration: 20.0,
+        ..RunSettings::default()
+    };
+    settings.record.enabled = record;
+    Simulation::new(
+        &m,
+        &PlantSettings::default(),
+        controller,
+        initial,
+        Pulses,
+        hold,
+        settings,
+    )
+    .unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("simulator");
+    g.sample_size(10).measurement_time(Duration::from_secs(8));
+    for (id, record) in [("run-20s", true), ("run-20s-unrecorded", false)] {
+        g.bench_function(id, |b| {
+            b.iter_batched(
+                || simulation(record),
+                |mut sim| {
+                    let r = sim.run();
+                    assert_eq!(r.status, RunStatus::Completed);
+                    black_box(r)
+                },
+                criterion::BatchSize::PerIteration,
+            )
+        });
+    }
+    {
+        let mut sim = simulation(false);
+        let mut last = sim.summary();
+        for _ in 0..2000 {
+            sim.step();
+        }
+        last.realtime_factor = 0.0;
+        g.bench_function("control-period", |b| {
+            b.iter(|| {
+                if sim.step().is_some() {
+                    sim = simulation(false);
+                }
+            })
+        });
+        black_box(last);
+    }
+    let m = model();
+    let mut plant = Plant::new(&m, &PlantSettings::default()).unwrap();
+    let mut u = DVector::from_element(9, m.total_mass() * 9.81 / 6.0 / 0.95);
+    u[6] = 0.3;
+    plant.command(&u);
+    plant.set_human_wrench(&Vector6::new(5.0, 0.0, 0.0, 0.0, 0.0, 0.0));
+    let mut x = PlantState {
+        rigid: hover_state(&m),
+        rotor_speed: DVector::zeros(6),
+    };
+    let start = x.clone();
+    let mut rk = Rk4::new(&x);
+    g.bench_function("rk4-step", |b| {
+        b.iter(|| {
+            rk.step(&mut plant, &mut x, 5e-4).unwrap();
+            if x.rigid.q.p_b.norm() > 10.0 {
+                x = start.clone();
+            }
+        })
+    });
+    let mut acc = DVector::zeros(9);
+    let mut rate = DVector::zeros(6);
+    g.bench_function("derivative", |b| {
+        b.iter(|| plant.derivative(black_box(&start), &mut acc, &mut rate).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
