@@ -301,3 +301,33 @@ fn wrench_does_not_allocate_for_any_built_in() {
         }
     }
 }
+
+/// Every `[human]` and `[trajectory]` example of the book's chapter parses
+/// and validates: the chapter cannot drift from the code.
+#[test]
+fn the_book_chapter_examples_are_valid() {
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Sections {
+        human: Option<HumanSettings>,
+        trajectory: Option<aphri_sim::WaypointSettings>,
+    }
+    let chapter = include_str!("../../../book/src/human-input.md");
+    let mut checked = 0;
+    for block in chapter.split("```toml\n").skip(1) {
+        let text = &block[..block.find("```").unwrap()];
+        let s: Sections = toml::from_str(text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        if let Some(h) = &s.human {
+            h.validate().unwrap_or_else(|e| panic!("{e}\n{text}"));
+            checked += 1;
+        }
+        if let Some(t) = &s.trajectory {
+            t.validate().unwrap_or_else(|e| panic!("{e}\n{text}"));
+            checked += 1;
+        }
+    }
+    assert_eq!(
+        checked, 7,
+        "none, pulse-train, phased, hand, replay, sum, trajectory"
+    );
+}
