@@ -114,7 +114,11 @@ fn bench(c: &mut Criterion) {
     let mut acc = DVector::zeros(9);
     let mut rate = DVector::zeros(6);
     g.bench_function("derivative", |b| {
-        b.iter(|| plant.derivative(black_box(&start), &mut acc, &mut rate).unwrap())
+        b.iter(|| {
+            plant
+                .derivative(black_box(&start), &mut acc, &mut rate)
+                .unwrap()
+        })
     });
     g.finish();
 }

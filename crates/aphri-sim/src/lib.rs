@@ -28,10 +28,10 @@ pub use human::{
     PhaseSettings, PhaseSpan, Phased, PhasedSettings, PulseTrain, PulseTrainSettings, Replay,
     ReplaySettings, Sum, SumSettings,
 };
-pub use waypoints::{Waypoint, WaypointSettings, Waypoints};
 pub use integrator::{Integrator, IntegratorChoice, IntegratorKind, Rk4, SemiImplicitEuler};
 pub use plant::{Plant, PlantSettings, PlantState};
 pub use record::{RecordSettings, Recording};
+pub use scenario::{Desired, Scenario, ScenarioSpec};
 pub use simulation::{RunResult, RunSettings, RunStatus, Simulation, StopReason, StopSettings};
 pub use summary::{Stats, Summary};
-pub use scenario::{Desired, Scenario, ScenarioSpec};
+pub use waypoints::{Waypoint, WaypointSettings, Waypoints};

@@ -172,7 +172,10 @@ fn key_path_at(text: &str, offset: usize) -> String {
         .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_owned());
     let trimmed = line.trim();
     if trimmed.starts_with('[') {
-        return trimmed.trim_matches(|c| c == '[' || c == ']').trim().to_owned();
+        return trimmed
+            .trim_matches(|c| c == '[' || c == ']')
+            .trim()
+            .to_owned();
     }
     let key = line.split('=').next().unwrap_or("").trim();
     match (table, key.is_empty()) {
@@ -332,7 +335,10 @@ impl Scenario {
     }
 
     /// The controller of the scenario on `model`.
-    pub fn controller(&self, model: &Arc<Model>) -> Result<Controller<RigidBodyDynamics>, SimError> {
+    pub fn controller(
+        &self,
+        model: &Arc<Model>,
+    ) -> Result<Controller<RigidBodyDynamics, aphri_qp::Solver>, SimError> {
         Controller::new(RigidBodyDynamics::new(model.clone()), &self.spec.controller)
             .map_err(|e| controller_error(&self.name(), e))
     }
@@ -342,7 +348,6 @@ impl Scenario {
         let start = ee_at_rest(&mut RigidBodyDynamics::new(model.clone()), initial)?;
         match &self.spec.trajectory {
             None => Ok(Desired::Hold(Hold(start))),
-            Some(t) if t.waypoints.is_empty() => Ok(Desired::Hold(Hold(start))),
             Some(t) => Ok(Desired::Waypoints(
                 Waypoints::new(t, &start).map_err(|e| e.in_file(&self.name(), "trajectory"))?,
             )),
@@ -367,7 +372,8 @@ impl Scenario {
         let initial = self.initial_state(&model)?;
         let controller = self.controller(&model)?;
         let desired = self.desired(&model, &initial)?;
-        let human = self.human(ee_at_rest(&mut RigidBodyDynamics::new(model.clone()), &initial)?.position)?;
+        let human =
+            self.human(ee_at_rest(&mut RigidBodyDynamics::new(model.clone()), &initial)?.position)?;
         Simulation::new(
             &model,
             &self.spec.plant,
