@@ -7,11 +7,16 @@
 #   make bench-table the book's benchmark table from the results of make bench
 
 SHELL := /bin/bash
+space := $(subst ,, )
 TOOLS := $(CURDIR)/target/tools
 VENV := $(TOOLS)/venv
 # The cmake crate (used by osqp-sys) runs the program named by $CMAKE.
 export CMAKE := $(VENV)/bin/cmake
 MDBOOK := $(TOOLS)/bin/mdbook
+# MuJoCo and numpy for the co-simulation client (experiments/cosim), pinned;
+# the stamp records that this exact set is installed, so pip runs once.
+PY_PINS := mujoco==4.1.0 numpy==2.4.6
+PY_STAMP := $(VENV)/.cosim-$(subst ==,-,$(subst $(space),_,$(PY_PINS)))
 
 # The native build: tuned for this CPU, with fused multiply-adds. Its own
 # target directory, so that switching between it and the portable default
@@ -22,11 +27,15 @@ BENCH ?=
 
 .PHONY: reproduce test bench native tools book clean-tools
 
-tools: $(CMAKE)
+tools: $(CMAKE) $(PY_STAMP)
 
 $(CMAKE):
 	python3 -m venv $(VENV)
-	$(VENV)/bin/pip install --quiet cmake
+	$(VENV)/bin/python -m pip install --quiet cmake
+
+$(PY_STAMP): | $(CMAKE)
+	$(VENV)/bin/python -m pip install --quiet $(PY_PINS)
+	touch $@
 
 $(MDBOOK):
 	cargo install mdbook --locked --root $(TOOLS)
