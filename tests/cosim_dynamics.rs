@@ -1,0 +1,205 @@
+//! The independent check of the URDF import: MuJoCo, loading the bundled
+//! URDF by itself (`experiments/cosim/mujoco_plant.py dynamics-check`), gives
+//! the same accelerations as `aphri inspect`'s M^-1 (G u + J' w_h - c - g) at
+//! random states, inputs and human wrenches. And the co-simulation client
+//! (`mujoco_plant.py run`), driven by the stand-in controller
+//! `experiments/cosim/hover_controller.py` (the constant input that holds the
+//! initial state), keeps the plant at rest and writes its log as documented.
+//!
+//! Needs MuJoCo and numpy in the tools venv (`make tools`, which `make test`
+//! runs first); without them the test fails and says so, it is never skipped.
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// The tools venv's Python with `mujoco` and `numpy` importable.
+fn venv_python() -> PathBuf {
+    let python = Path::new(ROOT).join("target/tools/venv/bin/python");
+    assert!(
+        python.exists(),
+        "{} is missing: run `make tools` (it provisions mujoco and numpy for experiments/cosim)",
+        python.display()
+    );
+    let probe = Command::new(&python)
+        .args(["-c", "import mujoco, numpy"])
+        .output()
+        .unwrap();
+    assert!(
+        probe.status.success(),
+        "mujoco or numpy is not importable from {}: run `make tools`\n{}",
+        python.display(),
+        String::from_utf8_lossy(&probe.stderr)
+    );
+    python
+}
+
+#[test]
+fn mujoco_accelerations_match_aphri_dynamics() {
+    let python = venv_python();
+    let out = Command::new(python)
+        .current_dir(ROOT)
+        .args([
+            "experiments/cosim/mujoco_plant.py",
+            "dynamics-check",
+            "--model",
+            "models/hexarotor_arm.toml",
+            "--aphri",
+            env!("CARGO_BIN_EXE_aphri"),
+            "--states",
+            "100",
+            "--seed",
+            "11",
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "dynamics-check failed ({}):\n{stdout}\n{stderr}",
+        out.status
+    );
+    let report: Value = serde_json::from_str(stdout.trim())
+        .unwrap_or_else(|e| panic!("dynamics-check printed no JSON ({e}):\n{stdout}"));
+    assert_eq!(report["pass"], Value::Bool(true), "{report}");
+    assert_eq!(report["states"], 100, "{report}");
+    let number = |key: &str| {
+        report[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("`{key}` missing: {report}"))
+    };
+    assert!(number("max_rel_qacc_diff") <= 1e-9, "{report}");
+    // The pieces agree too: mass matrix, bias forces, EE position, inertias.
+    assert!(number("max_abs_M_diff") <= 1e-12, "{report}");
+    assert!(number("max_abs_bias_diff") <= 1e-9, "{report}");
+    assert!(number("max_abs_ee_diff_m") <= 1e-12, "{report}");
+    assert!(number("max_inertia_diff") <= 1e-12, "{report}");
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("aphri-cosim-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `mujoco_plant.py run` of `scenario` (TOML text; `MODEL` is replaced by
+/// the bundled manifest's path) with the hover stand-in controller.
+fn run_client(dir: &Path, scenario: &str) -> Output {
+    let python = venv_python();
+    let model = Path::new(ROOT).join("models/hexarotor_arm.toml");
+    let path = dir.join("scenario.toml");
+    let text = scenario.replace("MODEL", &model.display().to_string());
+    std::fs::write(&path, text).unwrap();
+    let controller = format!(
+        "{} experiments/cosim/hover_controller.py {} {}",
+        python.display(),
+        env!("CARGO_BIN_EXE_aphri"),
+        model.display()
+    );
+    Command::new(&python)
+        .current_dir(ROOT)
+        .arg("experiments/cosim/mujoco_plant.py")
+        .arg("run")
+        .arg(&path)
+        .args(["--aphri", env!("CARGO_BIN_EXE_aphri")])
+        .arg("--out")
+        .arg(dir.join("out"))
+        .args(["--controller", &controller])
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn mujoco_plant_holds_rest_under_the_holding_input() {
+    let dir = scratch("rest");
+    // A small tilt (a large one needs thrusts below the minimum), rotor lag
+    // on (the speeds start at the command and stay there); the sections for
+    // the Rust side are ignored.
+    let out = run_client(
+        &dir,
+        "model = \"MODEL\"\nduration = 0.5\n[rates]\ncontrol = 1000\nphysics = 2000\n\
+         [initial]\nbase_position = [0.5, -1.0, 2.0]\nbase_rpy = [0.04, -0.03, 0.3]\n\
+         [plant.rotors]\nlag = true\n[controller]\nanything = 1\n[trajectory]\n",
+    );
+    assert!(
+        out.status.success(),
+        "run failed ({}):\n{}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let log = std::fs::read_to_string(dir.join("out/mujoco_log.csv")).unwrap();
+    let mut lines = log.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(header.len(), 50);
+    assert_eq!(
+        &header[..5],
+        ["t[s]", "p_b_x[m]", "p_b_y[m]", "p_b_z[m]", "quat_b_w[1]"]
+    );
+    assert_eq!(header[20], "ee_x[m]");
+    assert_eq!(header[29], "u_7[N m]");
+    assert_eq!(header[38], "w_1[rev/s]");
+    assert_eq!(header[49], "w_h_tz[N m]");
+    assert_eq!(
+        rows.len(),
+        501,
+        "one row per control step, both ends included"
+    );
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    assert_eq!(rows[500][0], 0.5);
+    let first = &rows[0];
+    assert_eq!(&first[1..4], [0.5, -1.0, 2.0]);
+    for r in &rows {
+        let drift = (20..23)
+            .map(|i| (r[i] - first[i]).abs())
+            .fold(0.0, f64::max);
+        assert!(drift < 1e-9, "EE moved by {drift} m at t = {}", r[0]);
+        let norm = (4..8).map(|i| r[i] * r[i]).sum::<f64>().sqrt();
+        assert!((norm - 1.0).abs() < 1e-12, "quaternion norm {norm}");
+        // Thrust = c_f w^2 from the rotor speed state, which stays at the command.
+        for i in 0..6 {
+            assert!((r[32 + i] - 1.3e-3 * r[38 + i] * r[38 + i]).abs() < 1e-12);
+            assert_eq!(r[38 + i], first[38 + i]);
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn mujoco_plant_refuses_what_it_cannot_simulate() {
+    for (name, extra, expected) in [
+        (
+            "mismatch",
+            "[plant.mismatch]\nmass_scale = 1.2\n",
+            "[plant.mismatch]",
+        ),
+        ("human", "[human]\nkind = \"hand\"\n", "[human] kind"),
+        (
+            "typo",
+            "[plant.rotors]\nlagg = true\n",
+            "[plant.rotors] lagg",
+        ),
+        (
+            "rates",
+            "[rates]\ncontrol = 1000\nphysics = 1500\n",
+            "[rates] physics",
+        ),
+    ] {
+        let dir = scratch(name);
+        let out = run_client(&dir, &format!("model = \"MODEL\"\nduration = 0.1\n{extra}"));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+        assert!(stderr.contains(expected), "{name}: {stderr}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
