@@ -463,44 +463,55 @@ def load_scenario(path):
     return out
 
 
+def raised_cosine(x):
+    """The ramp from 0 at x = 0 to 1 at x = 1."""
+    return 0.5 * (1.0 - math.cos(math.pi * x))
+
+
 class PulseTrain:
     """`count` force pulses of `amplitude` N along `direction` (world frame),
-    pulse i on for t in [start + i (width + gap), ... + width). With edge > 0
-    each pulse ramps up and down by a raised cosine of length `edge` inside it."""
+    pulse k on for t in [s_k, s_k + width), s_k = start + k (width + gap).
+    With edge > 0 each pulse ramps up and down by a raised cosine of length
+    `edge` inside it. The arithmetic follows aphri-sim's PulseTrain
+    operation for operation, so both plants see the same wrench bit for bit."""
 
     def __init__(self, amplitude, direction, start, width, gap, count, edge=0.0):
         d = np.array(direction, dtype=float)
-        if d.shape != (3,) or not np.linalg.norm(d) > 0:
+        if d.shape != (3,) or not np.all(np.isfinite(d)) or not np.linalg.norm(d) > 0:
             raise ScenarioError("[human] direction must be a non-zero [x, y, z]")
-        if width <= 0 or gap < 0 or count < 0 or edge < 0 or 2 * edge > width:
-            raise ScenarioError("[human] needs width > 0, gap >= 0, count >= 0, 0 <= edge <= width / 2")
-        self.force = float(amplitude) * d / np.linalg.norm(d)
-        self.start, self.width, self.gap = float(start), float(width), float(gap)
+        if not (start >= 0 and width > 0 and gap >= 0 and count >= 1 and 0 <= edge <= 0.5 * width):
+            raise ScenarioError("[human] needs start >= 0, width > 0, gap >= 0, count >= 1, "
+                                "0 <= edge <= width / 2")
+        self.force = d / np.linalg.norm(d) * float(amplitude)
+        self.start, self.width, self.period = float(start), float(width), float(width) + float(gap)
         self.count, self.edge = int(count), float(edge)
+
+    def onset(self, k):
+        return self.start + k * self.period
 
     def profile(self, t):
         """The pulse envelope in [0, 1] at time t."""
-        # Pulse i is on for s_i <= t < s_i + width, s_i = start + i (width + gap)
-        # as computed here: the division only picks the candidates, so that a
-        # time on an edge is decided by the same comparisons as anywhere else.
-        period = self.width + self.gap
-        guess = math.floor((t - self.start) / period)
-        for i in (guess - 1, guess, guess + 1):
-            s = self.start + i * period
-            if 0 <= i < self.count and s <= t < s + self.width:
-                break
-        else:
+        if t < self.start:
             return 0.0
-        tau = t - s
-        if self.edge > 0:
-            ramp = min(tau, self.width - tau)
-            if ramp < self.edge:
-                return 0.5 * (1.0 - math.cos(math.pi * ramp / self.edge))
+        # The last onset at or before t: the guess by division is corrected
+        # against onset() itself, so the edges are exactly those of onset(k).
+        k = min(int(math.floor((t - self.start) / self.period)), self.count - 1)
+        if k + 1 < self.count and t >= self.onset(k + 1):
+            k += 1
+        elif k > 0 and t < self.onset(k):
+            k -= 1
+        u = t - self.onset(k)
+        if u >= self.width:
+            return 0.0
+        if u < self.edge:
+            return raised_cosine(u / self.edge)
+        if u > self.width - self.edge:
+            return raised_cosine((self.width - u) / self.edge)
         return 1.0
 
     def wrench(self, t):
         """(force, torque) world frame at time t."""
-        return np.concatenate([self.profile(t) * self.force, np.zeros(3)])
+        return np.concatenate([self.force * self.profile(t), np.zeros(3)])
 
 
 # ----------------------------------------------------------------------------
@@ -544,13 +555,17 @@ class Actuators:
         self.p, self.sc = plant, sc
         self.f_min, self.f_max = plant.c_f * plant.speed_min ** 2, plant.c_f * plant.speed_max ** 2
 
-    def commanded_speed(self, u_p):
-        """w_c = sqrt(max(u, 0) / c_f), clipped to the speed range if enabled."""
-        w = np.sqrt(np.maximum(u_p, 0.0) / self.p.c_f)
-        return np.clip(w, self.p.speed_min, self.p.speed_max) if self.sc["speed_limits"] else w
-
     def ideal_thrust(self, u_p):
-        return np.clip(u_p, self.f_min, self.f_max) if self.sc["speed_limits"] else np.array(u_p, float)
+        """The command clipped to [c_f w_min^2, c_f w_max^2], or to >= 0 without
+        speed limits (a propeller does not pull)."""
+        if self.sc["speed_limits"]:
+            return np.clip(u_p, self.f_min, self.f_max)
+        return np.maximum(np.asarray(u_p, float), 0.0)
+
+    def commanded_speed(self, u_p):
+        """w_c = sqrt(f_c / c_f) of the clipped command (so w_c is in the speed
+        range when the limits are on)."""
+        return np.sqrt(self.ideal_thrust(u_p) / self.p.c_f)
 
     def arm_torque(self, u_a):
         return np.clip(u_a, -self.p.effort, self.p.effort) if self.sc["torque_limits"] else np.array(u_a, float)
@@ -593,8 +608,8 @@ def rk4_step(plant, act, x, held, h):
     k2, d2 = deriv(y0 + 0.5 * h * k1, 0.5 * h * d1)
     k3, d3 = deriv(y0 + 0.5 * h * k2, 0.5 * h * d2)
     k4, d4 = deriv(y0 + h * k3, h * d3)
-    y = y0 + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    xi = h / 6.0 * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
+    y = y0 + (k1 + 2.0 * (k2 + k3) + k4) * (h / 6.0)
+    xi = (d1 + (d2 + d3) * 2.0 + d4) * (h / 6.0)
     return {"p": y[0:3], "quat": quat_mul(x["quat"], quat_exp(xi)), "qa": y[iq:iv],
             "v": y[iv:io], "omega": y[io:idq], "dqa": y[idq:iw], "w": y[iw:]}
 
@@ -672,7 +687,7 @@ def cmd_run(args):
                 break
             for j in range(n_sub):
                 # The human wrench is held over each physics step, taken at its start.
-                w_h_j = w_h if j == 0 else wrench((k * n_sub + j) / sc["physics"])
+                w_h_j = w_h if j == 0 else wrench(t_k + j * h)
                 x = rk4_step(plant, act, x, (tau_a, drive, w_h_j), h)
             if not all(np.all(np.isfinite(v)) for v in x.values()):
                 print(f"mujoco_plant: non-finite state after t = {t_k}", file=sys.stderr)
