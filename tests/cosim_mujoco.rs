@@ -5,6 +5,8 @@
 //! (`mujoco_plant.py run`), driven by the stand-in controller
 //! `experiments/cosim/hover_controller.py` (the constant input that holds the
 //! initial state), keeps the plant at rest and writes its log as documented.
+//! Closed around `aphri control --stdio`, the MuJoCo plant and `aphri
+//! simulate`'s own plant (ABA, the same RK4) give the same EE trajectory.
 //!
 //! Needs MuJoCo and numpy in the tools venv (`make tools`, which `make test`
 //! runs first); without them the test fails and says so, it is never skipped.
@@ -201,5 +203,123 @@ fn mujoco_plant_refuses_what_it_cannot_simulate() {
         assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
         assert!(stderr.contains(expected), "{name}: {stderr}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+/// Reads a log's `t[s]` and EE position columns.
+fn ee_track(path: &Path) -> Vec<[f64; 4]> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let cols = [col("t[s]"), col("ee_x[m]"), col("ee_y[m]"), col("ee_z[m]")];
+    lines
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            cols.map(|c| f[c])
+        })
+        .collect()
+}
+
+/// Runs `scenario` (TOML; `MODEL` replaced by the bundled manifest) in
+/// `aphri simulate` and in the MuJoCo client driving `aphri control
+/// --stdio`; returns the largest EE position difference over the common
+/// control steps and their number.
+fn simulate_both(name: &str, scenario: &str) -> (f64, usize) {
+    let python = venv_python();
+    let dir = scratch(name);
+    let model = Path::new(ROOT).join("models/hexarotor_arm.toml");
+    let path = dir.join("scenario.toml");
+    std::fs::write(
+        &path,
+        scenario.replace("MODEL", &model.display().to_string()),
+    )
+    .unwrap();
+    let sim = Command::new(env!("CARGO_BIN_EXE_aphri"))
+        .arg("simulate")
+        .arg(&path)
+        .arg("--out")
+        .arg(dir.join("sim"))
+        .output()
+        .unwrap();
+    assert!(
+        sim.status.success(),
+        "aphri simulate: {}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+    let mj = Command::new(&python)
+        .current_dir(ROOT)
+        .arg("experiments/cosim/mujoco_plant.py")
+        .arg("run")
+        .arg(&path)
+        .args(["--aphri", env!("CARGO_BIN_EXE_aphri")])
+        .arg("--out")
+        .arg(dir.join("mj"))
+        .output()
+        .unwrap();
+    assert!(
+        mj.status.success(),
+        "mujoco_plant.py run: {}",
+        String::from_utf8_lossy(&mj.stderr)
+    );
+    let a = ee_track(&dir.join("sim/log.csv"));
+    let b = ee_track(&dir.join("mj/mujoco_log.csv"));
+    let n = a.len().min(b.len());
+    assert!(
+        n > 0 && b.len() >= a.len(),
+        "rows: {} and {}",
+        a.len(),
+        b.len()
+    );
+    let mut worst: f64 = 0.0;
+    for (ra, rb) in a.iter().zip(&b) {
+        assert!(
+            (ra[0] - rb[0]).abs() < 1e-12,
+            "times {} and {}",
+            ra[0],
+            rb[0]
+        );
+        let d =
+            ((ra[1] - rb[1]).powi(2) + (ra[2] - rb[2]).powi(2) + (ra[3] - rb[3]).powi(2)).sqrt();
+        worst = worst.max(d);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+    (worst, n)
+}
+
+/// A 3 N pulse along x_W (below saturation) against a stiff spring.
+fn push_scenario(lag: bool) -> String {
+    format!(
+        "model = \"MODEL\"\nduration = 2.5\n\
+         [human]\nkind = \"pulse-train\"\namplitude = 3.0\ndirection = [1.0, 0.0, 0.0]\n\
+         start = 0.5\nwidth = 1.0\ngap = 1.0\ncount = 1\n\
+         [plant.rotors]\nlag = {lag}\n\
+         [controller.supervisor.region]\nkind = \"sphere\"\ncenter = [0.46, 0.0, 1.02]\nradius = 0.5\n\
+         [controller.supervisor.stiffness]\nkind = \"constant\"\nk = 500.0\n"
+    )
+}
+
+// Both plants are exact rigid-body algorithms integrated by the same RK4, so
+// they agree to round-off (observed: 1e-14 m ideal, 4e-12 m with lag); the
+// issue's bounds (1e-6 m, 1e-4 m with lag) would hide a real difference.
+const AGREEMENT_M: f64 = 1e-9;
+
+#[test]
+fn mujoco_and_aphri_simulate_agree_at_hover() {
+    let scenario = "model = \"MODEL\"\nduration = 2.0\n\
+                    [controller.null_space]\nobjectives = []\n";
+    let (worst, n) = simulate_both("hover", scenario);
+    eprintln!("hover: {n} steps, max EE difference {worst:e} m");
+    assert_eq!(n, 2000);
+    assert!(worst < AGREEMENT_M, "{worst:e} m");
+}
+
+#[test]
+fn mujoco_and_aphri_simulate_agree_under_a_push() {
+    for lag in [false, true] {
+        let (worst, n) = simulate_both(&format!("push-{lag}"), &push_scenario(lag));
+        eprintln!("3 N push, lag {lag}: {n} steps, max EE difference {worst:e} m");
+        assert_eq!(n, 2500);
+        assert!(worst < AGREEMENT_M, "lag {lag}: {worst:e} m");
     }
 }
