@@ -6,9 +6,10 @@
 //! `min(0, -k pen - d dq)`, with `pen = q_lower - q > 0` it is
 //! `max(0, k pen - d dq)`: a spring and damper that push out of the stop and
 //! never pull into it. The defaults `k = 1000 N m/rad`, `d = 5 N m s/rad`
-//! stop the forearm within about a milliradian at the arm's torque limits and
-//! keep the stop's period (about 30 ms with the bundled arm) far above the
-//! 0.5 ms physics step.
+//! let a joint into its stop by 6 mrad at the arm's 6 N m torque limit; on
+//! the bundled arm the stop's period is 21 to 62 ms (joint-space inertias
+//! 0.012 to 0.099 kg m^2 at home) with damping ratios 0.25 to 0.74, far
+//! slower than the 0.5 ms physics step (`omega h < 0.15`).
 
 use serde::{Deserialize, Serialize};
 
