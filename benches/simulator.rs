@@ -1,6 +1,7 @@
-//! The simulator: a 20 s run of the Table I pulse train (five 1 s pulses of
-//! 10 N along x_W, 1 kHz control, 2 kHz RK4 physics, active-set solver) and
-//! its parts. Group `simulator`:
+//! The simulator on the shipped `experiments/scenarios/pulses.toml` (the
+//! Table I pulse train: five 1 s pulses along x_W, joint stops on, ideal
+//! rotors, 1 kHz control, 2 kHz RK4, active-set solver), run for 20 s.
+//! Group `simulator`:
 //! - `run-20s`: the whole run, recording every step (goal: at least 100x
 //!   faster than real time, i.e. under 200 ms);
 //! - `run-20s-unrecorded`: the same without recording (recording must cost
@@ -12,51 +13,23 @@
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use std::hint::black_box;
+use std::path::Path;
 use std::time::Duration;
 
-use aphri::control::{Controller, ControllerConfig};
-use aphri::model::RigidBodyDynamics;
-use aphri::sim::simulation::ee_at_rest;
 use aphri::sim::{
-    EeState, Hold, HumanInput, Integrator, Plant, PlantSettings, PlantState, Rk4, RunSettings,
-    RunStatus, Simulation,
+    Desired, Human, Integrator, Plant, PlantSettings, PlantState, Rk4, RunStatus, Scenario,
+    Simulation,
 };
 use aphri_testkit::plant::{hover_state, model};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DVector, Vector6};
 
-/// Five 1 s pulses of 10 N along x_W from t = 2 s, 1 s apart.
-struct Pulses;
-
-impl HumanInput for Pulses {
-    fn wrench(&mut self, t: f64, _ee: &EeState) -> Vector6<f64> {
-        let k = ((t - 2.0) / 2.0).floor();
-        let on = t >= 2.0 && k < 5.0 && (t - 2.0 - 2.0 * k) < 1.0;
-        Vector6::new(if on { 10.0 } else { 0.0 }, 0.0, 0.0, 0.0, 0.0, 0.0)
-    }
-}
-
-fn simulation(record: bool) -> Simulation<Pulses, Hold> {
-    let m = model();
-    let mut dynamics = RigidBodyDynamics::new(m.clone());
-    let initial = hover_state(&m);
-    let hold = Hold(ee_at_rest(&mut dynamics, &initial).unwrap());
-    let controller = Controller::new(dynamics, &ControllerConfig::default()).unwrap();
-    let mut settings = RunSettings {
-        duration: 20.0,
-        ..RunSettings::default()
-    };
-    settings.record.enabled = record;
-    Simulation::new(
-        &m,
-        &PlantSettings::default(),
-        controller,
-        initial,
-        Pulses,
-        hold,
-        settings,
-    )
-    .unwrap()
+fn simulation(record: bool) -> Simulation<Human, Desired> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/scenarios/pulses.toml");
+    let mut scenario = Scenario::from_file(&path).unwrap();
+    scenario.spec.duration = 20.0;
+    scenario.spec.record.enabled = record;
+    scenario.build().unwrap()
 }
 
 fn bench(c: &mut Criterion) {

@@ -142,6 +142,33 @@ pub fn ee_pose(model: &Model, data: &mut Data, q: &Configuration) -> Result<Tran
     Ok(pose)
 }
 
+/// World placement and world-frame twist (origin velocity, angular velocity)
+/// of `frame` at `(q, nu)`: one placement pass and one velocity pass, no
+/// Jacobian (the same twist as `J(q) nu`).
+pub fn frame_velocity(
+    model: &Model,
+    data: &mut Data,
+    q: &Configuration,
+    nu: &DVector<f64>,
+    frame: usize,
+) -> Result<(Transform, Motion), ModelError> {
+    check_state(model, q, Some(nu))?;
+    check_frame(model, frame)?;
+    body_placements(model, data, q);
+    velocity_pass(model, data, nu);
+    let f = &model.frames[frame];
+    let body = &data.world[f.body];
+    let v = &data.v[f.body];
+    let pose = if f.identity {
+        *body
+    } else {
+        body.compose(&f.placement)
+    };
+    // The frame origin moves with v_lin + omega x p (body coordinates).
+    let lin = v.lin + v.ang.cross(&f.placement.trans);
+    Ok((pose, Motion::new(body.rot * lin, body.rot * v.ang)))
+}
+
 /// Body twists in body coordinates: the base twist is `(R_b^T v_b, omega_b)`.
 pub(crate) fn velocity_pass(model: &Model, data: &mut Data, nu: &DVector<f64>) {
     let v_lin = Vector3::new(nu[0], nu[1], nu[2]);

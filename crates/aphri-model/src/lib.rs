@@ -36,7 +36,9 @@ pub use crba::crba;
 pub use data::Data;
 pub use dynamics::{Dims, Dynamics, InputSolve, Limits, Terms};
 pub use error::ModelError;
-pub use kinematics::{ee_pose, forward_kinematics, jacobian, kinetic_energy, momentum};
+pub use kinematics::{
+    ee_pose, forward_kinematics, frame_velocity, jacobian, kinetic_energy, momentum,
+};
 
 /// Independent routes to quantities that [`Dynamics::terms`] computes
 /// another way, for tests and benches that check one algorithm against

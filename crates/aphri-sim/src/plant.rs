@@ -10,8 +10,8 @@
 
 use std::sync::Arc;
 
-use aphri_model::{Data, FrameWrench, Model, State, aba_with_wrench, ee_pose, jacobian};
-use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+use aphri_model::{Data, FrameWrench, Model, State, aba_with_wrench, frame_velocity};
+use nalgebra::{DVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
@@ -74,8 +74,6 @@ pub struct Plant {
     tau: DVector<f64>,
     /// Actual thrusts (workspace).
     thrust: Vec<f64>,
-    /// EE Jacobian (workspace of [`Plant::ee_state`]).
-    jac: DMatrix<f64>,
 }
 
 impl Plant {
@@ -106,7 +104,6 @@ impl Plant {
             human: Vector6::zeros(),
             tau: DVector::zeros(model.nv()),
             thrust: vec![0.0; n_p],
-            jac: DMatrix::zeros(6, model.nv()),
             model: Arc::new(model),
         })
     }
@@ -222,19 +219,12 @@ impl Plant {
     /// The EE's pose and twist at `(q, nu)`, world frame.
     pub fn ee_state(&mut self, x: &State) -> Result<EeState, SimError> {
         let model = &*self.model;
-        let pose = ee_pose(model, &mut self.data, &x.q)?;
-        jacobian(model, &mut self.data, &x.q, model.ee_frame(), &mut self.jac)?;
-        let mut twist = Vector6::zeros();
-        for c in 0..self.jac.ncols() {
-            for r in 0..6 {
-                twist[r] += self.jac[(r, c)] * x.nu[c];
-            }
-        }
+        let (pose, twist) = frame_velocity(model, &mut self.data, &x.q, &x.nu, model.ee_frame())?;
         Ok(EeState {
             position: pose.trans,
             rotation: pose.rot,
-            linear_velocity: Vector3::new(twist[0], twist[1], twist[2]),
-            angular_velocity: Vector3::new(twist[3], twist[4], twist[5]),
+            linear_velocity: twist.lin,
+            angular_velocity: twist.ang,
         })
     }
 }

@@ -372,7 +372,7 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
         // Statistics and the row of this step.
         let limits = self.controller.limits();
         let sat = saturated(&report.u, &self.applied, limits);
-        self.stats.add(report, tilt, sat.any);
+        self.stats.add(report, tilt, sat != 0);
         if self.settings.record.enabled && self.step.is_multiple_of(self.settings.record.every) {
             let x = &self.x;
             let sample = &self.sample;
@@ -392,7 +392,7 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
                 w.extend(applied.iter().copied());
                 w.extend(x.rotor_speed.iter().copied());
                 for k in 0..report.u.len() {
-                    w.push(if sat.flags(k) { 1.0 } else { 0.0 });
+                    w.push(((sat >> k) & 1) as f64);
                 }
                 w.extend(w_h.iter().copied());
                 w.extend(w_meas.iter().copied());
@@ -418,9 +418,14 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
             let w = if s == 0 {
                 w_h
             } else {
-                let ee = match self.ee_state() {
-                    Ok(ee) => ee,
-                    Err(reason) => return Some(self.stop(reason)),
+                // The EE's kinematics only for a model that reads them.
+                let ee = if self.human.reads_ee_state() {
+                    match self.ee_state() {
+                        Ok(ee) => ee,
+                        Err(reason) => return Some(self.stop(reason)),
+                    }
+                } else {
+                    ee
                 };
                 let w = self.human.wrench(t + s as f64 * h, &ee);
                 if !w.iter().all(|v| v.is_finite()) {
@@ -467,40 +472,24 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
     }
 }
 
-/// Which inputs are saturated: the controller's input at a bound (within
-/// `1e-9 (1 + |bound|)`) or the plant's applied input differing from it.
-struct Saturation<'a> {
-    u: &'a DVector<f64>,
-    applied: &'a DVector<f64>,
-    lower: &'a DVector<f64>,
-    upper: &'a DVector<f64>,
-    any: bool,
-}
-
-impl Saturation<'_> {
-    fn flags(&self, k: usize) -> bool {
-        let tol = |b: f64| 1e-9 * (1.0 + b.abs());
-        let u = self.u[k];
-        u <= self.lower[k] + tol(self.lower[k])
-            || u >= self.upper[k] - tol(self.upper[k])
-            || (self.applied[k] - u).abs() > tol(u)
+/// Which inputs are saturated, as a bit mask (bit `k` for input `k`): the
+/// controller's input at a bound (within `1e-9 (1 + |bound|)`) or the
+/// plant's applied input differing from it.
+/// (A model with more than 64 inputs has the rest unflagged.)
+fn saturated(u: &DVector<f64>, applied: &DVector<f64>, limits: &aphri_model::Limits) -> u64 {
+    let tol = |b: f64| 1e-9 * (1.0 + b.abs());
+    let (lower, upper) = (&limits.input_lower, &limits.input_upper);
+    let mut mask = 0;
+    for k in 0..u.len().min(64) {
+        let v = u[k];
+        if v <= lower[k] + tol(lower[k])
+            || v >= upper[k] - tol(upper[k])
+            || (applied[k] - v).abs() > tol(v)
+        {
+            mask |= 1 << k;
+        }
     }
-}
-
-fn saturated<'a>(
-    u: &'a DVector<f64>,
-    applied: &'a DVector<f64>,
-    limits: &'a aphri_model::Limits,
-) -> Saturation<'a> {
-    let mut s = Saturation {
-        u,
-        applied,
-        lower: &limits.input_lower,
-        upper: &limits.input_upper,
-        any: false,
-    };
-    s.any = (0..u.len()).any(|k| s.flags(k));
-    s
+    mask
 }
 
 /// Fills a row in column order.

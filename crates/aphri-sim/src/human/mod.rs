@@ -24,6 +24,14 @@ pub struct EeState {
 pub trait HumanInput {
     /// The wrench at time `t` with the EE in state `ee`.
     fn wrench(&mut self, t: f64, ee: &EeState) -> Vector6<f64>;
+
+    /// Whether [`HumanInput::wrench`] reads `ee`. A model that depends on
+    /// time alone returns `false`, and the simulator then skips the EE's
+    /// kinematics between control steps (it passes the last state it has).
+    /// Default `true`.
+    fn reads_ee_state(&self) -> bool {
+        true
+    }
 }
 
 pub mod hand;
@@ -156,6 +164,15 @@ impl HumanInput for Human {
             Human::Hand(h) => h.wrench(t, ee),
             Human::Replay(h) => h.wrench(t, ee),
             Human::Sum(h) => h.wrench(t, ee),
+        }
+    }
+
+    fn reads_ee_state(&self) -> bool {
+        match self {
+            Human::None | Human::PulseTrain(_) | Human::Replay(_) => false,
+            Human::Phased(h) => h.reads_ee_state(),
+            Human::Hand(_) => true,
+            Human::Sum(h) => h.reads_ee_state(),
         }
     }
 }

@@ -159,4 +159,8 @@ impl HumanInput for Phased {
             None => Vector6::zeros(),
         }
     }
+
+    fn reads_ee_state(&self) -> bool {
+        self.inputs.iter().any(|i| i.reads_ee_state())
+    }
 }

@@ -78,4 +78,8 @@ impl HumanInput for Sum {
             .iter_mut()
             .fold(Vector6::zeros(), |acc, term| acc + term.wrench(t, ee))
     }
+
+    fn reads_ee_state(&self) -> bool {
+        self.terms.iter().any(|t| t.reads_ee_state())
+    }
 }
