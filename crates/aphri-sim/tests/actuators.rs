@@ -122,8 +122,7 @@ fn ideal_actuators_apply_the_controllers_bounds_exactly() {
 #[test]
 fn mismatch_changes_the_plant_not_the_nominal_model() {
     let m = model();
-    let mut settings = PlantSettings::default();
-    settings.mismatch = MismatchSettings {
+    let mut mismatch = MismatchSettings {
         mass_scale: 1.1,
         links: vec![LinkMismatch {
             name: m.bodies()[2].link.clone(),
@@ -133,7 +132,11 @@ fn mismatch_changes_the_plant_not_the_nominal_model() {
         }],
         ..MismatchSettings::default()
     };
-    settings.mismatch.payload.mass = 0.2;
+    mismatch.payload.mass = 0.2;
+    let settings = PlantSettings {
+        mismatch,
+        ..PlantSettings::default()
+    };
     let plant = Plant::new(&m, &settings).unwrap();
     let pm = plant.model();
     assert!((pm.total_mass() - (1.1 * m.total_mass() + 0.2)).abs() < 1e-12);
