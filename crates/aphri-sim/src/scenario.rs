@@ -5,13 +5,15 @@
 //! replayed CSV) resolve against the scenario file's directory. The book's
 //! chapter "Scenario files" is the reference, with an annotated example.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use aphri_control::{ConfigError, Controller, ControllerConfig, TrajectorySample};
+use aphri_control::{ConfigError, Controller, ControllerConfig, Registry, TrajectorySample};
 use aphri_model::{Configuration, Model, RigidBodyDynamics, State};
 use nalgebra::{DVector, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
+use toml::de::{DeTable, DeValue};
 
 use crate::desired::{DesiredTrajectory, Hold};
 use crate::error::{SimError, finite};
@@ -155,8 +157,184 @@ impl DesiredTrajectory for Desired {
     }
 }
 
+/// One key or array entry of a parsed TOML document: its key path
+/// (`plant.mismatch.links[0].name`), the spans of its key (none for an array
+/// entry) and of its value (for a table opened by a header, the header).
+struct Node<'a, 'i> {
+    path: String,
+    key: Option<Range<usize>>,
+    span: Range<usize>,
+    value: &'a DeValue<'i>,
+}
+
+impl Node<'_, '_> {
+    /// Where the node starts in the text (its key, else its value).
+    fn start(&self) -> usize {
+        self.key.as_ref().map_or(self.span.start, |k| k.start)
+    }
+}
+
+/// Every key and array entry of a parsed TOML document, in document order.
+fn nodes<'a, 'i>(doc: &'a DeTable<'i>) -> Vec<Node<'a, 'i>> {
+    fn table<'a, 'i>(t: &'a DeTable<'i>, prefix: &str, out: &mut Vec<Node<'a, 'i>>) {
+        for (k, v) in t.iter() {
+            let path = if prefix.is_empty() {
+                k.get_ref().to_string()
+            } else {
+                format!("{prefix}.{}", k.get_ref())
+            };
+            out.push(Node {
+                path: path.clone(),
+                key: Some(k.span()),
+                span: v.span(),
+                value: v.get_ref(),
+            });
+            children(v.get_ref(), &path, out);
+        }
+    }
+    fn children<'a, 'i>(v: &'a DeValue<'i>, path: &str, out: &mut Vec<Node<'a, 'i>>) {
+        match v {
+            DeValue::Table(t) => table(t, path, out),
+            DeValue::Array(a) => {
+                for (i, e) in a.iter().enumerate() {
+                    let path = format!("{path}[{i}]");
+                    out.push(Node {
+                        path: path.clone(),
+                        key: None,
+                        span: e.span(),
+                        value: e.get_ref(),
+                    });
+                    children(e.get_ref(), &path, out);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    table(doc, "", &mut out);
+    out.sort_by_key(Node::start);
+    out
+}
+
+/// The key path of the smallest key or value whose span holds `offset`.
+fn path_at(nodes: &[Node], offset: usize) -> Option<String> {
+    nodes
+        .iter()
+        .flat_map(|n| {
+            n.key
+                .iter()
+                .chain(std::iter::once(&n.span))
+                .map(move |s| (s, n))
+        })
+        .filter(|(s, _)| s.contains(&offset))
+        .min_by_key(|(s, _)| s.len())
+        .map(|(_, n)| n.path.clone())
+}
+
+/// Whether `path` is `prefix` or below it.
+fn is_below(path: &str, prefix: &str) -> bool {
+    prefix.is_empty()
+        || path == prefix
+        || path
+            .strip_prefix(prefix)
+            .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
+}
+
+/// Whether `value` is the one serde describes as `unexpected` in an
+/// "invalid type" message (`string "x"`, ``integer `5` ``, ``floating point
+/// `1.5` ``, ``boolean `true` ``, `sequence`, `map`).
+fn is_unexpected(unexpected: &str, value: &DeValue) -> bool {
+    let quoted = |prefix: &str| {
+        unexpected
+            .strip_prefix(prefix)
+            .and_then(|r| r.strip_prefix('`'))
+            .and_then(|r| r.strip_suffix('`'))
+    };
+    match value {
+        DeValue::String(s) => unexpected == format!("string {s:?}"),
+        DeValue::Integer(i) => quoted("integer ").is_some_and(|n| {
+            let digits = i.as_str().replace('_', "");
+            match (n.parse::<i128>(), i128::from_str_radix(&digits, i.radix())) {
+                (Ok(a), Ok(b)) => a == b,
+                _ => false,
+            }
+        }),
+        DeValue::Float(f) => quoted("floating point ").is_some_and(|n| {
+            match (n.parse::<f64>(), f.as_str().replace('_', "").parse::<f64>()) {
+                (Ok(a), Ok(b)) => a == b || (a.is_nan() && b.is_nan()),
+                _ => false,
+            }
+        }),
+        DeValue::Boolean(b) => quoted("boolean ").is_some_and(|v| v == b.to_string()),
+        DeValue::Array(_) => unexpected == "sequence",
+        DeValue::Table(_) => unexpected == "map",
+        DeValue::Datetime(_) => false,
+    }
+}
+
+/// A TOML error's key path and byte offset, sharpened where serde blurs it.
+///
+/// serde reads an internally tagged section (`[human]`, a phase's `input`)
+/// as a whole before choosing its variant, so toml can only point at the
+/// section: an unknown key or a wrong type anywhere in it is reported at the
+/// section's header. The message still names the unknown key (or shows the
+/// offending value), so the key is looked up below the section: the first
+/// key of that name, or the only value that fits the message.
+fn locate(text: &str, offset: usize, message: &str) -> (String, usize) {
+    let Ok(doc) = DeTable::parse(text) else {
+        return (key_path_at(text, offset), offset);
+    };
+    let nodes = nodes(doc.get_ref());
+    let Some(path) = path_at(&nodes, offset) else {
+        return (key_path_at(text, offset), offset);
+    };
+    let within = || nodes.iter().filter(|n| is_below(&n.path, &path));
+    let found = if let Some(field) = message
+        .strip_prefix("unknown field `")
+        .and_then(|r| r.split('`').next())
+    {
+        within().find(|n| n.path.rsplit('.').next() == Some(field) && n.key.is_some())
+    } else if let Some(unexpected) = message
+        .strip_prefix("invalid type: ")
+        .and_then(|r| r.rsplit_once(", expected "))
+        .map(|(u, _)| u)
+    {
+        let mut fits = within().filter(|n| n.path != path && is_unexpected(unexpected, n.value));
+        match (fits.next(), fits.next()) {
+            (Some(only), None) => Some(only),
+            _ => None,
+        }
+    } else {
+        None
+    };
+    match found {
+        Some(n) => (n.path.clone(), n.start()),
+        None => (path, offset),
+    }
+}
+
+/// The byte offset of `key` (a key path like `initial.base_position[1]`) in
+/// a TOML text, or of its closest enclosing key that the text spells out.
+fn offset_of(text: &str, key: &str) -> Option<usize> {
+    let doc = DeTable::parse(text).ok()?;
+    let nodes = nodes(doc.get_ref());
+    let mut key = key;
+    loop {
+        if let Some(n) = nodes.iter().find(|n| n.path == key) {
+            return Some(n.start());
+        }
+        key = &key[..key.rfind(['.', '['])?];
+    }
+}
+
+/// 1-based line of byte `offset`.
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
 /// The key path of the value at byte `offset` of a TOML text: the last
-/// table header above it and the key on its line (`plant.rotors.lag`).
+/// table header above it and the key on its line (`plant.rotors.lag`); the
+/// fallback of [`locate`] for text that is not TOML.
 fn key_path_at(text: &str, offset: usize) -> String {
     let before = &text[..offset.min(text.len())];
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
@@ -225,19 +403,16 @@ impl Scenario {
     pub fn from_str(text: &str, file: &Path, dir: &Path) -> Result<Self, SimError> {
         let name = file.display().to_string();
         let spec: ScenarioSpec = toml::from_str(text).map_err(|e| {
-            let key = e
-                .span()
-                .map(|s| key_path_at(text, s.start))
-                .unwrap_or_default();
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
             let message = e.message().to_owned();
+            let (key, file) = match e.span() {
+                Some(span) => {
+                    let (key, at) = locate(text, span.start, &message);
+                    (key, format!("{name}:{}", line_of(text, at)))
+                }
+                None => (String::new(), name.clone()),
+            };
             SimError::Scenario {
-                file: match line {
-                    Some(l) => format!("{name}:{l}"),
-                    None => name.clone(),
-                },
+                file,
                 key,
                 reason: message,
             }
@@ -247,7 +422,17 @@ impl Scenario {
             dir: dir.to_path_buf(),
             spec,
         };
-        scenario.validate()?;
+        scenario.validate().map_err(|e| match e {
+            SimError::Scenario { file, key, reason } => SimError::Scenario {
+                file: match offset_of(text, &key) {
+                    Some(at) => format!("{file}:{}", line_of(text, at)),
+                    None => file,
+                },
+                key,
+                reason,
+            },
+            other => other,
+        })?;
         Ok(scenario)
     }
 
@@ -271,6 +456,11 @@ impl Scenario {
         s.plant.validate().map_err(|e| e.in_file(&file, "plant"))?;
         s.controller
             .validate()
+            .map_err(|e| controller_error(&file, e))?;
+        // The controller is built from the built-ins: an unknown solver is
+        // known now, without the model.
+        Registry::with_builtins()
+            .build_solver(&s.controller.solver)
             .map_err(|e| controller_error(&file, e))?;
         if let Some(t) = &s.trajectory {
             t.validate().map_err(|e| e.in_file(&file, "trajectory"))?;
@@ -356,6 +546,21 @@ impl Scenario {
 
     /// The human model, its relative paths resolved against the scenario's directory.
     pub fn human(&self, ee_start: Vector3<f64>) -> Result<Human, SimError> {
+        let mut settings = self.spec.human.clone();
+        for (key, file) in settings.paths_mut() {
+            let path = self.dir.join(&*file);
+            if !path.is_file() {
+                return Err(SimError::Scenario {
+                    file: self.name(),
+                    key: format!("human.{key}"),
+                    reason: format!(
+                        "no replay file at {} (a relative path resolves against the scenario's directory {})",
+                        path.display(),
+                        self.dir.display()
+                    ),
+                });
+            }
+        }
         let ctx = BuildContext {
             base_dir: &self.dir,
             ee_start,
@@ -386,16 +591,26 @@ impl Scenario {
         .map_err(|e| e.in_file(&self.name(), ""))
     }
 
-    /// The scenario with every default written out and the model path made
-    /// absolute: the `scenario.toml` written beside a run's results.
+    /// The scenario with every default written out and every path (the
+    /// model, a replay's file) made absolute, so that it runs the same from
+    /// any directory: the `scenario.toml` written beside a run's results.
     pub fn resolved_toml(&self) -> Result<String, SimError> {
         let mut spec = self.spec.clone();
-        let model = self.model_path();
-        spec.model = std::fs::canonicalize(&model).unwrap_or(model);
+        spec.model = absolute(&self.dir.join(&spec.model));
+        for (_, file) in spec.human.paths_mut() {
+            *file = absolute(&self.dir.join(&*file));
+        }
         toml::to_string(&spec).map_err(|e| SimError::Scenario {
             file: self.name(),
             key: String::new(),
             reason: format!("cannot write the resolved scenario: {e}"),
         })
     }
+}
+
+/// `path` absolute: canonical when it exists, else against the working directory.
+fn absolute(path: &Path) -> PathBuf {
+    std::fs::canonicalize(path)
+        .or_else(|_| std::path::absolute(path))
+        .unwrap_or_else(|_| path.to_path_buf())
 }

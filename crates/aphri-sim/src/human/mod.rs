@@ -106,6 +106,40 @@ impl HumanSettings {
         }
     }
 
+    /// Every file path of the settings (a replay's `file`, also inside a
+    /// phased script or a sum), with its key path below the section
+    /// (`phases[1].input.file`), in document order: for resolving relative
+    /// paths and naming a missing file by its key.
+    pub fn paths_mut(&mut self) -> Vec<(String, &mut std::path::PathBuf)> {
+        match self {
+            HumanSettings::Replay(s) => vec![("file".into(), &mut s.file)],
+            HumanSettings::Phased(s) => s
+                .phases
+                .iter_mut()
+                .enumerate()
+                .flat_map(|(i, p)| {
+                    p.input
+                        .paths_mut()
+                        .into_iter()
+                        .map(move |(k, f)| (format!("phases[{i}].input.{k}"), f))
+                })
+                .collect(),
+            HumanSettings::Sum(s) => s
+                .terms
+                .iter_mut()
+                .enumerate()
+                .flat_map(|(i, t)| {
+                    t.paths_mut()
+                        .into_iter()
+                        .map(move |(k, f)| (format!("terms[{i}].{k}"), f))
+                })
+                .collect(),
+            HumanSettings::None(_) | HumanSettings::PulseTrain(_) | HumanSettings::Hand(_) => {
+                Vec::new()
+            }
+        }
+    }
+
     /// Validates and builds the model (reading a replay's file).
     pub fn build(&self, ctx: &BuildContext) -> Result<Human, SimError> {
         Ok(match self {
