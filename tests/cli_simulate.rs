@@ -1,0 +1,216 @@
+//! `aphri simulate`: the files it writes (log.csv with units, summary.json,
+//! the resolved scenario.toml), the refusal of a non-empty output directory
+//! without `--force`, a bad scenario's exit code and message, an unstable
+//! run as a result, and nothing on stderr through a pipe.
+#![allow(clippy::unwrap_used, missing_docs)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+use aphri::sim::Scenario;
+use serde_json::Value;
+
+/// An empty directory of its own for the test `name`.
+fn temp_dir(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("aphri-cli-simulate-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A scenario file in `dir` on the bundled model (absolute path) with `rest`.
+fn scenario(dir: &Path, rest: &str) -> PathBuf {
+    let model = std::fs::canonicalize(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/hexarotor_arm.toml"),
+    )
+    .unwrap();
+    let model = toml::Value::String(model.display().to_string());
+    let path = dir.join("scenario.toml");
+    std::fs::write(&path, format!("model = {model}\n{rest}")).unwrap();
+    path
+}
+
+/// Half a second of hover.
+const SHORT: &str = "duration = 0.5\n[controller.null_space]\nobjectives = []\n";
+
+fn simulate(args: &[&Path], force: bool) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_aphri"));
+    cmd.arg("simulate").args(args);
+    if force {
+        cmd.arg("--force");
+    }
+    cmd.stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap()
+}
+
+fn run(file: &Path, out: &Path, force: bool) -> Output {
+    simulate(&[file, Path::new("--out"), out], force)
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn summary(out: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn writes_the_log_the_summary_and_the_resolved_scenario() {
+    let dir = temp_dir("writes");
+    let file = scenario(&dir, SHORT);
+    let out = dir.join("out");
+    let o = run(&file, &out, false);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The progress bar draws only on a terminal: nothing on a pipe.
+    assert_eq!(stderr(&o), "");
+
+    let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
+    let mut lines = log.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for name in &header {
+        let (base, unit) = name
+            .strip_suffix(']')
+            .and_then(|n| n.split_once('['))
+            .unwrap_or_else(|| panic!("column {name:?} has no [unit]"));
+        assert!(!base.is_empty() && !unit.is_empty(), "{name}");
+    }
+    for column in [
+        "t[s]",
+        "ee_x[m]",
+        "sq_error[1]",
+        "qp_status[code]",
+        "solve_time[ns]",
+    ] {
+        assert!(header.contains(&column), "{column} in {header:?}");
+    }
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
+        .collect();
+    // One row per control step at 1 kHz: t = 0, 1 ms, ..., 499 ms.
+    assert_eq!(rows.len(), 500);
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row.len(), header.len(), "row {k}");
+        assert!(row.iter().all(|v| v.is_finite()), "row {k}: {row:?}");
+        assert!((row[0] - k as f64 * 1e-3).abs() < 1e-12, "t of row {k}");
+    }
+
+    let s = summary(&out);
+    for key in [
+        "status",
+        "reason",
+        "duration_s",
+        "max_sq_error",
+        "rms_position_error_m",
+        "rms_orientation_error_rad",
+        "saturation_fraction",
+        "peak_tilt_deg",
+        "solve_time_median_ns",
+        "solve_time_p99_ns",
+        "realtime_factor",
+    ] {
+        assert!(s.get(key).is_some(), "summary.json lacks {key}: {s}");
+    }
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["reason"], "");
+    assert!((s["duration_s"].as_f64().unwrap() - 0.5).abs() < 1e-12);
+    assert_eq!(s["steps"], 500);
+    assert!(s["realtime_factor"].as_f64().unwrap() > 0.0);
+    // Hover at an equilibrium: the error stays tiny.
+    assert!(s["max_sq_error"].as_f64().unwrap() < 1e-12, "{s}");
+
+    // The resolved scenario parses back as a scenario, from its own directory.
+    let resolved = Scenario::from_file(&out.join("scenario.toml")).unwrap();
+    let original = Scenario::from_file(&file).unwrap();
+    assert_eq!(resolved.spec, original.spec);
+    resolved.build().unwrap();
+}
+
+#[test]
+fn refuses_a_non_empty_output_directory_without_force() {
+    let dir = temp_dir("force");
+    let file = scenario(&dir, "duration = 0.01\n");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("old.txt"), "keep me").unwrap();
+
+    let o = run(&file, &out, false);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("not empty") && e.contains("--force"), "{e}");
+    assert!(!out.join("log.csv").exists());
+    assert!(!out.join("summary.json").exists());
+
+    let o = run(&file, &out, true);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(summary(&out)["status"], "completed");
+    assert_eq!(
+        std::fs::read_to_string(out.join("log.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        1 + 10
+    );
+    // Into an empty directory, no --force is needed.
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = run(&file, &empty, false);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn a_bad_scenario_exits_1_naming_the_key_path() {
+    let dir = temp_dir("bad");
+    let file = scenario(&dir, "duration = 1.0\n[rates]\ncontrol = 0.0\n");
+    let out = dir.join("out");
+    let o = run(&file, &out, false);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("`rates.control`"), "{e}");
+    assert!(e.contains("scenario.toml:4"), "{e}");
+    assert!(e.contains("got 0"), "{e}");
+    assert!(!out.join("summary.json").exists());
+
+    let file = scenario(&dir, "[human]\nkind = \"replay\"\nfile = \"gone.csv\"\n");
+    let o = run(&file, &out, false);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("`human.file`") && e.contains("gone.csv"), "{e}");
+
+    let o = simulate(&[&dir.join("absent.toml"), Path::new("--out"), &out], false);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("absent.toml"), "{}", stderr(&o));
+}
+
+#[test]
+fn an_unstable_run_is_a_result() {
+    let dir = temp_dir("unstable");
+    let file = scenario(
+        &dir,
+        "duration = 3.0\n[human]\nkind = \"pulse-train\"\namplitude = 400.0\n\
+         direction = [1.0, 0.0, 0.0]\nstart = 0.1\nwidth = 2.0\ngap = 0.0\ncount = 1\n",
+    );
+    let out = dir.join("out");
+    let o = run(&file, &out, false);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(stderr(&o), "");
+    let s = summary(&out);
+    assert_eq!(s["status"], "unstable", "{s}");
+    assert!(!s["reason"].as_str().unwrap().is_empty(), "{s}");
+    let t = s["duration_s"].as_f64().unwrap();
+    assert!(t > 0.1 && t < 3.0, "{s}");
+    // Everything until the stop is kept, and finite.
+    let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
+    let rows = log.lines().count() - 1;
+    assert_eq!(rows as u64, s["steps"].as_u64().unwrap());
+    assert!(
+        log.lines()
+            .skip(1)
+            .flat_map(|l| l.split(','))
+            .all(|v| v.parse::<f64>().unwrap().is_finite())
+    );
+}
