@@ -41,8 +41,9 @@ $(MDBOOK):
 	cargo install mdbook --locked --root $(TOOLS)
 
 # The main job (until the experiments land): what the loader understood of
-# the bundled model, its dynamics at the home state, and every inner-loop
-# solver on the QP sequence recorded from a closed loop of the controller.
+# the bundled model, its dynamics at the home state, every inner-loop
+# solver on the QP sequence recorded from a closed loop of the controller,
+# and the shipped scenarios through the simulator (into out/simulate/).
 HOME_STATE := {"p_b":[0,0,1.5],"quat_b":[1,0,0,0],"q_a":[0,-0.7853981633974483,-0.7853981633974483],"v_b":[0,0,0],"omega_b":[0,0,0],"dq_a":[0,0,0]}
 
 reproduce: tools
@@ -51,6 +52,9 @@ reproduce: tools
 	echo '$(HOME_STATE)' | target/release/aphri inspect models/hexarotor_arm.toml
 	for solver in active-set clarabel osqp psfl; do \
 		target/release/aphri qp replay benches/data/qp_pf.jsonl --solver $$solver || exit 1; \
+	done
+	for scenario in hover pulses guided; do \
+		target/release/aphri simulate experiments/scenarios/$$scenario.toml --out out/simulate/$$scenario --force || exit 1; \
 	done
 
 test: tools

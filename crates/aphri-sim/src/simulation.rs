@@ -371,7 +371,7 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
 
         // Statistics and the row of this step.
         let limits = self.controller.limits();
-        let sat = saturated(&report.u, &self.applied, limits);
+        let sat = saturated(&report.u, limits);
         self.stats.add(report, tilt, sat != 0);
         if self.settings.record.enabled && self.step.is_multiple_of(self.settings.record.every) {
             let x = &self.x;
@@ -472,20 +472,16 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
     }
 }
 
-/// Which inputs are saturated, as a bit mask (bit `k` for input `k`): the
-/// controller's input at a bound (within `1e-9 (1 + |bound|)`) or the
-/// plant's applied input differing from it.
-/// (A model with more than 64 inputs has the rest unflagged.)
-fn saturated(u: &DVector<f64>, applied: &DVector<f64>, limits: &aphri_model::Limits) -> u64 {
+/// Which inputs are saturated, as a bit mask (bit `k` for input `k`; a
+/// model with more than 64 inputs has the rest unflagged): the controller's
+/// input at or beyond a bound, within `1e-9 (1 + |bound|)`. (A lagging
+/// rotor's thrust differs from its command without being saturated.)
+fn saturated(u: &DVector<f64>, limits: &aphri_model::Limits) -> u64 {
     let tol = |b: f64| 1e-9 * (1.0 + b.abs());
     let (lower, upper) = (&limits.input_lower, &limits.input_upper);
     let mut mask = 0;
     for k in 0..u.len().min(64) {
-        let v = u[k];
-        if v <= lower[k] + tol(lower[k])
-            || v >= upper[k] - tol(upper[k])
-            || (applied[k] - v).abs() > tol(v)
-        {
+        if u[k] <= lower[k] + tol(lower[k]) || u[k] >= upper[k] - tol(upper[k]) {
             mask |= 1 << k;
         }
     }
