@@ -2,7 +2,7 @@
 """Write the book's benchmark table from criterion's results.
 
 Reads the median point estimate (ns) of every benchmark of the benches
-`dynamics`, `solvers` and `controller` from criterion's output directory
+`dynamics`, `solvers`, `controller` and `simulator` from criterion's output directory
 (default `target/native/criterion`, where `make bench` puts it) and writes a
 markdown table to `book/src/bench-table.md`, which the chapter "Benchmarks"
 includes. The caption line names the commit, the date and the build flags.
@@ -54,6 +54,13 @@ BENCHES = [
         ("step-prioritized", "Controller::step, two-stage formulation, recorded run"),
         ("terms", "Dynamics::terms on the recorded run"),
         ("qp", "the inner-loop solves alone on the recorded run"),
+    ]),
+    ("simulator", [
+        ("run-20s", "pulses.toml for 20 s, recorded (goal: 100x real time, 200 ms)"),
+        ("run-20s-unrecorded", "the same without recording"),
+        ("control-period", "one control step and its two RK4 physics steps"),
+        ("rk4-step", "one RK4 step of the plant (four ABA derivatives)"),
+        ("derivative", "one plant derivative: rotor forces, ABA with the EE wrench"),
     ]),
 ]
 
