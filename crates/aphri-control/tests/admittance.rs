@@ -33,6 +33,7 @@ fn settings(mass: [f64; 6], damping: [f64; 6], k_rot: [f64; 3]) -> AdmittanceSet
         mass: Matrix6Config::diagonal(mass),
         damping: Matrix6Config::diagonal(damping),
         stiffness_rot: k_rot,
+        wrench_input: true,
     }
 }
 
@@ -801,4 +802,39 @@ proptest! {
             prop_assert_eq!(r, &desired);
         }
     }
+}
+
+/// With `wrench_input = false` a push does not move the reference: it stays
+/// on the desired sample (the Table I set-up), while the same push moves it
+/// with the input on.
+#[test]
+fn without_wrench_input_the_reference_stays_on_the_desired_trajectory() {
+    let desired = TrajectorySample::at_rest(Vector3::new(0.3, 0.0, 1.0), Rotation3::identity());
+    let spring = Spring::isotropic(50.0, desired.position);
+    let push = Vector6::new(8.0, -3.0, 1.0, 0.2, 0.0, -0.1);
+    let mut off = settings(
+        [2.0, 2.0, 2.0, 0.05, 0.05, 0.05],
+        [10.0, 10.0, 10.0, 0.5, 0.5, 0.5],
+        [1.0; 3],
+    );
+    off.wrench_input = false;
+    let on = settings(
+        [2.0, 2.0, 2.0, 0.05, 0.05, 0.05],
+        [10.0, 10.0, 10.0, 0.5, 0.5, 0.5],
+        [1.0; 3],
+    );
+    let mut still = Admittance::new(&off).unwrap();
+    let mut moving = Admittance::new(&on).unwrap();
+    still.reset(&desired);
+    moving.reset(&desired);
+    for _ in 0..500 {
+        still.step(&desired, &push, &spring, 1e-3).unwrap();
+        moving.step(&desired, &push, &spring, 1e-3).unwrap();
+    }
+    assert_eq!(still.reference().position, desired.position);
+    assert_eq!(still.reference().rotation, desired.rotation);
+    assert!((moving.reference().position - desired.position).norm() > 0.05);
+    // The wrench is still checked.
+    let nan = Vector6::new(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0);
+    assert!(still.step(&desired, &nan, &spring, 1e-3).is_err());
 }

@@ -155,6 +155,12 @@ pub struct AdmittanceSettings {
     pub damping: Matrix6Config,
     /// Diagonal of the rotational stiffness (world axes), N m/rad, non-negative.
     pub stiffness_rot: [f64; 3],
+    /// Whether the human wrench drives the filter (eq. 17's right-hand side).
+    /// `false` keeps the reference on the desired trajectory whatever the
+    /// push: the wrench is then only a disturbance that the inner loop
+    /// compensates (the paper's Table I campaign, where the AM "remains still"
+    /// under the measured pulses). Default `true`.
+    pub wrench_input: bool,
 }
 
 impl Default for AdmittanceSettings {
@@ -163,6 +169,7 @@ impl Default for AdmittanceSettings {
             mass: Matrix6Config::diagonal([2.0, 2.0, 2.0, 0.05, 0.05, 0.05]),
             damping: Matrix6Config::diagonal([10.0, 10.0, 10.0, 0.5, 0.5, 0.5]),
             stiffness_rot: [1.0; 3],
+            wrench_input: true,
         }
     }
 }
@@ -324,6 +331,8 @@ pub struct Admittance {
     reference: TrajectorySample,
     /// Factor of `M + dt/2 D + dt^2/4 K` for the last (K_t, dt).
     factor: Option<(Matrix3<f64>, f64, Cholesky6)>,
+    /// See [`AdmittanceSettings::wrench_input`].
+    wrench_input: bool,
 }
 
 impl Admittance {
@@ -357,6 +366,7 @@ impl Admittance {
             desired_position: Vector3::zeros(),
             reference: TrajectorySample::at_rest(Vector3::zeros(), Rotation3::identity()),
             factor: None,
+            wrench_input: settings.wrench_input,
         })
     }
 
@@ -430,6 +440,11 @@ impl Admittance {
         if !spring.is_valid() {
             return Err(StepError::Spring);
         }
+        let wrench_h = &if self.wrench_input {
+            *wrench_h
+        } else {
+            Vector6::zeros()
+        };
         let k = self.stiffness6(&spring.stiffness);
         let offset = desired.position - spring.anchor;
         let force = stack(
