@@ -359,7 +359,10 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
             nu: &state.nu,
             terms: &self.terms,
             limits: &self.limits,
+            w_h,
+            dt,
         };
+        self.null_space.update(&objective_ctx);
         let objective = self
             .null_space
             .acceleration(&objective_ctx, &mut self.report.a_z);

@@ -188,7 +188,7 @@ impl Registry {
 
     /// Every built-in, registered the same way a user's part is: the solvers
     /// of [`SolverRegistry::with_builtins`], the objectives `joint-mid-range`,
-    /// `base-tilt`, `rotor-clearance`, the weightings `identity`, `diagonal`,
+    /// `base-tilt`, `thrust-vectoring`, `rotor-clearance`, the weightings `identity`, `diagonal`,
     /// `inertia`, the stiffness laws `paper`, `constant`, `smoothstep`,
     /// `exponential`.
     pub fn with_builtins() -> Self {

@@ -96,11 +96,14 @@ pub fn check_objective_gradient<D: Dynamics>(
     let nv = dynamics.dims().nv();
     let mut terms = aphri_model::Terms::new(dynamics.dims());
     dynamics.terms(&state.q, &state.nu, &mut terms)?;
+    let w_h = nalgebra::Vector6::zeros();
     let ctx = ObjectiveContext {
         q: &state.q,
         nu: &state.nu,
         terms: &terms,
         limits: &limits,
+        w_h: &w_h,
+        dt: 1e-3,
     };
     let mut gradient = DVector::zeros(nv);
     let from_gradient = objective.add_gradient(&ctx, 1.0, &mut gradient);
@@ -128,6 +131,8 @@ pub fn check_objective_gradient<D: Dynamics>(
                 nu: &state.nu,
                 terms: &displaced,
                 limits: &limits,
+                w_h: &w_h,
+                dt: 1e-3,
             }))
         };
         finite_difference[i] = (side(1.0)? - side(-1.0)?) / (2.0 * h);

@@ -149,7 +149,8 @@ proptest! {
         }
         let mut terms = dynamics.new_terms();
         dynamics.terms(&clamped.q, &clamped.nu, &mut terms).unwrap();
-        let ctx = ObjectiveContext { q: &clamped.q, nu: &clamped.nu, terms: &terms, limits: m.limits() };
+        let w_h = nalgebra::Vector6::zeros();
+        let ctx = ObjectiveContext { q: &clamped.q, nu: &clamped.nu, terms: &terms, limits: m.limits(), w_h: &w_h, dt: 1e-3 };
         let mut grad = DVector::zeros(9);
         objective.add_gradient(&ctx, 1.0, &mut grad);
         prop_assert!(grad.iter().all(|g| g.is_finite()));

@@ -112,11 +112,14 @@ fn custom_objective_gradient_matches_finite_differences() {
     };
     let nu = DVector::zeros(9);
     let objective = YawHold { k: 2.0 };
+    let w_h = nalgebra::Vector6::zeros();
     let ctx = ObjectiveContext {
         q: &q,
         nu: &nu,
         terms: &terms,
         limits: &limits,
+        w_h: &w_h,
+        dt: 1e-3,
     };
     let mut grad = DVector::zeros(9);
     let value = objective.add_gradient(&ctx, 1.0, &mut grad);

@@ -6,4 +6,5 @@
 pub mod objectives;
 pub mod outer_loop;
 pub mod redundancy;
+pub mod thrust_vectoring;
 pub mod weighting;

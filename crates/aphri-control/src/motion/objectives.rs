@@ -7,10 +7,11 @@
 //! defaults to the paper's `1 / (2 + n_a)`.
 
 use aphri_model::{Configuration, Dims, Limits, Terms};
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::{DVector, Matrix3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, check_each, check_non_negative, check_positive};
+pub use crate::motion::thrust_vectoring::{ThrustVectoring, ThrustVectoringSettings};
 use crate::registry::{BuiltinKinds, Choice, ObjectiveBuild, Registry, parse_builtin};
 
 /// What an objective may look at.
@@ -24,6 +25,10 @@ pub struct ObjectiveContext<'a> {
     pub terms: &'a Terms,
     /// Joint limits and input bounds of the model.
     pub limits: &'a Limits,
+    /// The measured human wrench at the EE (force, torque; world frame).
+    pub w_h: &'a Vector6<f64>,
+    /// The control period, s.
+    pub dt: f64,
 }
 
 /// A scalar objective `H(q)` to minimize in the null space of the EE task;
@@ -39,6 +44,11 @@ pub trait Objective: Send {
     /// `nv`) and returns `k H`, so that one evaluation serves both. Must not
     /// allocate.
     fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) -> f64;
+
+    /// Called once per control step before the gradients, for an objective
+    /// with state (a rate-limited target, a held value). Default: nothing.
+    /// Must not allocate.
+    fn update(&mut self, _ctx: &ObjectiveContext<'_>) {}
 }
 
 /// `H_r(x) = 1/2 ((x - xbar) / (x_u - x_l))^2` of eq. (15) and its derivative.
@@ -98,6 +108,25 @@ pub enum ObjectiveConfig {
         /// Operating range `[x_l, x_u]` of both angles, rad.
         range: [f64; 2],
     },
+    /// Tilts the base against the push so that the rotors can oppose it
+    /// (see [`ThrustVectoring`]); holds the yaw.
+    ThrustVectoring {
+        /// `k` on roll and pitch. Default 20.
+        #[serde(default = "tv_gain")]
+        gain: f64,
+        /// `k_psi` on yaw. Default 20.
+        #[serde(default = "tv_gain")]
+        yaw_gain: f64,
+        /// Largest target tilt, rad. Default 0.35 (20 deg).
+        #[serde(default = "tv_tilt")]
+        max_tilt: f64,
+        /// Largest rate of the target, rad/s. Default 1.
+        #[serde(default = "tv_rate")]
+        max_rate: f64,
+        /// Candidate tilts searched. Default 15.
+        #[serde(default = "tv_candidates")]
+        candidates: usize,
+    },
     /// Keeps the EE outside spheres around the rotors (the worked example of
     /// the book): `H = k/2 sum_i max(0, radius - |r_E - c_i|)^2`, with `r_E`
     /// and the centres `c_i` in the base frame.
@@ -113,7 +142,12 @@ pub enum ObjectiveConfig {
 
 impl BuiltinKinds for ObjectiveConfig {
     const WHAT: &'static str = "objective";
-    const KINDS: &'static [&'static str] = &["joint-mid-range", "base-tilt", "rotor-clearance"];
+    const KINDS: &'static [&'static str] = &[
+        "joint-mid-range",
+        "base-tilt",
+        "thrust-vectoring",
+        "rotor-clearance",
+    ];
 }
 
 /// An entry of `[[null_space.objectives]]`: a built-in
@@ -378,6 +412,8 @@ pub enum NullSpaceObjective {
     BaseTilt(BaseTilt),
     /// Rotor clearance.
     RotorClearance(RotorClearance),
+    /// Thrust vectoring.
+    ThrustVectoring(ThrustVectoring),
     /// A user's objective.
     Custom(Box<dyn Objective>),
 }
@@ -394,6 +430,7 @@ impl NullSpaceObjective {
             Self::JointMidRange(o) => o,
             Self::BaseTilt(o) => o,
             Self::RotorClearance(o) => o,
+            Self::ThrustVectoring(o) => o,
             Self::Custom(o) => o.as_ref(),
         }
     }
@@ -443,6 +480,36 @@ impl NullSpaceObjective {
                 }
                 Self::BaseTilt(BaseTilt::new(*gain_roll, *gain_pitch, *range))
             }
+            ObjectiveConfig::ThrustVectoring {
+                gain,
+                yaw_gain,
+                max_tilt,
+                max_rate,
+                candidates,
+            } => {
+                check_non_negative(&format!("{path}.gain"), *gain)?;
+                check_non_negative(&format!("{path}.yaw_gain"), *yaw_gain)?;
+                check_positive(&format!("{path}.max_tilt"), *max_tilt)?;
+                check_positive(&format!("{path}.max_rate"), *max_rate)?;
+                if *max_tilt >= std::f64::consts::FRAC_PI_2 || *candidates < 2 {
+                    return Err(ConfigError::Invalid {
+                        path: path.to_owned(),
+                        reason: format!(
+                            "max_tilt must be below pi/2 (got {max_tilt}) and candidates at least 2 (got {candidates})"
+                        ),
+                    });
+                }
+                Self::ThrustVectoring(ThrustVectoring::new(
+                    ThrustVectoringSettings {
+                        gain: *gain,
+                        yaw_gain: *yaw_gain,
+                        max_tilt: *max_tilt,
+                        max_rate: *max_rate,
+                        candidates: *candidates,
+                    },
+                    dims,
+                ))
+            }
             ObjectiveConfig::RotorClearance {
                 gain,
                 centres,
@@ -477,6 +544,7 @@ impl Objective for NullSpaceObjective {
             Self::JointMidRange(o) => o.value(ctx),
             Self::BaseTilt(o) => o.value(ctx),
             Self::RotorClearance(o) => o.value(ctx),
+            Self::ThrustVectoring(o) => o.value(ctx),
             Self::Custom(o) => o.value(ctx),
         }
     }
@@ -486,7 +554,16 @@ impl Objective for NullSpaceObjective {
             Self::JointMidRange(o) => o.add_gradient(ctx, scale, grad),
             Self::BaseTilt(o) => o.add_gradient(ctx, scale, grad),
             Self::RotorClearance(o) => o.add_gradient(ctx, scale, grad),
+            Self::ThrustVectoring(o) => o.add_gradient(ctx, scale, grad),
             Self::Custom(o) => o.add_gradient(ctx, scale, grad),
+        }
+    }
+
+    fn update(&mut self, ctx: &ObjectiveContext<'_>) {
+        match self {
+            Self::ThrustVectoring(o) => o.update(ctx),
+            Self::Custom(o) => o.update(ctx),
+            _ => {}
         }
     }
 }
@@ -573,6 +650,13 @@ impl NullSpace {
         self.objectives.iter().map(|o| o.value(ctx)).sum()
     }
 
+    /// Lets every objective update its state for this step ([`Objective::update`]).
+    pub fn update(&mut self, ctx: &ObjectiveContext<'_>) {
+        for o in &mut self.objectives {
+            o.update(ctx);
+        }
+    }
+
     /// `a_z = -s sum_i grad (k_i H_i) - K_n nu` (eq. 16), into `a_z`;
     /// returns the total weighted objective `sum_i k_i H_i`.
     pub fn acceleration(&self, ctx: &ObjectiveContext<'_>, a_z: &mut DVector<f64>) -> f64 {
@@ -587,4 +671,20 @@ impl NullSpace {
         }
         value
     }
+}
+
+fn tv_gain() -> f64 {
+    20.0
+}
+
+fn tv_tilt() -> f64 {
+    0.35
+}
+
+fn tv_rate() -> f64 {
+    1.0
+}
+
+fn tv_candidates() -> usize {
+    15
 }
