@@ -111,16 +111,17 @@ pub enum ObjectiveConfig {
     /// Tilts the base against the push so that the rotors can oppose it
     /// (see [`ThrustVectoring`]); holds the yaw.
     ThrustVectoring {
-        /// `k` on roll and pitch. Default 20.
+        /// `k` on roll and pitch. Default 300 (a base pitch bandwidth near
+        /// 8 rad/s with the default null-space scale).
         #[serde(default = "tv_gain")]
         gain: f64,
         /// `k_psi` on yaw. Default 20.
-        #[serde(default = "tv_gain")]
+        #[serde(default = "tv_yaw_gain")]
         yaw_gain: f64,
         /// Largest target tilt, rad. Default 0.35 (20 deg).
         #[serde(default = "tv_tilt")]
         max_tilt: f64,
-        /// Largest rate of the target, rad/s. Default 1.
+        /// Largest rate of the target, rad/s. Default 2.
         #[serde(default = "tv_rate")]
         max_rate: f64,
         /// Candidate tilts searched. Default 15.
@@ -674,6 +675,10 @@ impl NullSpace {
 }
 
 fn tv_gain() -> f64 {
+    300.0
+}
+
+fn tv_yaw_gain() -> f64 {
     20.0
 }
 
@@ -682,7 +687,7 @@ fn tv_tilt() -> f64 {
 }
 
 fn tv_rate() -> f64 {
-    1.0
+    2.0
 }
 
 fn tv_candidates() -> usize {
