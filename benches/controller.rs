@@ -216,6 +216,7 @@ fn benches(c: &mut Criterion) {
             mu2: 1e-3,
             hold_tolerance: 1e-6,
             tilt_guard: Default::default(),
+            joint_limits: Default::default(),
             regularization: 0.0,
         },
         ..Default::default()

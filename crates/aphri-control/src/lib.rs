@@ -23,8 +23,8 @@ pub use controller::{Controller, StepReport};
 pub use error::{ConfigError, ControlError};
 pub use inner::{
     Fallback, FallbackInput, FallbackPolicy, FallbackReason, FallbackSettings, Formulation,
-    FormulationConfig, FormulationInput, InnerSolution, InnerStats, ShortcutContext,
-    TiltGuardSettings,
+    FormulationConfig, FormulationInput, InnerSolution, InnerStats, JointLimitSettings,
+    ShortcutContext, TiltGuardSettings,
 };
 pub use motion::objectives::{NullSpaceObjective, Objective, ObjectiveContext};
 pub use motion::weighting::{JointWeighting, Weighting, WeightingContext};

@@ -194,6 +194,7 @@ fn semidefinite_inputs_need_regularization() {
         input_upper: DVector::from_element(dims.n_u(), 1.0),
         joint_lower: DVector::from_element(3, -1.0),
         joint_upper: DVector::from_element(3, 1.0),
+        joint_velocity: DVector::from_element(3, 5.0),
     };
     let err = BuiltinFormulation::new(&FormulationConfig::default(), dims, &limits).unwrap_err();
     assert!(

@@ -465,6 +465,16 @@ impl ModelBuilder {
             input_upper,
             joint_lower: DVector::from_iterator(n_a, joints.iter().map(|b| b.lower)),
             joint_upper: DVector::from_iterator(n_a, joints.iter().map(|b| b.upper)),
+            joint_velocity: DVector::from_iterator(
+                n_a,
+                joints.iter().map(|b| {
+                    if b.velocity > 0.0 {
+                        b.velocity
+                    } else {
+                        f64::INFINITY
+                    }
+                }),
+            ),
         };
         let home = match self.home {
             Some(h) => {

@@ -36,6 +36,9 @@ pub struct Limits {
     pub joint_lower: DVector<f64>,
     /// Upper joint position limits, length `n_a`.
     pub joint_upper: DVector<f64>,
+    /// Joint speed limits (URDF `velocity`, rad/s or m/s), length `n_a`;
+    /// infinite when the URDF gives none.
+    pub joint_velocity: DVector<f64>,
 }
 
 /// The dynamics terms at one state: eq. (1)-(7).

@@ -39,10 +39,21 @@ impl BuiltinFormulation {
         limits: &Limits,
     ) -> Result<Self, ConfigError> {
         let path = "formulation";
-        let guard_capacity = 2;
-        let (tilt_guard, regularization) = config.stage_settings();
-        let stage =
-            |rows: usize| QpBuilder::new(dims, limits, tilt_guard, regularization, rows, path);
+        let (tilt_guard, joint_limits, regularization) = config.stage_settings();
+        // Two tilt-guard rows, and one row per joint when the joint-limit
+        // rows are on.
+        let guard_capacity = 2 + if joint_limits.enabled { dims.n_a } else { 0 };
+        let stage = |rows: usize| {
+            QpBuilder::new(
+                dims,
+                limits,
+                tilt_guard,
+                joint_limits,
+                regularization,
+                rows,
+                path,
+            )
+        };
         Ok(match config {
             FormulationConfig::JointSpace { .. } => Self::Single(SingleStage {
                 objective: SingleObjective::Joint,
@@ -146,12 +157,12 @@ impl<S: InputSolver> Formulation<S> for BuiltinFormulation {
         match self {
             Self::Single(s) => {
                 let task = matches!(s.objective, SingleObjective::Task { .. });
-                s.builder.plain_at(ctx.q) && !(task && ctx.damped)
+                s.builder.plain_at(ctx.q, ctx.nu) && !(task && ctx.damped)
             }
             // Stage 1 is zero at u_fl; stage 2 holds it and its task-space
             // term is zero there only if the resolution was exact.
             Self::Prioritized(p) => {
-                p.first.plain_at(ctx.q) && p.second.plain_at(ctx.q) && !ctx.damped
+                p.first.plain_at(ctx.q, ctx.nu) && p.second.plain_at(ctx.q, ctx.nu) && !ctx.damped
             }
         }
     }

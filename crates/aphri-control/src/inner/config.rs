@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use super::joint_limits::JointLimitSettings;
+
 /// The tilt guard: once roll or pitch passes `threshold`, a row on the
 /// predicted Euler acceleration forces the angle back, `sign(x) xdd <=
 /// -kp (|x| - threshold) - kd sign(x) xd` for `x` = roll, pitch.
@@ -39,6 +41,9 @@ pub enum FormulationConfig {
         /// Tilt guard.
         #[serde(default)]
         tilt_guard: TiltGuardSettings,
+        /// Acceleration-level joint-limit rows.
+        #[serde(default)]
+        joint_limits: JointLimitSettings,
         /// `lambda` of `lambda/2 |u - u_prev|^2`; needed when `n_u > nv`. Default 0.
         #[serde(default)]
         regularization: f64,
@@ -50,6 +55,9 @@ pub enum FormulationConfig {
         /// Tilt guard.
         #[serde(default)]
         tilt_guard: TiltGuardSettings,
+        /// Acceleration-level joint-limit rows.
+        #[serde(default)]
+        joint_limits: JointLimitSettings,
         /// See `joint-space`.
         #[serde(default)]
         regularization: f64,
@@ -62,6 +70,9 @@ pub enum FormulationConfig {
         /// Tilt guard.
         #[serde(default)]
         tilt_guard: TiltGuardSettings,
+        /// Acceleration-level joint-limit rows.
+        #[serde(default)]
+        joint_limits: JointLimitSettings,
         /// See `joint-space`.
         #[serde(default)]
         regularization: f64,
@@ -85,6 +96,9 @@ pub enum FormulationConfig {
         /// Tilt guard (both stages).
         #[serde(default)]
         tilt_guard: TiltGuardSettings,
+        /// Acceleration-level joint-limit rows.
+        #[serde(default)]
+        joint_limits: JointLimitSettings,
         /// See `joint-space`.
         #[serde(default)]
         regularization: f64,
@@ -104,29 +118,33 @@ fn default_hold() -> f64 {
 }
 
 impl FormulationConfig {
-    /// The settings every stage of the formulation shares: its tilt guard
-    /// and its regularization weight.
-    pub fn stage_settings(&self) -> (&TiltGuardSettings, f64) {
+    /// The settings every stage of the formulation shares: its tilt guard,
+    /// its joint-limit rows and its regularization weight.
+    pub fn stage_settings(&self) -> (&TiltGuardSettings, &JointLimitSettings, f64) {
         match self {
             Self::JointSpace {
                 tilt_guard,
+                joint_limits,
                 regularization,
             }
             | Self::WeightedJointSpace {
                 tilt_guard,
+                joint_limits,
                 regularization,
                 ..
             }
             | Self::TaskSpace {
                 tilt_guard,
+                joint_limits,
                 regularization,
                 ..
             }
             | Self::Prioritized {
                 tilt_guard,
+                joint_limits,
                 regularization,
                 ..
-            } => (tilt_guard, *regularization),
+            } => (tilt_guard, joint_limits, *regularization),
         }
     }
 
@@ -137,6 +155,7 @@ impl FormulationConfig {
         [
             Self::JointSpace {
                 tilt_guard: tilt_guard.clone(),
+                joint_limits: JointLimitSettings::default(),
                 regularization: 0.0,
             },
             Self::WeightedJointSpace {
@@ -146,11 +165,13 @@ impl FormulationConfig {
                     arm: 1.0,
                 },
                 tilt_guard: tilt_guard.clone(),
+                joint_limits: JointLimitSettings::default(),
                 regularization: 0.0,
             },
             Self::TaskSpace {
                 mu: default_mu(),
                 tilt_guard: tilt_guard.clone(),
+                joint_limits: JointLimitSettings::default(),
                 regularization: 0.0,
             },
             Self::Prioritized {
@@ -159,6 +180,7 @@ impl FormulationConfig {
                 mu2: default_mu(),
                 hold_tolerance: default_hold(),
                 tilt_guard: tilt_guard.clone(),
+                joint_limits: JointLimitSettings::default(),
                 regularization: 0.0,
             },
         ]
@@ -169,6 +191,7 @@ impl Default for FormulationConfig {
     fn default() -> Self {
         Self::JointSpace {
             tilt_guard: TiltGuardSettings::default(),
+            joint_limits: JointLimitSettings::default(),
             regularization: 0.0,
         }
     }

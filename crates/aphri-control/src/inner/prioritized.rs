@@ -47,8 +47,9 @@ impl Prioritized {
         c.add_least_squares(6, 1.0);
         c.add_joint_space(input, self.mu1);
         c.add_regularization();
-        let guard = c.write_guard_rows(input, 0);
-        let (status1, dropped1) = c.solve_stage(&mut solver1[0], guard, guard)?;
+        let joints = c.write_joint_limit_rows(input, 0);
+        let guard = c.write_guard_rows(input, joints);
+        let (status1, dropped1) = c.solve_stage(&mut solver1[0], joints + guard, guard)?;
         out.stats.stage_status = [status1, Status::Unsolved];
         out.stats.iterations = c.solution.iterations;
         out.stats.guard_rows = guard;
@@ -83,6 +84,7 @@ impl Prioritized {
                 m += 1;
             }
         }
+        m += c2.write_joint_limit_rows(input, m);
         let guard2 = if dropped1 {
             0
         } else {

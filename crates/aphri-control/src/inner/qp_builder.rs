@@ -8,6 +8,7 @@ use aphri_model::{Configuration, Dims, Limits};
 use aphri_qp::{InputQp, InputSolver, Solution, Status};
 use nalgebra::{DMatrix, DVector, Vector6};
 
+use super::joint_limits::{JointLimitRows, JointLimitSettings};
 use super::tilt_guard::TiltGuard;
 use super::{FormulationInput, InnerSolution, TiltGuardSettings};
 use crate::error::{ConfigError, ControlError, check_non_negative};
@@ -18,6 +19,9 @@ use crate::linalg::{add_gram, copy_into, matmul_into};
 #[derive(Debug, Clone)]
 pub(super) struct QpBuilder {
     guard: TiltGuard,
+    joint_limits: JointLimitRows,
+    /// The model's limits (the joint-limit rows' activation reads them).
+    limits: Limits,
     /// `lambda` of `lambda/2 |u - u_prev|^2`.
     regularization: f64,
     qp: InputQp,
@@ -46,6 +50,7 @@ impl QpBuilder {
         dims: Dims,
         limits: &Limits,
         guard: &TiltGuardSettings,
+        joint_limits: &JointLimitSettings,
         regularization: f64,
         row_capacity: usize,
         path: &str,
@@ -62,6 +67,7 @@ impl QpBuilder {
             });
         }
         let guard = TiltGuard::new(guard, &format!("{path}.tilt_guard"))?;
+        let joint_limits = JointLimitRows::new(joint_limits, &format!("{path}.joint_limits"))?;
         let (n_u, nv) = (dims.n_u(), dims.nv());
         let mut qp = InputQp::with_capacity(n_u, row_capacity);
         qp.set_bounds(limits.input_lower.as_slice(), limits.input_upper.as_slice())
@@ -80,6 +86,8 @@ impl QpBuilder {
         });
         Ok(Self {
             guard,
+            joint_limits,
+            limits: limits.clone(),
             regularization,
             qp,
             solution: Solution::new(n_u, row_capacity),
@@ -161,10 +169,27 @@ impl QpBuilder {
     }
 
     /// `u_fl` is the optimum of this stage's objective when it is feasible:
-    /// no regularization pulls toward `u_prev` and no tilt-guard row is
-    /// written at `q`.
-    pub(super) fn plain_at(&self, q: &Configuration) -> bool {
-        self.regularization == 0.0 && !self.guard.acts_at(q)
+    /// no regularization pulls toward `u_prev` and no tilt-guard or
+    /// joint-limit row is written at `(q, nu)`.
+    pub(super) fn plain_at(&self, q: &Configuration, nu: &DVector<f64>) -> bool {
+        self.regularization == 0.0
+            && !self.guard.acts_at(q)
+            && !self.joint_limits.acts_at(&self.limits, &q.q_a, nu)
+    }
+
+    /// Writes the joint-limit rows (from row `start`) and returns how many.
+    pub(super) fn write_joint_limit_rows(
+        &mut self,
+        input: &FormulationInput<'_>,
+        start: usize,
+    ) -> usize {
+        self.joint_limits.write_rows(
+            input,
+            &mut self.rows,
+            &mut self.rows_lower,
+            &mut self.rows_upper,
+            start,
+        )
     }
 
     /// Writes the tilt-guard rows (from row `start`) and returns how many.

@@ -59,8 +59,11 @@ impl SingleStage {
             }
         }
         c.add_regularization();
-        let guard = c.write_guard_rows(input, 0);
-        let (status, dropped) = c.solve_stage(solver, guard, guard)?;
+        // Joint-limit rows first, the tilt guard's last (it is dropped if it
+        // makes the stage infeasible).
+        let joints = c.write_joint_limit_rows(input, 0);
+        let guard = c.write_guard_rows(input, joints);
+        let (status, dropped) = c.solve_stage(solver, joints + guard, guard)?;
         out.stats.status = status;
         out.stats.stage_status = [status, Status::Unsolved];
         out.stats.iterations = c.solution.iterations;

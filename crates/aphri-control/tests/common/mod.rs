@@ -44,6 +44,7 @@ pub fn limits(lower: f64, upper: f64) -> Limits {
         input_upper: DVector::from_element(DIMS.n_u(), upper),
         joint_lower: DVector::from_element(DIMS.n_a, -1.0),
         joint_upper: DVector::from_element(DIMS.n_a, 1.0),
+        joint_velocity: DVector::from_element(DIMS.n_a, 5.0),
     }
 }
 
