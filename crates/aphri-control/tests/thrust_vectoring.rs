@@ -23,6 +23,7 @@ fn settings() -> ThrustVectoringSettings {
         max_tilt: 0.35,
         max_rate: 2.0,
         candidates: 15,
+        min_margin: 0.25,
     }
 }
 

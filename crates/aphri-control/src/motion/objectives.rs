@@ -127,6 +127,10 @@ pub enum ObjectiveConfig {
         /// Candidate tilts searched. Default 15.
         #[serde(default = "tv_candidates")]
         candidates: usize,
+        /// Margin to the thrust bounds that is enough, N: the least tilt
+        /// with it is the target. Default 0.25.
+        #[serde(default = "tv_margin")]
+        min_margin: f64,
     },
     /// Keeps the EE outside spheres around the rotors (the worked example of
     /// the book): `H = k/2 sum_i max(0, radius - |r_E - c_i|)^2`, with `r_E`
@@ -487,7 +491,9 @@ impl NullSpaceObjective {
                 max_tilt,
                 max_rate,
                 candidates,
+                min_margin,
             } => {
+                check_non_negative(&format!("{path}.min_margin"), *min_margin)?;
                 check_non_negative(&format!("{path}.gain"), *gain)?;
                 check_non_negative(&format!("{path}.yaw_gain"), *yaw_gain)?;
                 check_positive(&format!("{path}.max_tilt"), *max_tilt)?;
@@ -507,6 +513,7 @@ impl NullSpaceObjective {
                         max_tilt: *max_tilt,
                         max_rate: *max_rate,
                         candidates: *candidates,
+                        min_margin: *min_margin,
                     },
                     dims,
                 ))
@@ -692,4 +699,8 @@ fn tv_rate() -> f64 {
 
 fn tv_candidates() -> usize {
     15
+}
+
+fn tv_margin() -> f64 {
+    0.25
 }

@@ -14,8 +14,8 @@
 //! must give `u_c = G_w^-1 (R_c' f, R_c' n)`; its *margin* is the smallest
 //! distance of a thrust to its bounds. The candidates tilt the base's `z`
 //! axis toward `f` by `theta_j = j theta_max / (N - 1)` (at the current yaw);
-//! the target is the candidate with the largest margin, approached at most at
-//! `max_rate`. The objective is
+//! the target is the least tilt whose margin reaches `min_margin` (the
+//! largest margin if none does), approached at most at `max_rate`. The objective is
 //! `H = k/2 ((phi - phi*)^2 + (theta - theta*)^2) + k_psi/2 (psi - psi_0)^2`
 //! on the ZYX Euler angles, with the yaw held at its first value: left free,
 //! the base yaws under the held EE until the arm's first joint meets its stop.
@@ -38,6 +38,11 @@ pub struct ThrustVectoringSettings {
     pub max_rate: f64,
     /// Number of candidate tilts `N` (at least 2).
     pub candidates: usize,
+    /// Margin that is enough, N: the least tilt that keeps every thrust this
+    /// far inside its bounds is the target (so a push the level base can
+    /// take leaves it level); when no candidate has it, the one with the
+    /// largest margin.
+    pub min_margin: f64,
 }
 
 /// The thrust-vectoring objective (stateful: its rate-limited target and the
@@ -151,6 +156,10 @@ impl ThrustVectoring {
             let margin = (0..6)
                 .map(|i| (u[i] - lower[i]).min(upper[i] - u[i]))
                 .fold(f64::INFINITY, f64::min);
+            if margin >= self.settings.min_margin {
+                // The least tilt with enough margin.
+                return Some((roll, pitch, margin));
+            }
             if best.is_none_or(|b| margin > b.2 + 1e-12) {
                 best = Some((roll, pitch, margin));
             }
