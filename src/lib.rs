@@ -5,10 +5,12 @@
 //! - [`model`]: URDF + manifest import and rigid-body dynamics;
 //! - [`qp`]: the inner-loop input solvers;
 //! - [`control`]: supervisor, admittance, outer loop, redundancy resolution and formulations;
-//! - [`sim`]: the simulator, human input, scenarios and recording.
+//! - [`sim`]: the simulator, human input, scenarios and recording;
+//! - [`plot`]: SVG figures (time series, EE paths) with one colour per scheme.
 
 pub use aphri_control as control;
 pub use aphri_model as model;
+pub use aphri_plot as plot;
 pub use aphri_qp as qp;
 pub use aphri_sim as sim;
 

@@ -1,0 +1,35 @@
+//! aphri-plot: the figures of aphri's experiments and of `aphri simulate`,
+//! as SVG through plotters, so that no experiment copies figure code.
+//!
+//! - [`TimeSeries`]: signals against time in stacked [`Panel`]s sharing the
+//!   time axis, with dashed [`Limit`] lines, shaded [`Phase`]s and an
+//!   optional log-scale ordinate;
+//! - [`PathView`]: the top (x-y) and side (x-z) views of EE paths with the
+//!   interaction [`Region`] drawn.
+//!
+//! Every figure has a title, axes labelled with their units ([`Axis`]) and a
+//! legend; a series' colour depends on its name only ([`style`]); a series
+//! with a NaN, an infinity or unequal lengths is an error naming it
+//! ([`PlotError`]). A figure renders to a `String` or a file ([`Figure`]).
+//! The drawn elements carry a `class` ([`Class`]) and the series' name as
+//! `data-name`.
+
+mod axis;
+pub mod downsample;
+mod error;
+mod figure;
+mod legend;
+mod path_view;
+mod series;
+pub mod style;
+mod svg;
+mod time_series;
+
+pub use axis::Axis;
+pub use error::PlotError;
+pub use figure::Figure;
+pub use path_view::{EePath, PathView, Region};
+pub use series::Series;
+pub use style::Colour;
+pub use svg::Class;
+pub use time_series::{Limit, Panel, Phase, TimeSeries};

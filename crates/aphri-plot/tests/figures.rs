@@ -1,0 +1,507 @@
+//! The figures as files: every SVG parses as XML, draws exactly one line
+//! per series (elements tagged `class="series"`), has no NaN or infinity
+//! anywhere; a series with a NaN or unequal lengths is an error naming it;
+//! a scheme has the same colour in two different figures.
+#![allow(clippy::unwrap_used, missing_docs)]
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use aphri_plot::{
+    Axis, EePath, Figure, Panel, PathView, Phase, PlotError, Region, Series, TimeSeries, style,
+};
+use quick_xml::Reader;
+use quick_xml::events::Event;
+
+/// One element of a document: its name, attributes and text.
+#[derive(Debug, Default)]
+struct Element {
+    name: String,
+    attributes: BTreeMap<String, String>,
+    text: String,
+}
+
+impl Element {
+    fn attr(&self, key: &str) -> Option<&str> {
+        self.attributes.get(key).map(String::as_str)
+    }
+
+    fn is(&self, class: &str) -> bool {
+        self.attr("class") == Some(class)
+    }
+}
+
+/// Fails when a token of `s` reads as a number that is not finite (`NaN`,
+/// `inf`, `infinity`, in any case).
+fn assert_finite(s: &str, what: &str) {
+    for token in s.split(|c: char| c.is_whitespace() || ",()\"=;:".contains(c)) {
+        if let Ok(v) = token.parse::<f64>() {
+            assert!(v.is_finite(), "{what}: `{token}` in {s:?}");
+        }
+    }
+}
+
+/// Parses `svg` as XML (any error fails the test), into its elements; every
+/// attribute value and text checked for non-finite numbers.
+fn parse(svg: &str) -> Vec<Element> {
+    assert!(!svg.contains("NaN"), "NaN in the document");
+    let mut reader = Reader::from_str(svg);
+    let mut elements: Vec<Element> = Vec::new();
+    loop {
+        match reader.read_event().unwrap() {
+            Event::Start(e) | Event::Empty(e) => {
+                let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
+                let attributes: BTreeMap<String, String> = e
+                    .attributes()
+                    .map(|a| {
+                        let a = a.unwrap();
+                        let key = String::from_utf8(a.key.as_ref().to_vec()).unwrap();
+                        (key, a.unescape_value().unwrap().into_owned())
+                    })
+                    .collect();
+                for (k, v) in &attributes {
+                    assert_finite(v, &format!("<{name} {k}>"));
+                }
+                elements.push(Element {
+                    name,
+                    attributes,
+                    text: String::new(),
+                });
+            }
+            Event::Text(t) => {
+                let text = t.decode().unwrap().into_owned();
+                assert_finite(&text, "text");
+                if let Some(last) = elements.last_mut() {
+                    last.text.push_str(text.trim());
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    assert_eq!(elements.first().map(|e| e.name.as_str()), Some("svg"));
+    elements
+}
+
+/// Writes `fig` into a file of its own, reads it back and parses it.
+fn write_and_parse(fig: &impl Figure, name: &str) -> Vec<Element> {
+    let dir = std::env::temp_dir().join(format!("aphri-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path: PathBuf = dir.join(format!("{name}.svg"));
+    fig.write(&path).unwrap();
+    let svg = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(svg, fig.to_svg().unwrap(), "the file is the string");
+    parse(&svg)
+}
+
+/// Names of the series lines, in order.
+fn series_names(elements: &[Element]) -> Vec<&str> {
+    elements
+        .iter()
+        .filter(|e| e.is("series"))
+        .map(|e| {
+            assert_eq!(e.name, "polyline", "a series is one polyline");
+            e.attr("data-name").unwrap()
+        })
+        .collect()
+}
+
+/// Texts of the legend.
+fn legend_texts(elements: &[Element]) -> Vec<&str> {
+    elements
+        .iter()
+        .filter(|e| e.is("legend") && e.name == "text")
+        .map(|e| e.text.as_str())
+        .collect()
+}
+
+/// The stroke of the series `name`'s line.
+fn stroke_of<'a>(elements: &'a [Element], name: &str) -> &'a str {
+    elements
+        .iter()
+        .find(|e| e.is("series") && e.attr("data-name") == Some(name))
+        .and_then(|e| e.attr("stroke"))
+        .unwrap_or_else(|| panic!("no series `{name}`"))
+}
+
+fn ramp(n: usize, f: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<f64>) {
+    let t: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+    let y = t.iter().map(|&t| f(t)).collect();
+    (t, y)
+}
+
+fn series(name: &str, n: usize, f: impl Fn(f64) -> f64) -> Series {
+    let (t, y) = ramp(n, f);
+    Series::new(name, t, y)
+}
+
+/// Three stacked panels (3, 2 and 1 series), limits, two phases.
+fn stacked() -> TimeSeries {
+    TimeSeries::new("EE position")
+        .panel(
+            Panel::new(Axis::new("x", "m"))
+                .series(series("desired", 3000, |t| t.sin()))
+                .series(series("reference", 3000, |t| 0.9 * t.sin()))
+                .series(series("actual", 3000, |t| 0.8 * t.sin())),
+        )
+        .panel(
+            Panel::new(Axis::new("thrust", "N"))
+                .series(series("rotor 1", 3000, |t| 5.0 + t))
+                .series(series("rotor 2", 3000, |t| 5.0 - t))
+                .limit("thrust min", 0.5)
+                .limit("thrust max", 9.0),
+        )
+        .panel(Panel::new(Axis::new("pitch", "deg")).series(series("pitch", 3000, |t| 3.0 * t)))
+        .phase(Phase::new("navigation", 0.0, 1.0))
+        .phase(Phase::new("interaction", 2.0, f64::INFINITY))
+}
+
+#[test]
+fn a_stacked_time_series_draws_every_series_limit_and_phase() {
+    let el = write_and_parse(&stacked(), "stacked");
+    assert_eq!(
+        series_names(&el),
+        [
+            "desired",
+            "reference",
+            "actual",
+            "rotor 1",
+            "rotor 2",
+            "pitch"
+        ]
+    );
+    // Two dashed limit lines, each many dash segments, in their colour.
+    let limits: Vec<&Element> = el.iter().filter(|e| e.is("limit")).collect();
+    assert!(
+        limits
+            .iter()
+            .any(|e| e.attr("data-name") == Some("thrust min"))
+    );
+    assert!(
+        limits
+            .iter()
+            .any(|e| e.attr("data-name") == Some("thrust max"))
+    );
+    assert!(limits.len() > 10, "dashed: {} segments", limits.len());
+    assert!(
+        limits
+            .iter()
+            .all(|e| e.attr("stroke") == Some(style::LIMIT_COLOUR.hex().as_str()))
+    );
+    // Each phase shaded in each of the 3 panels, named in the top one; the
+    // infinite end clipped to the figure.
+    for phase in ["navigation", "interaction"] {
+        let rects = el
+            .iter()
+            .filter(|e| e.is("phase") && e.name == "rect" && e.attr("data-name") == Some(phase))
+            .count();
+        assert_eq!(rects, 3, "{phase}");
+        let named = el
+            .iter()
+            .filter(|e| e.is("phase") && e.name == "text" && e.text == phase)
+            .count();
+        assert_eq!(named, 1, "{phase}");
+    }
+    // Phases behind the series: in each panel, its shading before its lines.
+    let order: String = el
+        .iter()
+        .filter_map(|e| match (e.attr("class"), e.name.as_str()) {
+            (Some("phase"), "rect") => Some('p'),
+            (Some("series"), _) => Some('s'),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(order, "ppsssppsspps");
+    // The legends: every series and limit, once.
+    let mut legend = legend_texts(&el);
+    legend.sort_unstable();
+    let mut expected = vec![
+        "desired",
+        "reference",
+        "actual",
+        "rotor 1",
+        "rotor 2",
+        "thrust min",
+        "thrust max",
+        "pitch",
+    ];
+    expected.sort_unstable();
+    assert_eq!(legend, expected);
+    // The title and the axis labels with their units.
+    let texts: Vec<&str> = el
+        .iter()
+        .filter(|e| e.name == "text")
+        .map(|e| e.text.as_str())
+        .collect();
+    for label in [
+        "EE position",
+        "time [s]",
+        "x [m]",
+        "thrust [N]",
+        "pitch [deg]",
+    ] {
+        assert!(texts.contains(&label), "{label} in {texts:?}");
+    }
+    // A name outside the fixed palette keeps a colour of its own in its figure.
+    assert_ne!(stroke_of(&el, "rotor 1"), stroke_of(&el, "rotor 2"));
+}
+
+#[test]
+fn long_series_are_thinned_deterministically() {
+    let fig = TimeSeries::new("long").panel(Panel::new(Axis::new("y", "1")).series(series(
+        "noise",
+        100_000,
+        |t| (t * 977.0).sin(),
+    )));
+    let svg = fig.to_svg().unwrap();
+    assert_eq!(svg, fig.to_svg().unwrap());
+    let el = parse(&svg);
+    let line = el.iter().find(|e| e.is("series")).unwrap();
+    let points = line.attr("points").unwrap().split_whitespace().count();
+    assert!(points <= fig.max_points + 2, "{points} points");
+    assert!(svg.len() < 200_000, "{} bytes", svg.len());
+}
+
+#[test]
+fn a_log_scale_panel_draws_and_refuses_what_it_cannot_show() {
+    let fig = TimeSeries::new("max error").panel(
+        Panel::new(Axis::new("max e'e", "1"))
+            .log_y()
+            .series(series("psfl", 200, |t| 1e-12 + t * t))
+            .series(series("prioritized", 200, |t| 1e-9 + t))
+            .limit("bound", 1e-2),
+    );
+    let el = write_and_parse(&fig, "log");
+    assert_eq!(series_names(&el), ["psfl", "prioritized"]);
+
+    let mut bad = fig.clone();
+    bad.panels[0].series[1].y[7] = 0.0;
+    assert_eq!(
+        bad.to_svg().unwrap_err(),
+        PlotError::NotPositive {
+            series: "prioritized".into(),
+            index: 7,
+            value: 0.0
+        }
+    );
+}
+
+#[test]
+fn a_nan_or_an_infinity_is_an_error_naming_the_series_and_the_index() {
+    let mut fig = stacked();
+    fig.panels[2].series[0].y[5] = f64::NAN;
+    let err = fig.to_svg().unwrap_err();
+    match &err {
+        PlotError::NotFinite {
+            series,
+            axis,
+            index,
+            value,
+        } => {
+            assert_eq!((series.as_str(), *axis, *index), ("pitch", "y", 5));
+            assert!(value.is_nan());
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        err.to_string(),
+        "series `pitch`: y[5] is NaN, not a finite number"
+    );
+
+    let mut fig = stacked();
+    fig.panels[1].series[1].x[42] = f64::INFINITY;
+    assert!(matches!(
+        fig.to_svg().unwrap_err(),
+        PlotError::NotFinite { ref series, axis: "x", index: 42, .. } if series == "rotor 2"
+    ));
+
+    let mut path = EePath::new("actual", vec![0.0, 1.0], vec![0.0, 1.0], vec![0.0, 1.0]);
+    path.z[1] = f64::NEG_INFINITY;
+    let err = PathView::new("path").path(path).to_svg().unwrap_err();
+    assert!(
+        matches!(err, PlotError::NotFinite { ref series, axis: "z", index: 1, .. } if series == "actual")
+    );
+}
+
+#[test]
+fn unequal_lengths_and_an_empty_series_are_errors_naming_them() {
+    let mut fig = stacked();
+    fig.panels[0].series[1].y.pop();
+    let err = fig.to_svg().unwrap_err();
+    assert_eq!(
+        err,
+        PlotError::LengthMismatch {
+            series: "reference".into(),
+            lengths: "x has 3000 points, y has 2999 points".into()
+        }
+    );
+    assert_eq!(
+        err.to_string(),
+        "series `reference`: x has 3000 points, y has 2999 points"
+    );
+
+    let path = EePath::new("desired", vec![0.0; 4], vec![0.0; 4], vec![0.0; 3]);
+    let err = PathView::new("path").path(path).to_svg().unwrap_err();
+    assert!(
+        matches!(err, PlotError::LengthMismatch { ref series, ref lengths }
+        if series == "desired" && lengths.contains("z has 3 points"))
+    );
+
+    let fig = TimeSeries::new("empty").panel(Panel::new(Axis::time()).series(Series::new(
+        "nothing",
+        vec![],
+        vec![],
+    )));
+    assert_eq!(
+        fig.to_svg().unwrap_err(),
+        PlotError::Empty {
+            series: "nothing".into()
+        }
+    );
+}
+
+#[test]
+fn a_figure_needs_a_title_units_series_and_ordered_phases() {
+    let what = |fig: TimeSeries| match fig.to_svg().unwrap_err() {
+        PlotError::Invalid { what, .. } => what,
+        other => panic!("{other:?}"),
+    };
+    let mut fig = stacked();
+    fig.title = " ".into();
+    assert!(what(fig).contains("no title"));
+    let mut fig = stacked();
+    fig.panels[1].y.unit = String::new();
+    assert!(what(fig).contains("`thrust` has no unit"));
+    let mut fig = stacked();
+    fig.time.unit = String::new();
+    assert!(what(fig).contains("no unit"));
+    assert!(what(TimeSeries::new("t")).contains("no panel"));
+    assert!(
+        what(TimeSeries::new("t").panel(Panel::new(Axis::new("y", "m")))).contains("has no series")
+    );
+    assert!(what(stacked().phase(Phase::new("late", 3.0, 2.0))).contains("phase `late`"));
+    let mut fig = stacked();
+    fig.panels[1].limits[0].value = f64::NAN;
+    assert!(what(fig).contains("limit `thrust min`"));
+}
+
+fn circle_path(name: &str, r: f64) -> EePath {
+    let n = 500;
+    let phi: Vec<f64> = (0..n)
+        .map(|k| std::f64::consts::TAU * k as f64 / n as f64)
+        .collect();
+    EePath::new(
+        name,
+        phi.iter().map(|p| 1.0 + r * p.cos()).collect(),
+        phi.iter().map(|p| r * p.sin()).collect(),
+        phi.iter().map(|p| 1.2 + 0.1 * p.sin()).collect(),
+    )
+}
+
+#[test]
+fn a_path_view_draws_both_views_with_the_region() {
+    for (file, region) in [
+        (
+            "sphere",
+            Region::Sphere {
+                centre: [1.0, 0.0, 1.2],
+                radius: 0.3,
+            },
+        ),
+        (
+            "cylinder",
+            Region::Cylinder {
+                centre: [1.0, 0.0, 1.2],
+                radius: 0.3,
+                height: 0.4,
+            },
+        ),
+    ] {
+        let fig = PathView::new("EE path")
+            .path(circle_path("desired", 0.2))
+            .path(circle_path("reference", 0.19))
+            .path(circle_path("actual", 0.18))
+            .region(region);
+        let el = write_and_parse(&fig, file);
+        // Top view, then side view: three lines each.
+        assert_eq!(
+            series_names(&el),
+            [
+                "desired",
+                "reference",
+                "actual",
+                "desired",
+                "reference",
+                "actual"
+            ],
+            "{file}"
+        );
+        assert!(
+            el.iter().filter(|e| e.is("region")).count() > 10,
+            "{file}: dashed outline"
+        );
+        let texts: Vec<&str> = el
+            .iter()
+            .filter(|e| e.name == "text")
+            .map(|e| e.text.as_str())
+            .collect();
+        for label in [
+            "EE path",
+            "top view",
+            "side view",
+            "x [m]",
+            "y [m]",
+            "z [m]",
+        ] {
+            assert!(texts.contains(&label), "{file}: {label} in {texts:?}");
+        }
+        assert_eq!(
+            legend_texts(&el)
+                .iter()
+                .filter(|t| **t == "interaction region")
+                .count(),
+            2,
+            "{file}"
+        );
+    }
+    let bad = PathView::new("bad")
+        .path(circle_path("actual", 0.1))
+        .region(Region::Sphere {
+            centre: [0.0, 0.0, f64::NAN],
+            radius: 0.3,
+        });
+    assert!(
+        matches!(bad.to_svg().unwrap_err(), PlotError::Invalid { ref what, .. } if what.contains("region"))
+    );
+}
+
+#[test]
+fn a_scheme_has_the_same_colour_in_two_different_figures() {
+    let errors = TimeSeries::new("pose error").panel(
+        Panel::new(Axis::new("e'e", "1"))
+            .series(series("joint-space", 100, |t| t))
+            .series(series("psfl", 100, |t| 2.0 * t))
+            .series(series("some new scheme", 100, |t| 3.0 * t)),
+    );
+    let paths = PathView::new("paths")
+        .path(circle_path("psfl", 0.2))
+        .path(circle_path("task-space", 0.1))
+        .path(circle_path("joint-space", 0.3));
+    let a = parse(&errors.to_svg().unwrap());
+    let b = parse(&paths.to_svg().unwrap());
+    for scheme in ["psfl", "joint-space"] {
+        assert_eq!(stroke_of(&a, scheme), stroke_of(&b, scheme), "{scheme}");
+        assert_eq!(
+            stroke_of(&a, scheme),
+            style::colour(scheme).hex(),
+            "{scheme}"
+        );
+    }
+    // The schemes are told apart, and a name outside the palette's fixed
+    // entries gets its hashed colour when it is free.
+    assert_ne!(stroke_of(&a, "psfl"), stroke_of(&a, "joint-space"));
+    assert_eq!(
+        style::assign(&["some new scheme"]),
+        [style::colour("some new scheme")]
+    );
+}
