@@ -62,31 +62,56 @@ pub(crate) fn check_title(title: &str) -> Result<(), PlotError> {
     Ok(())
 }
 
-/// `[lo, hi]` widened by `pad` of its span on each side; a span of zero
-/// becomes one of `1e-3 (1 + |lo|)` about the value.
+/// `[lo, hi]` widened by `pad` of its span on each side. A span below
+/// `1e-6` of the largest magnitude (rounding noise on a constant) is first
+/// widened to that, and a span of zero at zero to `1e-3`.
 pub(crate) fn padded(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
+    let floor = 1e-6 * lo.abs().max(hi.abs());
+    let (lo, hi) = if hi - lo > floor {
+        (lo, hi)
+    } else {
+        let mid = 0.5 * (lo + hi);
+        let half = if floor > 0.0 { 0.5 * floor } else { 0.5e-3 };
+        (mid - half, mid + half)
+    };
     let span = hi - lo;
-    if span <= 0.0 {
-        let half = 0.5e-3 * (1.0 + lo.abs());
-        return (lo - half, hi + half);
-    }
     (lo - pad * span, hi + pad * span)
 }
 
-/// A tick label of a linear axis spanning `span`: zero as `0`, decimals for
-/// the span, scientific notation for very small or large numbers.
+/// A tick label of a linear axis spanning `span`: zero as `0`; decimals
+/// for the span between `1e-3` and `1e5`; outside, scientific notation with
+/// the digits the span needs.
 pub(crate) fn tick_label(v: f64, span: f64) -> String {
-    if v.abs() <= 1e-9 * span {
+    let mag = v.abs();
+    if mag <= 1e-9 * span {
         return "0".into();
     }
-    if span < 1e-3 || v.abs() >= 1e5 {
-        return format!("{v:.2e}");
+    if !(1e-3..1e5).contains(&mag) {
+        let digits = ((mag / span).log10().ceil() + 1.0).clamp(1.0, 8.0) as usize;
+        return format!("{v:.digits$e}");
     }
-    let decimals = (2.0 - span.log10().floor()).clamp(0.0, 6.0) as usize;
+    let decimals = (2.0 - span.log10().floor()).clamp(0.0, 12.0) as usize;
     let s = format!("{v:.decimals$}");
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_owned()
     } else {
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_labels_tell_the_ticks_apart() {
+        assert_eq!(tick_label(0.25, 1.0), "0.25");
+        assert_eq!(tick_label(1e-17, 1.0), "0");
+        assert_eq!(tick_label(2.0, 10.0), "2");
+        assert_eq!(tick_label(6e-15, 7e-15), "6.0e-15");
+        assert_eq!(tick_label(1.5e6, 1e6), "1.50e6");
+        let (lo, hi) = padded(0.462, 0.462 + 1e-16, 0.0);
+        assert!(hi - lo >= 0.462e-6 * 0.999);
+        assert_ne!(tick_label(lo, hi - lo), tick_label(hi, hi - lo));
     }
 }

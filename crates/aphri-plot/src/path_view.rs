@@ -231,7 +231,7 @@ const MARGIN: u32 = 8;
 /// Height of the x label area, px.
 const X_LABELS: u32 = 45;
 /// Width of the y label area, px.
-const Y_LABELS: u32 = 70;
+const Y_LABELS: u32 = 90;
 
 impl Figure for PathView {
     fn to_svg(&self) -> Result<String, PlotError> {

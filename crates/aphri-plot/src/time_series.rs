@@ -299,7 +299,7 @@ fn draw_panel(
     builder
         .margin(8)
         .x_label_area_size(if place.bottom { 45 } else { 25 })
-        .y_label_area_size(80);
+        .y_label_area_size(105);
     let (y0, y1) = panel.y_range();
     let x = time.0..time.1;
     if panel.log_y {
