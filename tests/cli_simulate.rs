@@ -1,7 +1,8 @@
 //! `aphri simulate`: the files it writes (log.csv with units, summary.json,
 //! the resolved scenario.toml), the refusal of a non-empty output directory
 //! without `--force`, a bad scenario's exit code and message, an unstable
-//! run as a result, and nothing on stderr through a pipe.
+//! run as a result, nothing on stderr through a pipe, and the default
+//! figures in `DIR/plots/`.
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use std::path::{Path, PathBuf};
@@ -213,4 +214,96 @@ fn an_unstable_run_is_a_result() {
             .flat_map(|l| l.split(','))
             .all(|v| v.parse::<f64>().unwrap().is_finite())
     );
+}
+
+/// Elements of an SVG file by `class`, parsed as XML (an error fails).
+fn svg_classes(path: &Path) -> Vec<(String, Option<String>, Option<String>)> {
+    use quick_xml::events::Event;
+    let svg = std::fs::read_to_string(path).unwrap();
+    assert!(
+        !svg.contains("NaN") && !svg.contains("inf"),
+        "{}",
+        path.display()
+    );
+    let mut reader = quick_xml::Reader::from_str(&svg);
+    let mut out = Vec::new();
+    loop {
+        match reader.read_event().unwrap() {
+            Event::Start(e) | Event::Empty(e) => {
+                let get = |key: &str| {
+                    e.try_get_attribute(key)
+                        .unwrap()
+                        .map(|a| a.unescape_value().unwrap().into_owned())
+                };
+                let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
+                out.push((name, get("class"), get("data-name")));
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    out
+}
+
+#[test]
+fn writes_the_default_plots_each_a_parsable_svg() {
+    let dir = temp_dir("plots");
+    let phased = "[human]\nkind = \"phased\"\n\
+        [[human.phases]]\nname = \"rest\"\nstart = 0.0\nend = 0.2\ninput = { kind = \"none\" }\n\
+        [[human.phases]]\nname = \"push\"\nstart = 0.2\nend = inf\n\
+        input = { kind = \"pulse-train\", amplitude = 2.0, direction = [1.0, 0.0, 0.0], \
+        start = 0.0, width = 0.1, gap = 0.1, count = 1, edge = 0.02 }\n";
+    let file = scenario(&dir, &format!("{SHORT}{phased}"));
+    let out = dir.join("out");
+    let o = run(&file, &out, false);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // (file, series, panels): 6 rotors, 3 arm joints on the bundled robot.
+    let expected = [
+        ("ee_position.svg", 9, 3),
+        ("orientation_error.svg", 3, 1),
+        ("thrusts.svg", 12, 2),
+        ("rotor_speeds.svg", 6, 1),
+        ("base_attitude.svg", 2, 1),
+        ("human_wrench.svg", 3, 1),
+    ];
+    let mut written: Vec<String> = std::fs::read_dir(out.join("plots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    written.sort();
+    let mut names: Vec<String> = expected.iter().map(|e| e.0.to_owned()).collect();
+    names.sort();
+    assert_eq!(written, names);
+    for (name, series, panels) in expected {
+        let el = svg_classes(&out.join("plots").join(name));
+        assert_eq!(el.first().map(|e| e.0.as_str()), Some("svg"), "{name}");
+        let of = |class: &'static str| el.iter().filter(move |e| e.1.as_deref() == Some(class));
+        assert_eq!(of("series").count(), series, "{name}");
+        // Both phases shaded in every panel.
+        for phase in ["rest", "push"] {
+            let shaded = of("phase")
+                .filter(|e| e.0 == "rect" && e.2.as_deref() == Some(phase))
+                .count();
+            assert_eq!(shaded, panels, "{name}: {phase}");
+        }
+    }
+    // The bounds: the controller's thrusts, the model's rotor speeds.
+    let limits = |name: &str| -> Vec<String> {
+        let mut l: Vec<String> = svg_classes(&out.join("plots").join(name))
+            .into_iter()
+            .filter(|e| e.1.as_deref() == Some("limit"))
+            .filter_map(|e| e.2)
+            .collect();
+        l.dedup();
+        l
+    };
+    assert_eq!(
+        limits("thrusts.svg"),
+        ["thrust min", "thrust max", "thrust min", "thrust max"]
+    );
+    assert_eq!(limits("rotor_speeds.svg"), ["speed min", "speed max"]);
+    // The other outputs are still there.
+    for f in ["log.csv", "summary.json", "scenario.toml"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
 }
