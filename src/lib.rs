@@ -44,6 +44,7 @@ pub mod book {
         simulator => "simulator.md",
         human_input => "human-input.md",
         scenarios => "scenarios.md",
+        plotting => "plotting.md",
         extending => "extending.md",
         experiments => "experiments.md",
         benchmarks => "benchmarks.md",
