@@ -1,0 +1,355 @@
+//! `REPORT.md`: every table, the limits, the paper's Table I beside ours
+//! and a reading of the results whose every number comes from the run.
+
+use std::fmt::Write;
+
+use crate::campaign::{Campaign, ColumnResult, Table1Results};
+use crate::figures::Figure;
+use crate::paper;
+use crate::settings::ReportSettings;
+use crate::tables::{cell, limit_text, table1_md, variant_columns};
+
+/// What the report says about how it was made.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunInfo {
+    /// Wall time of the whole command, s.
+    pub wall_time_s: f64,
+    /// Threads of the rayon pool.
+    pub threads: usize,
+    /// The command line.
+    pub command: String,
+}
+
+/// The report of the campaigns (today: table1), with the figures the hooks
+/// wrote (paths relative to the report's directory).
+pub fn report(
+    table1: &Campaign,
+    settings: &ReportSettings,
+    figures: &[Figure],
+    info: &RunInfo,
+) -> String {
+    let r = &table1.results;
+    let mut out = String::new();
+    let _ = writeln!(out, "# aphri: reproduction report\n");
+    let _ = writeln!(
+        out,
+        "`{}`: {} campaign, {} simulations in {:.1} s of wall time on {} thread{} \
+         (the Table I runs alone: {:.1} s).\n",
+        info.command,
+        if r.quick { "quick (`--quick`)" } else { "full" },
+        r.runs(),
+        info.wall_time_s,
+        info.threads,
+        if info.threads == 1 { "" } else { "s" },
+        table1.wall_time_s
+    );
+    let _ = writeln!(
+        out,
+        "The settings that produced every number: `table1/settings.toml`; every run: \
+         `table1/table1.csv`, `table1/bisection.csv`, `table1/results.json`.\n"
+    );
+    out.push_str(&table1_md(r, "##"));
+    limits(&mut out, r);
+    beside_paper(&mut out, r, settings);
+    reading(&mut out, r, settings);
+    let _ = writeln!(out, "## Figures\n");
+    if figures.is_empty() {
+        let _ = writeln!(out, "None: no figure hook is installed in this build.\n");
+    }
+    for f in figures {
+        let _ = writeln!(
+            out,
+            "- [{}]({}): {}",
+            f.path.display(),
+            f.path.display(),
+            f.caption
+        );
+    }
+    out
+}
+
+fn limits(out: &mut String, r: &Table1Results) {
+    let _ = writeln!(out, "## Limits\n");
+    let _ = writeln!(
+        out,
+        "| scheme | solver | variant | limit (N) | first failure (N) | stable above the first failure (N) | bisection runs |\n|---|---|---|---:|---:|---|---:|"
+    );
+    for c in &r.columns {
+        let above = &c.limit.scan.stable_above_failure;
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            c.scheme,
+            c.solver,
+            c.variant,
+            limit_text(c, &r.amplitudes),
+            c.limit
+                .scan
+                .first_failure
+                .map(|f| f.to_string())
+                .unwrap_or_else(|| "none".into()),
+            if above.is_empty() {
+                "-".to_owned()
+            } else {
+                above
+                    .iter()
+                    .map(|a| a.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            },
+            c.bisection.len()
+        );
+    }
+    out.push('\n');
+}
+
+fn main_column<'a>(r: &'a Table1Results, base: &str, variant: &str) -> Option<&'a ColumnResult> {
+    r.columns
+        .iter()
+        .find(|c| c.base_scheme == base && c.variant == variant && !c.solver_check)
+}
+
+/// The QP column of `variant` with the highest limit (the first on a tie),
+/// PSFL and the solver check left out.
+fn best_qp<'a>(r: &'a Table1Results, variant: &'a str, psfl: &str) -> Option<&'a ColumnResult> {
+    let mut best: Option<&ColumnResult> = None;
+    for c in variant_columns(r, variant) {
+        if c.solver_check || c.base_scheme == psfl {
+            continue;
+        }
+        let key = |c: &ColumnResult| c.limit.limit.unwrap_or(f64::NEG_INFINITY);
+        if best.is_none_or(|b| key(c) > key(b)) {
+            best = Some(c);
+        }
+    }
+    best
+}
+
+fn at(c: Option<&ColumnResult>, force: f64) -> String {
+    c.and_then(|c| c.grid.iter().find(|g| g.force_n == force))
+        .map(cell)
+        .unwrap_or_else(|| "not run".into())
+}
+
+fn beside_paper(out: &mut String, r: &Table1Results, s: &ReportSettings) {
+    let v = &s.paper_variant;
+    let psfl = main_column(r, &s.paper_psfl, v);
+    let qp = main_column(r, &s.paper_qp, v);
+    let best = best_qp(r, v, &s.paper_psfl);
+    let name = |c: Option<&ColumnResult>| c.map(|c| c.scheme.clone()).unwrap_or("-".into());
+    let _ = writeln!(out, "## The paper's Table I beside ours\n");
+    let _ = writeln!(
+        out,
+        "The paper's numbers are quoted from its Table I (its platform, not ours: the shape is \
+         what compares). Ours: plant variant `{v}`; `{}` is the paper's own QP scheme, `{}` our \
+         QP scheme with the highest limit.\n",
+        name(qp),
+        name(best)
+    );
+    let _ = writeln!(
+        out,
+        "| force | paper: PSFL | paper: QP | ours: {} | ours: {} | ours: {} |\n|---:|---:|---:|---:|---:|---:|",
+        name(psfl),
+        name(qp),
+        name(best)
+    );
+    for row in paper::TABLE_I {
+        let _ = writeln!(
+            out,
+            "| {} N | {:.1} | {:.1} | {} | {} | {} |",
+            row.force_n,
+            row.psfl,
+            row.qp,
+            at(psfl, row.force_n),
+            at(qp, row.force_n),
+            at(best, row.force_n)
+        );
+    }
+    let (f, p, q) = paper::TABLE_I_LAST;
+    let lim = |c: Option<&ColumnResult>| {
+        c.map(|c| format!("limit {} N", limit_text(c, &r.amplitudes)))
+            .unwrap_or("-".into())
+    };
+    let _ = writeln!(
+        out,
+        "| {f} | {p} | {q} | {} | {} | {} |\n",
+        lim(psfl),
+        lim(qp),
+        lim(best)
+    );
+}
+
+fn ratio(a: Option<f64>, b: Option<f64>) -> String {
+    match (a, b) {
+        (Some(a), Some(b)) if b > 0.0 => format!("{:.2}", a / b),
+        _ => "undefined".into(),
+    }
+}
+
+fn reading(out: &mut String, r: &Table1Results, s: &ReportSettings) {
+    let _ = writeln!(out, "## Reading\n");
+    let _ = writeln!(
+        out,
+        "Generated from this run's results. The paper: PSFL stable up to {} N, its QP up to {} N \
+         (ratio {:.2}).\n",
+        paper::PSFL_LIMIT_N,
+        paper::QP_LIMIT_N,
+        paper::QP_LIMIT_N / paper::PSFL_LIMIT_N
+    );
+    for v in &r.variants {
+        let cols: Vec<&ColumnResult> = variant_columns(r, &v.name).collect();
+        if cols.is_empty() {
+            continue;
+        }
+        let _ = writeln!(out, "Plant `{}`:\n", v.name);
+        // Exact tracking: the amplitudes up to which every column is exact.
+        let mut exact_to = None;
+        for (i, a) in r.amplitudes.iter().enumerate() {
+            if cols.iter().all(|c| {
+                c.grid
+                    .get(i)
+                    .is_some_and(|g| g.stable && g.max_sq_error < s.exact)
+            }) {
+                exact_to = Some(*a);
+            } else {
+                break;
+            }
+        }
+        match exact_to {
+            Some(a) => {
+                let _ = writeln!(
+                    out,
+                    "- Every scheme tracks exactly (max e_E'e_E under {:e}) up to {a} N.",
+                    s.exact
+                );
+            }
+            None => {
+                let worst = cols
+                    .iter()
+                    .filter_map(|c| c.grid.first().map(|g| (c, g)))
+                    .max_by(|x, y| {
+                        let k = |g: &crate::run::RunRow| {
+                            if g.stable {
+                                g.max_sq_error
+                            } else {
+                                f64::INFINITY
+                            }
+                        };
+                        k(x.1).total_cmp(&k(y.1))
+                    });
+                if let Some((c, g)) = worst {
+                    let _ = writeln!(
+                        out,
+                        "- Not every scheme tracks exactly at the first amplitude, {} N: {} gives {}.",
+                        g.force_n,
+                        c.label,
+                        cell(g)
+                    );
+                }
+            }
+        }
+        let psfl = main_column(r, &s.paper_psfl, &v.name);
+        let best = best_qp(r, &v.name, &s.paper_psfl);
+        let lim = |c: Option<&ColumnResult>| {
+            c.map(|c| limit_text(c, &r.amplitudes))
+                .unwrap_or("-".into())
+        };
+        if let (Some(p), Some(b)) = (psfl, best) {
+            let _ = writeln!(
+                out,
+                "- Limits: {} {} N; the best QP scheme, {}, {} N: ratio {} (the paper: {:.2}).",
+                p.scheme,
+                lim(psfl),
+                b.scheme,
+                lim(best),
+                ratio(b.limit.limit, p.limit.limit),
+                paper::QP_LIMIT_N / paper::PSFL_LIMIT_N
+            );
+        }
+        if let Some(q) = main_column(r, &s.paper_qp, &v.name) {
+            let _ = writeln!(
+                out,
+                "- The paper's scheme, {}: limit {} N.",
+                q.scheme,
+                lim(Some(q))
+            );
+        }
+        if let Some(p) = psfl {
+            let (mut both, mut lower) = (0, 0);
+            for c in &cols {
+                if c.solver_check || c.base_scheme == s.paper_psfl {
+                    continue;
+                }
+                for (g, h) in c.grid.iter().zip(&p.grid) {
+                    if g.stable && h.stable && h.max_sq_error >= s.exact {
+                        both += 1;
+                        lower += usize::from(g.max_sq_error <= h.max_sq_error);
+                    }
+                }
+            }
+            let _ = writeln!(
+                out,
+                "- Where a QP scheme and {} are both stable and {} does not track exactly: the QP \
+                 error is at most {}'s in {lower} of {both} (scheme, amplitude) pairs.",
+                p.scheme, p.scheme, p.scheme
+            );
+        }
+        let odd: Vec<String> = cols
+            .iter()
+            .filter(|c| !c.limit.scan.stable_above_failure.is_empty())
+            .map(|c| {
+                format!(
+                    "{} (fails at {} N, stable again at {} N)",
+                    c.label,
+                    c.limit.scan.first_failure.unwrap_or(f64::NAN),
+                    c.limit
+                        .scan
+                        .stable_above_failure
+                        .iter()
+                        .map(|a| a.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })
+            .collect();
+        if odd.is_empty() {
+            let _ = writeln!(
+                out,
+                "- Stability is monotone in the amplitude for every scheme."
+            );
+        } else {
+            let _ = writeln!(out, "- Not monotone: {}.", odd.join("; "));
+        }
+        for c in cols.iter().filter(|c| c.solver_check) {
+            let Some(m) = cols
+                .iter()
+                .find(|m| !m.solver_check && m.base_scheme == c.base_scheme)
+            else {
+                continue;
+            };
+            let (mut agree, mut rel) = (0, 0.0_f64);
+            for (g, h) in c.grid.iter().zip(&m.grid) {
+                agree += usize::from(g.stable == h.stable);
+                if g.stable && h.stable {
+                    let d =
+                        (g.max_sq_error - h.max_sq_error).abs() / h.max_sq_error.abs().max(s.exact);
+                    rel = rel.max(d);
+                }
+            }
+            let _ = writeln!(
+                out,
+                "- Solver check, {} with {} against {}: same verdict at {agree} of {} amplitudes, \
+                 max e_E'e_E differs by at most {:.2e} (relative) where both are stable; limits {} \
+                 and {} N.",
+                c.scheme,
+                c.solver,
+                m.solver,
+                c.grid.len(),
+                rel,
+                lim(Some(c)),
+                lim(Some(m))
+            );
+        }
+        out.push('\n');
+    }
+}

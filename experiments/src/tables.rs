@@ -1,0 +1,207 @@
+//! The tables of the campaign as text: `table1.csv`, `limits.csv`,
+//! `bisection.csv` and `table1.md` (laid out like the paper's Table I).
+//! No timings: the text depends only on the results.
+
+use std::fmt::Write;
+
+use crate::campaign::{ColumnResult, Table1Results};
+use crate::run::RunRow;
+
+/// The header of `table1.csv` and `bisection.csv`.
+pub const RUNS_HEADER: &str = "scheme,solver,force_n,max_sq_error,stable,reason";
+/// The header of `limits.csv`.
+pub const LIMITS_HEADER: &str = "scheme,solver,limit_n,first_failure_n";
+
+/// A CSV field, quoted when it holds a comma, a quote or a line break.
+pub fn field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_owned()
+    }
+}
+
+fn runs_csv<'a>(rows: impl Iterator<Item = &'a RunRow>) -> String {
+    let mut out = format!("{RUNS_HEADER}\n");
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "{},{},{},{:e},{},{}",
+            field(&r.scheme),
+            field(&r.solver),
+            r.force_n,
+            r.max_sq_error,
+            r.stable,
+            field(&r.reason)
+        );
+    }
+    out
+}
+
+/// `table1.csv`: every grid run, columns in the table's order, amplitudes increasing.
+pub fn table1_csv(results: &Table1Results) -> String {
+    runs_csv(results.columns.iter().flat_map(|c| c.grid.iter()))
+}
+
+/// `bisection.csv`: every bisection run, in the order each column's ran.
+pub fn bisection_csv(results: &Table1Results) -> String {
+    runs_csv(results.columns.iter().flat_map(|c| c.bisection.iter()))
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map(|v| v.to_string()).unwrap_or_default()
+}
+
+/// `limits.csv`: one row per column; `limit_n` empty when the first
+/// amplitude fails, `first_failure_n` empty when none does.
+pub fn limits_csv(results: &Table1Results) -> String {
+    let mut out = format!("{LIMITS_HEADER}\n");
+    for c in &results.columns {
+        let _ = writeln!(
+            out,
+            "{},{},{},{}",
+            field(&c.scheme),
+            field(&c.solver),
+            opt(c.limit.limit),
+            opt(c.limit.scan.first_failure)
+        );
+    }
+    out
+}
+
+/// A table cell: max `e_E' e_E` in scientific notation, or `unstable`.
+pub fn cell(row: &RunRow) -> String {
+    if row.stable {
+        format!("{:.2e}", row.max_sq_error)
+    } else {
+        "unstable".into()
+    }
+}
+
+/// The limit as text: `8.3`, `>= 30` (no failure), `< 5` (the first fails).
+pub fn limit_text(c: &ColumnResult, amplitudes: &[f64]) -> String {
+    match (c.limit.limit, c.limit.scan.first_failure) {
+        (Some(l), Some(_)) => format!("{l}"),
+        (Some(l), None) => format!(">= {l}"),
+        (None, _) => format!("< {}", amplitudes.first().copied().unwrap_or(0.0)),
+    }
+}
+
+/// The columns of `variant`, in order.
+pub fn variant_columns<'a>(
+    results: &'a Table1Results,
+    variant: &'a str,
+) -> impl Iterator<Item = &'a ColumnResult> + 'a {
+    results.columns.iter().filter(move |c| c.variant == variant)
+}
+
+/// `table1.md`: per plant variant, one row per amplitude and one column per
+/// scheme (max `e_E' e_E` or `unstable`), then the limits, the first
+/// failures and any stable amplitude above the first failure.
+/// `heading` is the level of the top heading (`#`).
+pub fn table1_md(results: &Table1Results, heading: &str) -> String {
+    let p = &results.pulses;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{heading} Table I: max e_E'e_E under a train of {} pulses of {} s, {} s apart, along {:?}\n",
+        p.count, p.width, p.gap, p.direction
+    );
+    let c = &results.criteria;
+    let _ = writeln!(
+        out,
+        "{} campaign. Each run ends {} s after the last pulse ({} s). Stable: the run completes \
+         (finite state, base tilt under {} deg throughout) and over the last {} s the EE stays \
+         within {} m and {} rad of the desired pose. Limits by bisection to {} N between the \
+         last stable amplitude below the first failure and that failure.\n",
+        if results.quick { "Quick" } else { "Full" },
+        p.settle,
+        p.duration(),
+        c.max_tilt_deg,
+        c.window,
+        c.max_position_error,
+        c.max_orientation_error,
+        results.resolution
+    );
+    if let Some(f) = results.floor {
+        let _ = writeln!(
+            out,
+            "When the first amplitude fails, the limit is bisected between {f} N (assumed stable, \
+             not run) and it.\n"
+        );
+    }
+    for v in &results.variants {
+        let cols: Vec<&ColumnResult> = variant_columns(results, &v.name).collect();
+        if cols.is_empty() {
+            continue;
+        }
+        let _ = writeln!(out, "{heading}# Plant: {} ({})\n", v.name, v.description);
+        let _ = write!(out, "| force (N) |");
+        for c in &cols {
+            let _ = write!(out, " {} |", c.label);
+        }
+        let _ = write!(out, "\n|---:|");
+        for _ in &cols {
+            let _ = write!(out, "---:|");
+        }
+        out.push('\n');
+        for (i, a) in results.amplitudes.iter().enumerate() {
+            let _ = write!(out, "| {a} |");
+            for c in &cols {
+                let _ = write!(out, " {} |", c.grid.get(i).map(cell).unwrap_or_default());
+            }
+            out.push('\n');
+        }
+        let _ = write!(out, "| **limit (N)** |");
+        for c in &cols {
+            let _ = write!(out, " **{}** |", limit_text(c, &results.amplitudes));
+        }
+        let _ = write!(out, "\n| first failure (N) |");
+        for c in &cols {
+            let _ = write!(
+                out,
+                " {} |",
+                c.limit
+                    .scan
+                    .first_failure
+                    .map(|f| f.to_string())
+                    .unwrap_or_else(|| "none".into())
+            );
+        }
+        let _ = write!(out, "\n| stable above it (N) |");
+        for c in &cols {
+            let above = &c.limit.scan.stable_above_failure;
+            let text = if above.is_empty() {
+                "-".to_owned()
+            } else {
+                above
+                    .iter()
+                    .map(|a| a.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let _ = write!(out, " {text} |");
+        }
+        out.push_str("\n\n");
+    }
+    if !results.notes.is_empty() {
+        let _ = writeln!(out, "Notes:\n");
+        for n in &results.notes {
+            let _ = writeln!(out, "- {n}");
+        }
+        out.push('\n');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_field_with_a_comma_is_quoted() {
+        assert_eq!(field("a,b"), "\"a,b\"");
+        assert_eq!(field("say \"x\""), "\"say \"\"x\"\"\"");
+        assert_eq!(field("plain"), "plain");
+    }
+}

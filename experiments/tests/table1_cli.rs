@@ -1,0 +1,239 @@
+//! `table1 --quick` end to end: every output exists, parses and has the
+//! expected shape (no physics asserted), and the CSVs do not depend on the
+//! thread count.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use aphri_experiments::Table1Settings;
+
+fn config() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("table1.toml")
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn run_table1(out: &Path, threads: Option<usize>) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_table1"));
+    cmd.arg("--quick")
+        .arg("--config")
+        .arg(config())
+        .arg("--out")
+        .arg(out);
+    if let Some(n) = threads {
+        cmd.env("RAYON_NUM_THREADS", n.to_string());
+    }
+    let output = cmd.output().unwrap();
+    assert!(
+        output.status.success(),
+        "table1 failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+/// RFC 4180 records (quoted fields may hold commas and quotes).
+fn parse_csv(text: &str) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
+    for line in text.lines() {
+        let mut fields = Vec::new();
+        let mut field = String::new();
+        let mut quoted = false;
+        let mut chars = line.chars().peekable();
+        while let Some(c) = chars.next() {
+            match (c, quoted) {
+                ('"', true) if chars.peek() == Some(&'"') => {
+                    field.push('"');
+                    chars.next();
+                }
+                ('"', _) => quoted = !quoted,
+                (',', false) => fields.push(std::mem::take(&mut field)),
+                _ => field.push(c),
+            }
+        }
+        assert!(!quoted, "unterminated quote in {line}");
+        fields.push(field);
+        rows.push(fields);
+    }
+    rows
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The (scheme, solver) columns the settings imply, in order.
+fn expected_columns(settings: &Table1Settings) -> Vec<(String, String)> {
+    let registry = aphri_control::Registry::with_builtins();
+    let mut cols = Vec::new();
+    for v in &settings.variants {
+        for s in &settings.schemes {
+            cols.push((format!("{}{}", s.name, v.suffix), s.solver.clone()));
+        }
+        if let Some(c) = &settings.solver_check
+            && c.variants.as_ref().is_none_or(|vs| vs.contains(&v.name))
+        {
+            for solver in &c.solvers {
+                if registry
+                    .build_solver(&aphri_control::SolverConfig::named(solver.clone()))
+                    .is_ok()
+                {
+                    cols.push((format!("{}{}", c.scheme, v.suffix), solver.clone()));
+                }
+            }
+        }
+    }
+    cols
+}
+
+#[test]
+fn quick_writes_every_output_with_its_columns() {
+    let out = out_dir("table1-quick");
+    run_table1(&out, None);
+    let settings = Table1Settings::from_file(&config()).unwrap();
+    let amplitudes = settings.plan(true).amplitudes;
+    let columns = expected_columns(&settings);
+    assert!(columns.len() >= 2 * settings.schemes.len());
+
+    // table1.csv: the header, one row per column and amplitude, in order.
+    let rows = parse_csv(&read(&out.join("table1.csv")));
+    assert_eq!(
+        rows[0],
+        [
+            "scheme",
+            "solver",
+            "force_n",
+            "max_sq_error",
+            "stable",
+            "reason"
+        ]
+    );
+    assert_eq!(rows.len() - 1, columns.len() * amplitudes.len());
+    for (i, row) in rows[1..].iter().enumerate() {
+        assert_eq!(row.len(), 6, "row {row:?}");
+        let (scheme, solver) = &columns[i / amplitudes.len()];
+        assert_eq!(&row[0], scheme);
+        assert_eq!(&row[1], solver);
+        assert_eq!(
+            row[2].parse::<f64>().unwrap(),
+            amplitudes[i % amplitudes.len()]
+        );
+        let e: f64 = row[3].parse().unwrap();
+        assert!(e >= 0.0, "max_sq_error {e}");
+        match row[4].as_str() {
+            "true" => assert!(row[5].is_empty(), "a stable run has no reason: {row:?}"),
+            "false" => assert!(!row[5].is_empty(), "an unstable run has a reason: {row:?}"),
+            other => panic!("stable is {other}"),
+        }
+    }
+
+    // limits.csv: one row per column; the limit below the first failure,
+    // on the grid or within it.
+    let limits = parse_csv(&read(&out.join("limits.csv")));
+    assert_eq!(
+        limits[0],
+        ["scheme", "solver", "limit_n", "first_failure_n"]
+    );
+    assert_eq!(limits.len() - 1, columns.len());
+    let lowest = settings.amplitudes.floor.unwrap_or(amplitudes[0]);
+    for (row, (scheme, solver)) in limits[1..].iter().zip(&columns) {
+        assert_eq!((&row[0], &row[1]), (scheme, solver));
+        let limit = (!row[2].is_empty()).then(|| row[2].parse::<f64>().unwrap());
+        let failure = (!row[3].is_empty()).then(|| row[3].parse::<f64>().unwrap());
+        match (limit, failure) {
+            (Some(l), Some(f)) => assert!(l < f && l >= lowest, "{row:?}"),
+            (None, Some(f)) => assert_eq!(f, amplitudes[0]),
+            (Some(l), None) => assert_eq!(Some(&l), amplitudes.last()),
+            (None, None) => panic!("neither a limit nor a failure: {row:?}"),
+        }
+    }
+
+    // bisection.csv: same columns; every probe strictly between grid points.
+    let bisection = parse_csv(&read(&out.join("bisection.csv")));
+    assert_eq!(bisection[0], rows[0]);
+    for row in &bisection[1..] {
+        let a: f64 = row[2].parse().unwrap();
+        assert!(!amplitudes.contains(&a), "probe {a} on the grid");
+        assert!(columns.iter().any(|(s, v)| s == &row[0] && v == &row[1]));
+    }
+
+    // table1.md: a header row naming every column of each variant, a row
+    // per amplitude with a number or "unstable" per column, the limits.
+    let md = read(&out.join("table1.md"));
+    for v in &settings.variants {
+        assert!(md.contains(&format!("Plant: {}", v.name)), "{md}");
+    }
+    let table_rows: Vec<&str> = md
+        .lines()
+        .filter(|l| {
+            l.starts_with("| ")
+                && l.split('|')
+                    .nth(1)
+                    .is_some_and(|c| c.trim().parse::<f64>().is_ok())
+        })
+        .collect();
+    assert_eq!(table_rows.len(), amplitudes.len() * settings.variants.len());
+    for line in &table_rows {
+        for c in line.split('|').skip(2).filter(|c| !c.trim().is_empty()) {
+            let c = c.trim();
+            assert!(
+                c == "unstable" || c.parse::<f64>().is_ok(),
+                "cell {c:?} in {line}"
+            );
+        }
+    }
+    assert_eq!(md.matches("**limit (N)**").count(), settings.variants.len());
+    let headers: BTreeSet<&str> = md
+        .lines()
+        .filter(|l| l.starts_with("| force (N)"))
+        .flat_map(|l| {
+            l.split('|')
+                .skip(2)
+                .map(str::trim)
+                .filter(|c| !c.is_empty())
+        })
+        .collect();
+    assert_eq!(headers.len(), columns.len());
+
+    // results.json parses and holds every column; settings.toml is the input.
+    let json: serde_json::Value = serde_json::from_str(&read(&out.join("results.json"))).unwrap();
+    assert_eq!(json["columns"].as_array().unwrap().len(), columns.len());
+    assert_eq!(json["quick"], serde_json::Value::Bool(true));
+    assert_eq!(read(&out.join("settings.toml")), read(&config()));
+
+    // runs/: a summary per grid and bisection run.
+    let runs = out.join("runs");
+    let mut summaries = 0;
+    for scheme in std::fs::read_dir(&runs).unwrap() {
+        for force in std::fs::read_dir(scheme.unwrap().path()).unwrap() {
+            let s: serde_json::Value =
+                serde_json::from_str(&read(&force.unwrap().path().join("summary.json"))).unwrap();
+            assert!(s["max_sq_error"].is_number());
+            summaries += 1;
+        }
+    }
+    assert_eq!(summaries, rows.len() - 1 + bisection.len() - 1);
+}
+
+#[test]
+fn the_csvs_do_not_depend_on_the_thread_count() {
+    let one = out_dir("table1-threads-1");
+    let two = out_dir("table1-threads-2");
+    run_table1(&one, Some(1));
+    run_table1(&two, Some(2));
+    for name in [
+        "table1.csv",
+        "limits.csv",
+        "bisection.csv",
+        "table1.md",
+        "results.json",
+    ] {
+        let a = std::fs::read(one.join(name)).unwrap();
+        let b = std::fs::read(two.join(name)).unwrap();
+        assert!(a == b, "{name} differs between 1 and 2 threads");
+    }
+}
