@@ -40,10 +40,13 @@ $(PY_STAMP): | $(CMAKE)
 $(MDBOOK):
 	cargo install mdbook --locked --root $(TOOLS)
 
-# The main job (until the experiments land): what the loader understood of
-# the bundled model, its dynamics at the home state, every inner-loop
-# solver on the QP sequence recorded from a closed loop of the controller,
-# and the shipped scenarios through the simulator (into out/simulate/).
+# The main job: what the loader understood of the bundled model, its
+# dynamics at the home state, every inner-loop solver on the QP sequence
+# recorded from a closed loop of the controller, the shipped scenarios
+# through the simulator (into out/simulate/), then every experiment (today
+# Table I, settings in experiments/table1.toml) into out/table1/ and the
+# report out/REPORT.md. REPRODUCE_FLAGS=--quick for the shortened campaign.
+REPRODUCE_FLAGS ?=
 HOME_STATE := {"p_b":[0,0,1.5],"quat_b":[1,0,0,0],"q_a":[0,-0.7853981633974483,-0.7853981633974483],"v_b":[0,0,0],"omega_b":[0,0,0],"dq_a":[0,0,0]}
 
 reproduce: tools
@@ -56,6 +59,7 @@ reproduce: tools
 	for scenario in hover pulses guided; do \
 		target/release/aphri simulate experiments/scenarios/$$scenario.toml --out out/simulate/$$scenario --force || exit 1; \
 	done
+	cargo run --release --features osqp -p aphri-experiments --bin reproduce -- $(REPRODUCE_FLAGS)
 
 test: tools
 	cargo test --workspace --features osqp
