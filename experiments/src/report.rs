@@ -224,28 +224,20 @@ fn reading(out: &mut String, r: &Table1Results, s: &ReportSettings) {
                 );
             }
             None => {
-                let worst = cols
+                let first: Vec<_> = cols.iter().filter_map(|c| c.grid.first()).collect();
+                let unstable = first.iter().filter(|g| !g.stable).count();
+                let worst = first
                     .iter()
-                    .filter_map(|c| c.grid.first().map(|g| (c, g)))
-                    .max_by(|x, y| {
-                        let k = |g: &crate::run::RunRow| {
-                            if g.stable {
-                                g.max_sq_error
-                            } else {
-                                f64::INFINITY
-                            }
-                        };
-                        k(x.1).total_cmp(&k(y.1))
-                    });
-                if let Some((c, g)) = worst {
-                    let _ = writeln!(
-                        out,
-                        "- Not every scheme tracks exactly at the first amplitude, {} N: {} gives {}.",
-                        g.force_n,
-                        c.label,
-                        cell(g)
-                    );
-                }
+                    .filter(|g| g.stable)
+                    .map(|g| g.max_sq_error)
+                    .fold(0.0_f64, f64::max);
+                let _ = writeln!(
+                    out,
+                    "- Tracking is not exact at the first amplitude, {} N: {unstable} of {} schemes \
+                     are unstable there; the largest max e_E'e_E of the stable ones is {worst:.2e}.",
+                    r.amplitudes.first().copied().unwrap_or(f64::NAN),
+                    first.len()
+                );
             }
         }
         let psfl = main_column(r, &s.paper_psfl, &v.name);
@@ -287,12 +279,21 @@ fn reading(out: &mut String, r: &Table1Results, s: &ReportSettings) {
                     }
                 }
             }
-            let _ = writeln!(
-                out,
-                "- Where a QP scheme and {} are both stable and {} does not track exactly: the QP \
-                 error is at most {}'s in {lower} of {both} (scheme, amplitude) pairs.",
-                p.scheme, p.scheme, p.scheme
-            );
+            if both == 0 {
+                let _ = writeln!(
+                    out,
+                    "- No amplitude of the grid where a QP scheme and {} are both stable and {} \
+                     does not track exactly: no error to compare.",
+                    p.scheme, p.scheme
+                );
+            } else {
+                let _ = writeln!(
+                    out,
+                    "- Where a QP scheme and {} are both stable and {} does not track exactly: the \
+                     QP error is at most {}'s in {lower} of {both} (scheme, amplitude) pairs.",
+                    p.scheme, p.scheme, p.scheme
+                );
+            }
         }
         let odd: Vec<String> = cols
             .iter()
@@ -327,25 +328,31 @@ fn reading(out: &mut String, r: &Table1Results, s: &ReportSettings) {
             else {
                 continue;
             };
-            let (mut agree, mut rel) = (0, 0.0_f64);
+            let (mut agree, mut both, mut rel) = (0, 0, 0.0_f64);
             for (g, h) in c.grid.iter().zip(&m.grid) {
                 agree += usize::from(g.stable == h.stable);
                 if g.stable && h.stable {
+                    both += 1;
                     let d =
                         (g.max_sq_error - h.max_sq_error).abs() / h.max_sq_error.abs().max(s.exact);
                     rel = rel.max(d);
                 }
             }
+            let errors = if both == 0 {
+                "no amplitude of the grid is stable for both".to_owned()
+            } else {
+                format!(
+                    "max e_E'e_E differs by at most {rel:.2e} (relative) at the {both} amplitudes stable for both"
+                )
+            };
             let _ = writeln!(
                 out,
                 "- Solver check, {} with {} against {}: same verdict at {agree} of {} amplitudes, \
-                 max e_E'e_E differs by at most {:.2e} (relative) where both are stable; limits {} \
-                 and {} N.",
+                 {errors}; limits {} and {} N.",
                 c.scheme,
                 c.solver,
                 m.solver,
                 c.grid.len(),
-                rel,
                 lim(Some(c)),
                 lim(Some(m))
             );

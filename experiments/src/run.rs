@@ -95,7 +95,7 @@ pub fn run(
             .as_ref()
             .map(|r| format!("{r} at t = {:.3} s", result.time))
             .unwrap_or_else(|| "stopped early".into());
-    } else if !(summary.peak_tilt_deg < criteria.max_tilt_deg) {
+    } else if !under(summary.peak_tilt_deg, criteria.max_tilt_deg) {
         row.reason = format!(
             "peak base tilt {:.1} deg, not under {} deg",
             summary.peak_tilt_deg, criteria.max_tilt_deg
@@ -119,12 +119,12 @@ pub fn run(
         .map_err(recording_error)?;
         row.final_position_error_m = Some(p);
         row.final_orientation_error_rad = Some(r);
-        if !(p < criteria.max_position_error) {
+        if !under(p, criteria.max_position_error) {
             row.reason = format!(
                 "EE position error {p:.4} m in the last {} s, not under {} m",
                 criteria.window, criteria.max_position_error
             );
-        } else if !(r < criteria.max_orientation_error) {
+        } else if !under(r, criteria.max_orientation_error) {
             row.reason = format!(
                 "EE orientation error {r:.4} rad in the last {} s, not under {} rad",
                 criteria.window, criteria.max_orientation_error
@@ -220,4 +220,9 @@ fn nan_max(a: f64, b: f64) -> f64 {
     } else {
         a.max(b)
     }
+}
+
+/// Whether `value` is under `bound` (false for NaN).
+fn under(value: f64, bound: f64) -> bool {
+    value < bound
 }

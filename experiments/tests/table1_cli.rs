@@ -28,7 +28,7 @@ fn run_table1(out: &Path, threads: Option<usize>) {
     if let Some(n) = threads {
         cmd.env("RAYON_NUM_THREADS", n.to_string());
     }
-    let output = cmd.output().unwrap();
+    let output = cmd.output().expect("table1 runs");
     assert!(
         output.status.success(),
         "table1 failed: {}",
