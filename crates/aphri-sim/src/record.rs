@@ -84,13 +84,15 @@ pub fn columns(n_a: usize, n_p: usize) -> Vec<String> {
     for k in 1..=n_a {
         push(format!("dq_a_{k}[rad/s]"));
     }
-    // EE poses (position; orientation as a rotation vector) and twists.
+    // EE poses (position; orientation as a unit quaternion, its sign kept
+    // continuous along the run: a rotation vector jumps at an angle of pi,
+    // where the bundled EE frame sits) and twists.
     for who in ["ee", "desired", "reference"] {
         for a in ["x", "y", "z"] {
             push(format!("{who}_{a}[m]"));
         }
-        for a in ["x", "y", "z"] {
-            push(format!("{who}_r{a}[rad]"));
+        for a in ["w", "x", "y", "z"] {
+            push(format!("{who}_q{a}[1]"));
         }
         for a in ["x", "y", "z"] {
             push(format!("{who}_v{a}[m/s]"));

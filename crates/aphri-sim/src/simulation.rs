@@ -187,6 +187,9 @@ pub struct Simulation<H: HumanInput, T: DesiredTrajectory, S: InputSolver = Solv
     step: usize,
     result: Option<RunResult>,
     started: bool,
+    /// The last recorded EE, desired and reference orientations (the sign
+    /// of the next row's quaternions follows them).
+    last_quaternions: [UnitQuaternion<f64>; 3],
 }
 
 /// The tilt of a base attitude: the angle between `z_B` and `z_W`, deg.
@@ -241,6 +244,7 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
             step: 0,
             result: None,
             started: false,
+            last_quaternions: [UnitQuaternion::identity(); 3],
         })
     }
 
@@ -377,14 +381,16 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
             let x = &self.x;
             let sample = &self.sample;
             let applied = &self.applied;
+            let last_quaternions = &mut self.last_quaternions;
             self.recording.push_with(|row| {
                 let mut w = RowWriter { row, i: 0 };
                 w.push(t);
                 write_state(&mut w, &x.rigid);
                 let ee_twist = [ee.linear_velocity, ee.angular_velocity];
-                write_pose(&mut w, &ee.position, &ee.rotation, &ee_twist);
-                write_sample(&mut w, sample);
-                write_sample(&mut w, &report.reference);
+                let [q_ee, q_desired, q_reference] = last_quaternions;
+                write_pose(&mut w, &ee.position, &ee.rotation, &ee_twist, q_ee);
+                write_sample(&mut w, sample, q_desired);
+                write_sample(&mut w, &report.reference, q_reference);
                 w.extend(report.pose_error.iter().copied());
                 w.push(report.pose_error.norm_squared());
                 w.push(tilt);
@@ -522,20 +528,28 @@ fn write_pose(
     p: &Vector3<f64>,
     r: &nalgebra::Matrix3<f64>,
     twist: &[Vector3<f64>; 2],
+    previous: &mut UnitQuaternion<f64>,
 ) {
     w.extend(p.iter().copied());
-    let rv = Rotation3::from_matrix_unchecked(*r).scaled_axis();
-    w.extend(rv.iter().copied());
+    let mut q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r));
+    // q and -q are the same rotation: keep the one nearer the last row's.
+    if q.coords.dot(&previous.coords) < 0.0 {
+        q = UnitQuaternion::new_unchecked(-q.into_inner());
+    }
+    *previous = q;
+    let c = q.as_ref();
+    w.extend([c.w, c.i, c.j, c.k].into_iter());
     w.extend(twist[0].iter().copied());
     w.extend(twist[1].iter().copied());
 }
 
-fn write_sample(w: &mut RowWriter<'_>, s: &TrajectorySample) {
+fn write_sample(w: &mut RowWriter<'_>, s: &TrajectorySample, previous: &mut UnitQuaternion<f64>) {
     write_pose(
         w,
         &s.position,
         s.rotation.matrix(),
         &[s.linear_velocity, s.angular_velocity],
+        previous,
     );
 }
 

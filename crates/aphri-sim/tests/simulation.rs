@@ -98,6 +98,16 @@ fn hover_holds_its_pose_for_ten_seconds() {
     eprintln!("hover: worst base drift {worst:e} m, summary {s:?}");
     assert!(worst < 1e-9, "base drift {worst:e} m");
     assert!(s.max_sq_error < 1e-18);
+    // The recorded EE orientation holds too: the bundled EE frame sits at a
+    // rotation of pi, where a rotation vector (or a quaternion without a
+    // sign rule) flips between rows.
+    let rec = sim.recording();
+    for axis in ["w", "x", "y", "z"] {
+        let col: Vec<f64> = rec.column(&format!("ee_q{axis}[1]")).unwrap().collect();
+        let first = col[0];
+        let spread = col.iter().map(|v| (v - first).abs()).fold(0.0, f64::max);
+        assert!(spread < 1e-12, "ee_q{axis} varies by {spread}");
+    }
 }
 
 /// The default objectives (joints mid-range, tilt zero) have their
