@@ -24,11 +24,60 @@ pub struct Figure {
 /// A figure hook: `(campaign, output directory) -> figures written`.
 pub type FigureHook = fn(&Campaign, &Path) -> Result<Vec<Figure>, ExperimentError>;
 
-/// The hooks `table1` and `reproduce` call: none yet (the plotting crate
-/// adds its own, e.g. max e_E'e_E against the amplitude for every scheme,
-/// and the time series of a few runs through [`rerun`]).
+/// The hooks `table1` and `reproduce` call: max `e_E' e_E` against the
+/// amplitude for every scheme, one figure per plant variant.
 pub fn hooks() -> Vec<FigureHook> {
-    Vec::new()
+    vec![max_error_figures]
+}
+
+/// `max_error_<variant>.svg`: max `e_E' e_E` (log scale) against the pulse
+/// amplitude, one series per column over its stable grid amplitudes, the
+/// exact-tracking threshold dashed.
+pub fn max_error_figures(campaign: &Campaign, out: &Path) -> Result<Vec<Figure>, ExperimentError> {
+    use aphri_plot::{Axis, Figure as _, Panel, Series, TimeSeries};
+    let r = &campaign.results;
+    let mut figures = Vec::new();
+    for variant in &r.variants {
+        let mut panel = Panel::new(Axis::new("max e_E' e_E", "1")).log_y();
+        let mut any = false;
+        for c in r.columns.iter().filter(|c| c.variant == variant.name) {
+            // Only stable runs, and a positive floor for the log axis.
+            let (x, y): (Vec<f64>, Vec<f64>) = c
+                .grid
+                .iter()
+                .filter(|row| row.stable)
+                .map(|row| (row.force_n, row.max_sq_error.max(1e-30)))
+                .unzip();
+            if x.is_empty() {
+                continue;
+            }
+            any = true;
+            panel = panel.series(Series::new(c.label.clone(), x, y));
+        }
+        if !any {
+            continue;
+        }
+        let panel = panel.limit("exact tracking", 1e-6);
+        let mut figure = TimeSeries::new(format!(
+            "Table I, plant {}: max e_E'e_E of the stable runs against the push",
+            variant.name
+        ))
+        .panel(panel);
+        figure.time = Axis::new("pulse amplitude", "N");
+        let name = format!("max_error_{}.svg", variant.name);
+        let path = out.join(&name);
+        figure
+            .write(&path)
+            .map_err(|e| ExperimentError::Figures(format!("{}: {e}", path.display())))?;
+        figures.push(Figure {
+            path: PathBuf::from(name),
+            caption: format!(
+                "max e_E'e_E against the pulse amplitude, stable runs only, plant `{}` ({})",
+                variant.name, variant.description
+            ),
+        });
+    }
+    Ok(figures)
 }
 
 /// Calls every hook in order; the figures they wrote.
