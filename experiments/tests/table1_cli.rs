@@ -1,6 +1,7 @@
 //! `table1 --quick` end to end: every output exists, parses and has the
-//! expected shape (no physics asserted), and the CSVs do not depend on the
-//! thread count.
+//! expected columns, the CSVs do not depend on the thread count, and the
+//! results have the shape the physics gives (exact below the onset, the
+//! best QP scheme past PSFL).
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -236,4 +237,46 @@ fn the_csvs_do_not_depend_on_the_thread_count() {
         let b = std::fs::read(two.join(name)).unwrap();
         assert!(a == b, "{name} differs between 1 and 2 threads");
     }
+}
+
+/// The physics the quick campaign must show on the ideal plant: every
+/// scheme tracks exactly (max e_E'e_E under 1e-6) at 5 N, below the static
+/// onset (6.38 N), and the best QP scheme outlasts PSFL.
+#[test]
+fn the_quick_campaign_has_the_expected_shape() {
+    let out = out_dir("table1-shape");
+    run_table1(&out, None);
+    let rows = parse_csv(&std::fs::read_to_string(out.join("table1.csv")).unwrap());
+    let header = &rows[0];
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (scheme, force, error, stable) = (
+        col("scheme"),
+        col("force_n"),
+        col("max_sq_error"),
+        col("stable"),
+    );
+    let mut ideal_schemes = 0;
+    for r in &rows[1..] {
+        let f: f64 = r[force].parse().unwrap();
+        if f == 5.0 && !r[scheme].ends_with("+lag") {
+            ideal_schemes += 1;
+            assert_eq!(r[stable], "true", "{r:?}");
+            let e: f64 = r[error].parse().unwrap();
+            assert!(e < 1e-6, "{} at 5 N: {e}", r[scheme]);
+        }
+    }
+    assert!(ideal_schemes >= 10, "{ideal_schemes} schemes");
+    let limits = parse_csv(&std::fs::read_to_string(out.join("limits.csv")).unwrap());
+    let limit = |name: &str| -> f64 {
+        limits[1..]
+            .iter()
+            .find(|r| r[0] == name && r[1] != "clarabel" && r[1] != "osqp")
+            .map(|r| r[2].parse().unwrap())
+            .unwrap()
+    };
+    let best = ["joint-space+tv", "prioritized+tv"]
+        .map(limit)
+        .into_iter()
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(best > limit("psfl"), "best {best}, psfl {}", limit("psfl"));
 }
