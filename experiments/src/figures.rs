@@ -27,7 +27,140 @@ pub type FigureHook = fn(&Campaign, &Path) -> Result<Vec<Figure>, ExperimentErro
 /// The hooks `table1` and `reproduce` call: max `e_E' e_E` against the
 /// amplitude for every scheme, one figure per plant variant.
 pub fn hooks() -> Vec<FigureHook> {
-    vec![max_error_figures]
+    vec![max_error_figures, run_figures]
+}
+
+/// The amplitudes of [`run_figures`], N: past PSFL's limit and past the
+/// unvectored QP's, below the best scheme's.
+pub const RUN_FIGURE_AMPLITUDES: [f64; 2] = [7.0, 12.0];
+
+/// `runs_<A>N.svg` (full campaign only, ideal plant): PSFL, the paper's
+/// joint-space QP and the QP scheme with the highest limit rerun at each of
+/// [`RUN_FIGURE_AMPLITUDES`]: EE position error, base tilt, the smallest and
+/// largest thrust with the thrust bounds, and the last joint with its limits,
+/// against time (a run that went unstable ends where it stopped).
+pub fn run_figures(campaign: &Campaign, out: &Path) -> Result<Vec<Figure>, ExperimentError> {
+    use aphri_plot::{Axis, Figure as _, Panel, Series, TimeSeries};
+    let r = &campaign.results;
+    if r.quick {
+        return Ok(Vec::new());
+    }
+    let ideal = |c: &&crate::campaign::ColumnResult| {
+        r.variants.first().is_some_and(|v| v.name == c.variant) && !c.solver_check
+    };
+    let best = r
+        .columns
+        .iter()
+        .filter(ideal)
+        .filter(|c| c.solver != "psfl")
+        .max_by(|a, b| {
+            let la = a.limit.limit.unwrap_or(f64::NEG_INFINITY);
+            let lb = b.limit.limit.unwrap_or(f64::NEG_INFINITY);
+            la.total_cmp(&lb)
+        });
+    let mut chosen: Vec<&crate::campaign::ColumnResult> = Vec::new();
+    for name in ["psfl", "joint-space"] {
+        if let Some(c) = r
+            .columns
+            .iter()
+            .filter(ideal)
+            .find(|c| c.base_scheme == name)
+        {
+            chosen.push(c);
+        }
+    }
+    if let Some(b) = best
+        && !chosen.iter().any(|c| c.label == b.label)
+    {
+        chosen.push(b);
+    }
+    let err = |e: aphri_plot::PlotError| ExperimentError::Figures(e.to_string());
+    let mut figures = Vec::new();
+    for amplitude in RUN_FIGURE_AMPLITUDES {
+        let mut position = Panel::new(Axis::new("EE position error", "m")).log_y();
+        let mut tilt = Panel::new(Axis::new("base tilt", "deg")).limit("stop", 60.0);
+        let mut thrust = Panel::new(Axis::new("smallest and largest thrust", "N"));
+        let mut joint = Panel::new(Axis::new("joint 3", "rad"));
+        for c in &chosen {
+            let Some(column) = campaign
+                .columns
+                .iter()
+                .find(|k| k.label() == c.label && k.variant == c.variant)
+            else {
+                continue;
+            };
+            let (_, rec) = rerun(campaign, column, amplitude)?;
+            let col = |name: &str| -> Result<Vec<f64>, ExperimentError> {
+                rec.column(name).map(|it| it.collect()).ok_or_else(|| {
+                    ExperimentError::Figures(format!("the recording has no column {name}"))
+                })
+            };
+            let t = col("t[s]")?;
+            let (ex, ey, ez) = (col("e_px[m]")?, col("e_py[m]")?, col("e_pz[m]")?);
+            let e: Vec<f64> = (0..t.len())
+                .map(|k| {
+                    (ex[k] * ex[k] + ey[k] * ey[k] + ez[k] * ez[k])
+                        .sqrt()
+                        .max(1e-15)
+                })
+                .collect();
+            let thrusts: Vec<Vec<f64>> = (1..=6)
+                .map(|i| col(&format!("u_{i}[N]")))
+                .collect::<Result<_, _>>()?;
+            let lo: Vec<f64> = (0..t.len())
+                .map(|k| thrusts.iter().map(|u| u[k]).fold(f64::INFINITY, f64::min))
+                .collect();
+            let hi: Vec<f64> = (0..t.len())
+                .map(|k| {
+                    thrusts
+                        .iter()
+                        .map(|u| u[k])
+                        .fold(f64::NEG_INFINITY, f64::max)
+                })
+                .collect();
+            position = position.series(Series::new(c.label.clone(), t.clone(), e));
+            tilt = tilt.series(Series::new(c.label.clone(), t.clone(), col("tilt[deg]")?));
+            thrust = thrust
+                .series(Series::new(format!("{} min", c.label), t.clone(), lo))
+                .series(Series::new(format!("{} max", c.label), t.clone(), hi));
+            joint = joint.series(Series::new(c.label.clone(), t, col("q_a_3[rad]")?));
+        }
+        if let Some(c) = campaign.columns.first() {
+            let model = c
+                .scenario
+                .load_model()
+                .map_err(|e| ExperimentError::Figures(e.to_string()))?;
+            let p = model.rotor_params();
+            thrust = thrust
+                .limit("lower thrust bound", p.thrust_min())
+                .limit("upper thrust bound", p.thrust_max());
+            let l = model.limits();
+            let n = l.joint_lower.len();
+            if n > 0 {
+                joint = joint
+                    .limit("lower joint limit", l.joint_lower[n - 1])
+                    .limit("upper joint limit", l.joint_upper[n - 1]);
+            }
+        }
+        let name = format!("runs_{amplitude}N.svg");
+        let path = out.join(&name);
+        TimeSeries::new(format!(
+            "Table I at {amplitude} N (ideal rotors): error, tilt, thrusts, last joint"
+        ))
+        .panel(position)
+        .panel(tilt)
+        .panel(thrust)
+        .panel(joint)
+        .write(&path)
+        .map_err(err)?;
+        figures.push(Figure {
+            path: PathBuf::from(name),
+            caption: format!(
+                "runs at {amplitude} N: EE position error, base tilt, smallest and largest thrust with the bounds, the last joint with its limits"
+            ),
+        });
+    }
+    Ok(figures)
 }
 
 /// `max_error_<variant>.svg`: max `e_E' e_E` (log scale) against the pulse

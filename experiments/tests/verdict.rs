@@ -11,6 +11,9 @@ fn the_position_error_from_the_recorded_state_matches_the_recorded_ee_columns() 
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pulses.toml");
     let mut scenario = Scenario::from_file(&path).unwrap();
     scenario.spec.duration = 2.5;
+    // The admittance yields to the push: the EE leaves the desired pose
+    // (with the Table I set-up it tracks it exactly).
+    scenario.spec.controller.admittance.wrench_input = true;
     let mut sim = scenario.build().unwrap();
     sim.run();
     let rec = sim.recording();
