@@ -104,16 +104,22 @@ fn ee() -> EeState {
     }
 }
 
-/// A scratch directory with a `push.csv`.
+/// A scratch directory with a `push.csv`, written once per test binary:
+/// tests run in parallel, and rewriting the file while another test reads
+/// it would hand that test an empty file.
 fn data_dir() -> std::path::PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("human_settings");
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(
-        dir.join("push.csv"),
-        "t,fx,fy,fz,tx,ty,tz\n0,0,0,0,0,0,0\n1,1,2,3,0.1,0.2,0.3\n3,0,0,0,0,0,0\n",
-    )
-    .unwrap();
-    dir
+    static DIR: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("human_settings");
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("push.csv"),
+            "t,fx,fy,fz,tx,ty,tz\n0,0,0,0,0,0,0\n1,1,2,3,0.1,0.2,0.3\n3,0,0,0,0,0,0\n",
+        )
+        .unwrap();
+        dir
+    })
+    .clone()
 }
 
 #[test]

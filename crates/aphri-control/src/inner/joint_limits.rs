@@ -83,6 +83,7 @@ impl JointLimitRows {
     }
 
     /// Whether any row is written at `(q_A, nu)`.
+    #[inline]
     pub(super) fn acts_at(&self, limits: &Limits, q_a: &DVector<f64>, nu: &DVector<f64>) -> bool {
         self.settings.enabled && (0..q_a.len()).any(|k| self.acts(limits, k, q_a[k], nu[6 + k]))
     }

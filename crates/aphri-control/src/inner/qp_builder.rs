@@ -171,6 +171,7 @@ impl QpBuilder {
     /// `u_fl` is the optimum of this stage's objective when it is feasible:
     /// no regularization pulls toward `u_prev` and no tilt-guard or
     /// joint-limit row is written at `(q, nu)`.
+    #[inline]
     pub(super) fn plain_at(&self, q: &Configuration, nu: &DVector<f64>) -> bool {
         self.regularization == 0.0
             && !self.guard.acts_at(q)

@@ -430,6 +430,11 @@ impl std::fmt::Debug for NullSpaceObjective {
 }
 
 impl NullSpaceObjective {
+    /// Whether [`Objective::update`] may do something.
+    fn may_update(&self) -> bool {
+        matches!(self, Self::ThrustVectoring(_) | Self::Custom(_))
+    }
+
     fn inner(&self) -> &dyn Objective {
         match self {
             Self::JointMidRange(o) => o,
@@ -582,6 +587,9 @@ pub struct NullSpace {
     objectives: Vec<NullSpaceObjective>,
     scale: f64,
     damping: DVector<f64>,
+    /// Some objective may keep state ([`Objective::update`]): a built-in
+    /// that does, or a user's, which might.
+    stateful: bool,
 }
 
 impl NullSpace {
@@ -617,7 +625,7 @@ impl NullSpace {
             }
             gains => gains.expand("null_space.damping", dims.nv())?,
         };
-        let objectives = settings
+        let objectives: Vec<NullSpaceObjective> = settings
             .objectives
             .iter()
             .enumerate()
@@ -631,16 +639,19 @@ impl NullSpace {
                 )
             })
             .collect::<Result<_, _>>()?;
+        let stateful = objectives.iter().any(NullSpaceObjective::may_update);
         Ok(Self {
             objectives,
             scale,
             damping,
+            stateful,
         })
     }
 
     /// Adds a user objective.
     pub fn push(&mut self, objective: Box<dyn Objective>) {
         self.objectives.push(NullSpaceObjective::Custom(objective));
+        self.stateful = true;
     }
 
     /// The objectives in evaluation order.
@@ -659,9 +670,12 @@ impl NullSpace {
     }
 
     /// Lets every objective update its state for this step ([`Objective::update`]).
+    #[inline]
     pub fn update(&mut self, ctx: &ObjectiveContext<'_>) {
-        for o in &mut self.objectives {
-            o.update(ctx);
+        if self.stateful {
+            for o in &mut self.objectives {
+                o.update(ctx);
+            }
         }
     }
 
