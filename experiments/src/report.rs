@@ -7,7 +7,7 @@ use crate::campaign::{Campaign, ColumnResult, Table1Results};
 use crate::figures::Figure;
 use crate::paper;
 use crate::settings::ReportSettings;
-use crate::tables::{cell, limit_text, table1_md, variant_columns};
+use crate::tables::{amplitude_list, cell, limit_text, table1_md, variant_columns};
 
 /// What the report says about how it was made.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,15 +88,7 @@ fn limits(out: &mut String, r: &Table1Results) {
                 .first_failure
                 .map(|f| f.to_string())
                 .unwrap_or_else(|| "none".into()),
-            if above.is_empty() {
-                "-".to_owned()
-            } else {
-                above
-                    .iter()
-                    .map(|a| a.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            },
+            amplitude_list(above),
             c.bisection.len()
         );
     }
@@ -303,13 +295,7 @@ fn reading(out: &mut String, r: &Table1Results, s: &ReportSettings) {
                     "{} (fails at {} N, stable again at {} N)",
                     c.label,
                     c.limit.scan.first_failure.unwrap_or(f64::NAN),
-                    c.limit
-                        .scan
-                        .stable_above_failure
-                        .iter()
-                        .map(|a| a.to_string())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    amplitude_list(&c.limit.scan.stable_above_failure)
                 )
             })
             .collect();

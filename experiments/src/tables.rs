@@ -78,6 +78,20 @@ pub fn cell(row: &RunRow) -> String {
     }
 }
 
+/// Amplitudes as `a, b, c`, or `-` for none (the stable amplitudes above a
+/// first failure, in the tables and the report).
+pub fn amplitude_list(values: &[f64]) -> String {
+    if values.is_empty() {
+        "-".to_owned()
+    } else {
+        values
+            .iter()
+            .map(|a| a.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
 /// The limit as text: `8.3`, `>= 30` (no failure), `< 5` (the first fails).
 pub fn limit_text(c: &ColumnResult, amplitudes: &[f64]) -> String {
     match (c.limit.limit, c.limit.scan.first_failure) {
@@ -171,15 +185,7 @@ pub fn table1_md(results: &Table1Results, heading: &str) -> String {
         let _ = write!(out, "\n| stable above it (N) |");
         for c in &cols {
             let above = &c.limit.scan.stable_above_failure;
-            let text = if above.is_empty() {
-                "-".to_owned()
-            } else {
-                above
-                    .iter()
-                    .map(|a| a.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
+            let text = amplitude_list(above);
             let _ = write!(out, " {text} |");
         }
         out.push_str("\n\n");

@@ -299,6 +299,18 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
         r
     }
 
+    /// The human wrench at `t`; a non-finite one ends the run.
+    fn human_wrench(&mut self, t: f64, ee: &EeState) -> Result<Vector6<f64>, StopReason> {
+        let w = self.human.wrench(t, ee);
+        if w.iter().all(|v| v.is_finite()) {
+            Ok(w)
+        } else {
+            Err(StopReason::NonFiniteState(format!(
+                "the human model returned a non-finite wrench at t = {t} s"
+            )))
+        }
+    }
+
     fn ee_state(&mut self) -> Result<EeState, StopReason> {
         let ee = self
             .plant
@@ -340,12 +352,10 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
             return Some(r);
         }
 
-        let w_h = self.human.wrench(t, &ee);
-        if !w_h.iter().all(|v| v.is_finite()) {
-            return Some(self.stop(StopReason::NonFiniteState(format!(
-                "the human model returned a non-finite wrench at t = {t} s"
-            ))));
-        }
+        let w_h = match self.human_wrench(t, &ee) {
+            Ok(w) => w,
+            Err(reason) => return Some(self.stop(reason)),
+        };
         self.noise.measure_state(&self.x.rigid, &mut self.measured);
         let w_meas = if self.settings.measure_wrench {
             self.noise.measure_wrench(&w_h)
@@ -433,14 +443,10 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
                 } else {
                     ee
                 };
-                let w = self.human.wrench(t + s as f64 * h, &ee);
-                if !w.iter().all(|v| v.is_finite()) {
-                    return Some(self.stop(StopReason::NonFiniteState(format!(
-                        "the human model returned a non-finite wrench at t = {} s",
-                        t + s as f64 * h
-                    ))));
+                match self.human_wrench(t + s as f64 * h, &ee) {
+                    Ok(w) => w,
+                    Err(reason) => return Some(self.stop(reason)),
                 }
-                w
             };
             self.plant.set_human_wrench(&w);
             if let Err(e) = self.integrator.step(&mut self.plant, &mut self.x, h) {
