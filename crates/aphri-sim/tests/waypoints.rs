@@ -43,15 +43,18 @@ fn key_of(e: SimError) -> String {
     }
 }
 
-/// Random waypoint sets: 1 to 4 waypoints, the first at t in [0, 1] (0 half
-/// the time), then steps of 0.2 to 3 s; positions in a 4 m box; about half
-/// with an orientation.
+/// Random waypoint sets: 1 to 4 waypoints, the first at t = 0 or in
+/// [0.2, 1] s, then steps of 0.2 to 3 s; positions in a 4 m box; about half
+/// with an orientation. Segments are at least 0.2 s long because a central
+/// difference's error grows as h^2 |jerk| / 6 and a minimum-jerk segment's
+/// jerk as 60 A / T^3: a 0.8 ms segment turning 2.4 rad (a case proptest
+/// found) is beyond what a step of h = 1e-6 s resolves, not a wrong sample.
 fn waypoint_sets() -> impl Strategy<Value = (WaypointSettings, Vector3<f64>, Rotation3<f64>)> {
     let angle = -3.1..3.1f64;
     let rpy = prop::option::of([angle.clone(), angle.clone(), angle.clone()]);
     let point = ([-2.0..2.0f64, -2.0..2.0f64, -2.0..2.0f64], rpy);
     (
-        prop_oneof![Just(0.0), 0.0..1.0f64],
+        prop_oneof![Just(0.0), 0.2..1.0f64],
         prop::collection::vec((0.2..3.0f64, point), 1..5),
         any::<bool>(),
         [-2.0..2.0f64, -2.0..2.0f64, -2.0..2.0f64],
