@@ -45,6 +45,15 @@ pub enum ExperimentError {
         /// What is missing.
         reason: String,
     },
+    /// A partial result (`--shard`) is malformed, of other settings, or
+    /// the set given to `merge` is not exactly the N slices.
+    #[error("{}: {reason}", file.display())]
+    Shard {
+        /// The partial file (or the output directory when no file is to blame).
+        file: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
     /// A figure hook failed.
     #[error("figures: {0}")]
     Figures(String),

@@ -10,6 +10,7 @@
 pub mod app;
 pub mod bisect;
 pub mod campaign;
+pub mod cli;
 pub mod columns;
 pub mod error;
 pub mod figures;
@@ -19,6 +20,8 @@ pub mod paper;
 pub mod report;
 pub mod run;
 pub mod settings;
+pub mod shard;
+pub mod study;
 pub mod tables;
 
 pub use bisect::{Bisection, GridScan, Limit, bisect, find_limit, limit_from_grid, scan};
@@ -28,3 +31,5 @@ pub use error::ExperimentError;
 pub use figures::{Figure, FigureHook};
 pub use run::RunRow;
 pub use settings::Table1Settings;
+pub use shard::{Shard, merge, run_shard};
+pub use study::{Section, Study, run_study};
