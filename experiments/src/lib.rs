@@ -21,6 +21,7 @@ pub mod report;
 pub mod run;
 pub mod settings;
 pub mod shard;
+pub mod studies;
 pub mod study;
 pub mod tables;
 
