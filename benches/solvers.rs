@@ -9,8 +9,9 @@ use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Duration;
 
+use aphri::linalg::cholesky;
 use aphri::qp::{
-    InputQp, InputSolver, Solution, Solver, SolverKind, SolverSettings, cholesky, read_sequence,
+    InputQp, InputSolver, Solution, Solver, SolverKind, SolverSettings, read_sequence,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
@@ -71,9 +72,9 @@ fn kernels(c: &mut Criterion) {
     g.bench_function("own-9x9", |b| {
         b.iter(|| {
             let p = black_box(p.as_slice());
-            assert!(cholesky::factor_gathered(p, 9, &all, &mut l, 9, &mut dinv));
-            cholesky::unit_form(&l, 9, &dinv, 9, &mut m, &mut d2);
-            cholesky::solve_gathered_neg(&m, 9, &d2, &all, f.as_slice(), &mut x);
+            cholesky::factor_gathered(p, 9, &all, &mut l, 9, &mut dinv).unwrap();
+            cholesky::unit_form(&l, 9, &dinv, 9, &mut m, &mut d2).unwrap();
+            cholesky::solve_gathered_neg(&m, 9, &d2, &all, f.as_slice(), &mut x).unwrap();
             black_box(&x);
         })
     });

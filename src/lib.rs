@@ -7,8 +7,10 @@
 //! - [`control`]: supervisor, admittance, outer loop, redundancy resolution and formulations;
 //! - [`sim`]: the simulator, human input, scenarios and recording;
 //! - [`plot`]: SVG figures (time series, EE paths) with one colour per scheme.
+//! - [`linalg`]: the dense kernels the solvers and the controller share.
 
 pub use aphri_control as control;
+pub use aphri_linalg as linalg;
 pub use aphri_model as model;
 pub use aphri_plot as plot;
 pub use aphri_qp as qp;

@@ -142,6 +142,10 @@ pub enum ControlError {
         /// Its value.
         pivot: f64,
     },
+    /// A dense kernel refused its buffers (an internal inconsistency of the
+    /// controller's workspace, or a user part's buffers).
+    #[error("dense kernel: {0}")]
+    Linalg(#[from] aphri_linalg::LinalgError),
     /// The admittance filter refused its inputs or diverged.
     #[error("{0}")]
     Admittance(#[from] crate::interaction::admittance::StepError),
@@ -162,4 +166,22 @@ pub enum ControlError {
         /// What it said.
         reason: String,
     },
+}
+
+impl ControlError {
+    /// The error of factoring the matrix `what`: a pivot that is not
+    /// positive becomes [`ControlError::NotPositiveDefinite`], a size error
+    /// [`ControlError::Linalg`].
+    pub fn factor(what: &'static str, e: aphri_linalg::LinalgError) -> Self {
+        match e {
+            aphri_linalg::LinalgError::NotPositiveDefinite { index, pivot } => {
+                Self::NotPositiveDefinite {
+                    what,
+                    index: index as usize,
+                    pivot,
+                }
+            }
+            e => Self::Linalg(e),
+        }
+    }
 }

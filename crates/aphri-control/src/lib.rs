@@ -11,7 +11,7 @@ pub mod controller;
 pub mod error;
 pub mod inner;
 pub mod interaction;
-pub mod linalg;
+mod linalg;
 pub mod motion;
 pub mod registry;
 pub mod so3;

@@ -164,9 +164,13 @@ fn syntax_errors_and_unknown_keys_name_the_line() {
     assert!(e.to_string().contains("simplex"), "{e}");
 }
 
-#[cfg(not(feature = "osqp"))]
 #[test]
 fn osqp_without_the_feature_is_a_clear_error() {
+    // Whether aphri-qp was built with OSQP, not this crate's feature: a
+    // build may turn on `aphri-qp/osqp` alone.
+    if aphri_qp::SolverKind::Osqp.available() {
+        return;
+    }
     let e = error_of(("kind = \"active-set\"", "kind = \"osqp\""));
     assert_eq!(path_of(&e), "solver");
     assert!(e.to_string().contains("feature"), "{e}");

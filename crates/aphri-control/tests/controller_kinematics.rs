@@ -192,7 +192,7 @@ proptest! {
             let report = red.resolve(&ctx, &a_e, &a_z, &mut a_q).unwrap();
             prop_assert!(!report.damped);
             let j = &terms.jacobian;
-            let pinv = red.pseudoinverse();
+            let pinv = red.pseudoinverse().unwrap();
             prop_assert!((j * pinv - DMatrix::identity(6, 6)).norm() < 1e-9);
             prop_assert!((j * (DMatrix::identity(9, 9) - pinv * j)).norm() < 1e-9);
             let achieved = j * &a_q + terms.jdot_nu;

@@ -7,10 +7,10 @@ mod common;
 use aphri_control::error::ControlError;
 use aphri_control::inner::Prediction;
 use aphri_control::inner::{Formulation, FormulationInput, InnerSolution};
-use aphri_control::linalg::{cholesky_in_place, cholesky_solve_matrix, matmul_into};
 use aphri_control::motion::objectives::{Objective, ObjectiveContext, roll_pitch};
 use aphri_control::motion::redundancy::{Redundancy, RedundancySettings};
 use aphri_control::motion::weighting::{JointWeighting, Weighting, WeightingContext};
+use aphri_linalg::{Cholesky, product};
 use aphri_model::{Configuration, Dims};
 use aphri_qp::{InputQp, InputSolver, Solution};
 use common::{DIMS, Unconstrained, feedback_linearizing_input, limits, seeded, synthetic_terms};
@@ -22,6 +22,7 @@ use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
 struct InertiaWithFloor {
     k: f64,
     w: DMatrix<f64>,
+    factor: Cholesky,
 }
 
 impl Weighting for InertiaWithFloor {
@@ -34,12 +35,10 @@ impl Weighting for InertiaWithFloor {
         for i in 0..self.w.nrows() {
             self.w[(i, i)] += self.k;
         }
-        cholesky_in_place(&mut self.w).map_err(|e| ControlError::NotPositiveDefinite {
-            what: "M + kI",
-            index: e.index,
-            pivot: e.pivot,
-        })?;
-        cholesky_solve_matrix(&self.w, x);
+        self.factor
+            .factor(self.w.as_slice())
+            .map_err(|e| ControlError::factor("M + kI", e))?;
+        self.factor.solve_in_place(x.as_mut_slice())?;
         Ok(())
     }
 }
@@ -52,6 +51,7 @@ fn custom_weighting_keeps_the_task_exact() {
     let weighting = JointWeighting::Custom(Box::new(InertiaWithFloor {
         k: 0.1,
         w: DMatrix::zeros(9, 9),
+        factor: Cholesky::new(9),
     }));
     let mut red =
         Redundancy::with_weighting(&RedundancySettings::default(), weighting, DIMS).unwrap();
@@ -200,9 +200,17 @@ impl<S: InputSolver> Formulation<S> for PositionFirst {
     ) -> Result<(), ControlError> {
         let pred = input.prediction;
         // Task term with row weights.
-        matmul_into(&input.terms.jacobian, &pred.b, &mut self.jb);
+        let (j, nv, n_u) = (&input.terms.jacobian, pred.b.nrows(), pred.b.ncols());
+        product::matmul(
+            j.as_slice(),
+            pred.b.as_slice(),
+            self.jb.as_mut_slice(),
+            6,
+            nv,
+            n_u,
+        )?;
         let mut r6 = Vector6::zeros();
-        matmul_into(&input.terms.jacobian, &pred.h, &mut r6);
+        product::matmul(j.as_slice(), pred.h.as_slice(), r6.as_mut_slice(), 6, nv, 1)?;
         r6 += input.terms.jdot_nu - input.a_e;
         for i in 0..6 {
             let w = if i < 3 {

@@ -82,7 +82,7 @@ proptest! {
             let report = red.resolve(&ctx, &a_e, &a_z, &mut a_q).unwrap();
             prop_assert!(!report.damped);
             let j = &terms.jacobian;
-            let pinv = red.pseudoinverse();
+            let pinv = red.pseudoinverse().unwrap();
             // J J_W^+ = I.
             let jj = j * pinv;
             prop_assert!((jj - DMatrix::identity(6, 6)).norm() < 1e-9, "{:?}", config);

@@ -32,8 +32,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::cholesky::{self, axpy, dot};
-use crate::{Active, InputQp, InputSolver, QpError, Solution, Status};
+use aphri_linalg::{LinalgError, axpy, cholesky, dot, same_bits};
+
+use crate::{Active, InputQp, InputSolver, QpError, Solution, Status, definite};
 
 /// Settings of [`ActiveSet`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -242,7 +243,7 @@ impl ActiveSet {
     /// Compares `P` and the rows with the cached copies; copies what changed.
     fn refresh_cache(&mut self, qp: &InputQp) {
         let n = self.n;
-        let p_same = self.cache_valid && cholesky::same_bits(qp.p().as_slice(), &self.p);
+        let p_same = self.cache_valid && same_bits(qp.p().as_slice(), &self.p);
         if !p_same {
             self.p.copy_from_slice(qp.p().as_slice());
             self.factor_valid = false;
@@ -254,9 +255,8 @@ impl ActiveSet {
         if a_same && m > 0 {
             // Column by column (contiguous in both), stopping at a change.
             let cap = self.cap;
-            a_same = (0..n).all(|j| {
-                cholesky::same_bits(&a[j * ld..j * ld + m], &self.a_cm[j * cap..j * cap + m])
-            });
+            a_same =
+                (0..n).all(|j| same_bits(&a[j * ld..j * ld + m], &self.a_cm[j * cap..j * cap + m]));
         }
         if !a_same {
             if m > 0 {
@@ -304,10 +304,10 @@ impl ActiveSet {
         // since then added members only at finite bounds, so it is still valid.
         if self.bounds_valid
             && m == self.bounds_m
-            && cholesky::same_bits(lower, &self.bounds[..n])
-            && cholesky::same_bits(upper, &self.bounds[n..])
-            && cholesky::same_bits(&lower_a[..m], &self.bounds_a[..m])
-            && cholesky::same_bits(&upper_a[..m], &self.bounds_a[m..2 * m])
+            && same_bits(lower, &self.bounds[..n])
+            && same_bits(upper, &self.bounds[n..])
+            && same_bits(&lower_a[..m], &self.bounds_a[..m])
+            && same_bits(&upper_a[..m], &self.bounds_a[m..2 * m])
         {
             return;
         }
@@ -374,7 +374,7 @@ impl ActiveSet {
 
     /// Factors the working set from scratch: `L` of `P_FF`, then the rows one
     /// by one; a row dependent on those before it leaves the working set.
-    fn refactor(&mut self) -> bool {
+    fn refactor(&mut self) -> Result<bool, LinalgError> {
         let n = self.n;
         self.free.clear();
         self.fixed.clear();
@@ -386,8 +386,11 @@ impl ActiveSet {
             }
         }
         self.unit_valid = false;
-        if !cholesky::factor_gathered(&self.p, n, &self.free, &mut self.l, n, &mut self.l_inv) {
-            return false;
+        let (l, l_inv) = (&mut self.l, &mut self.l_inv);
+        if !definite(cholesky::factor_gathered(
+            &self.p, n, &self.free, l, n, l_inv,
+        ))? {
+            return Ok(false);
         }
         // Keep the previous order of the rows, then any new members.
         self.list.clear();
@@ -405,22 +408,22 @@ impl ActiveSet {
         self.rows_w.clear();
         for c in 0..self.list.len() {
             let i = self.list[c];
-            if let Add::Dependent = self.row_column(i) {
+            if let Add::Dependent = self.row_column(i)? {
                 self.row[i] = Active::Inactive;
                 self.lam[n + i] = 0.0;
             } else {
-                self.commit_row(i);
+                self.commit_row(i)?;
             }
         }
         self.factor_valid = true;
-        true
+        Ok(true)
     }
 
     /// Projects `z[..nf]` on the span of `V`'s columns: leaves
     /// `e = Ls^{-1} V' z`, `t = S^{-1} V' z` (with one step of
     /// re-orthogonalization) and returns `||z - V t||^2`, the squared part of
     /// `z` outside that span.
-    fn project(&mut self) -> f64 {
+    fn project(&mut self) -> Result<f64, LinalgError> {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
@@ -428,9 +431,9 @@ impl ActiveSet {
         for c in 0..nr {
             self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
         }
-        cholesky::forward(&self.ls, ld, &self.ls_inv, nr, &mut self.e);
+        cholesky::forward(&self.ls, ld, &self.ls_inv, nr, &mut self.e)?;
         self.t[..nr].copy_from_slice(&self.e[..nr]);
-        cholesky::backward(&self.ls, ld, &self.ls_inv, nr, &mut self.t);
+        cholesky::backward(&self.ls, ld, &self.ls_inv, nr, &mut self.t)?;
         self.g[..nf].copy_from_slice(&self.z[..nf]);
         for c in 0..nr {
             axpy(-self.t[c], &self.v[c * n..c * n + nf], &mut self.g[..nf]);
@@ -438,25 +441,25 @@ impl ActiveSet {
         let d = dot(&self.g[..nf], &self.g[..nf]);
         if nr == 0 || d > 1e-2 * dot(&self.z[..nf], &self.z[..nf]) {
             // Little cancellation: the first pass is accurate.
-            return d;
+            return Ok(d);
         }
         for c in 0..nr {
             self.t2[c] = dot(&self.v[c * n..c * n + nf], &self.g[..nf]);
         }
-        cholesky::forward(&self.ls, ld, &self.ls_inv, nr, &mut self.t2);
-        cholesky::backward(&self.ls, ld, &self.ls_inv, nr, &mut self.t2);
+        cholesky::forward(&self.ls, ld, &self.ls_inv, nr, &mut self.t2)?;
+        cholesky::backward(&self.ls, ld, &self.ls_inv, nr, &mut self.t2)?;
         for c in 0..nr {
             axpy(-self.t2[c], &self.v[c * n..c * n + nf], &mut self.g[..nf]);
             self.t[c] += self.t2[c];
         }
-        dot(&self.g[..nf], &self.g[..nf])
+        Ok(dot(&self.g[..nf], &self.g[..nf]))
     }
 
     /// Computes `v = L^{-1} a_{i,F}` into `z`, `s = Ls^{-1} V' v` into `e`
     /// and `c = S^{-1} V' v` into `t`, and decides whether row `i` is
     /// independent of the rows in the working set (then the new pivot of
     /// `Ls` is left in `w[0]`).
-    fn row_column(&mut self, i: usize) -> Add {
+    fn row_column(&mut self, i: usize) -> Result<Add, LinalgError> {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
@@ -465,15 +468,15 @@ impl ActiveSet {
             *zq = a_i[j];
         }
         let aa = dot(&self.z[..nf], &self.z[..nf]);
-        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z);
+        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z)?;
         let vv = dot(&self.z[..nf], &self.z[..nf]);
-        let d = self.project();
-        if nr < nf && self.independent(d, vv, aa) {
+        let d = self.project()?;
+        Ok(if nr < nf && self.independent(d, vv, aa) {
             self.w[0] = d.sqrt();
             Add::Added
         } else {
             Add::Dependent
-        }
+        })
     }
 
     /// Whether an entering normal is independent of the working set's rows,
@@ -504,29 +507,30 @@ impl ActiveSet {
     }
 
     /// Appends row `i` after a successful [`Self::row_column`].
-    fn commit_row(&mut self, i: usize) {
+    fn commit_row(&mut self, i: usize) -> Result<(), LinalgError> {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
         self.v[nr * n..nr * n + nf].copy_from_slice(&self.z[..nf]);
         let ld = self.cap;
-        cholesky::set_last_row(&mut self.ls, ld, nr, &self.e, self.w[0]);
+        cholesky::set_last_row(&mut self.ls, ld, nr, &self.e, self.w[0])?;
         self.ls_inv[nr] = 1.0 / self.w[0];
         self.rows_w.push(i);
+        Ok(())
     }
 
     /// Solves the subproblem on the working set: `u`, and the multipliers of
     /// the members in `lam_star`.
-    fn eqp(&mut self, qp: &InputQp) {
+    fn eqp(&mut self, qp: &InputQp) -> Result<(), LinalgError> {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
         let f = qp.f().as_slice();
         if nf == n && nr == 0 {
             // Nothing in the working set: u = -P^{-1} f (the gradient at 0 is f).
-            self.unit_form();
-            cholesky::solve_gathered_neg(&self.l_unit, n, &self.l_d2, &self.free, f, &mut self.u);
-            return;
+            self.unit_form()?;
+            let (m, d2) = (&self.l_unit, &self.l_d2);
+            return cholesky::solve_gathered_neg(m, n, d2, &self.free, f, &mut self.u);
         }
         let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
         // u_B, and the gradient g = f + P u_B at u = (u_B, 0), over the
@@ -543,7 +547,7 @@ impl ActiveSet {
             if c == 0 {
                 // g = f + b p_j in one pass (the same rounding as a copy and an axpy).
                 for ((g_i, &f_i), &p_ij) in g.iter_mut().zip(f).zip(p_j) {
-                    *g_i = cholesky::mul_add(b, p_ij, f_i);
+                    *g_i = aphri_linalg::mul_add(b, p_ij, f_i);
                 }
             } else {
                 axpy(b, p_j, g);
@@ -554,14 +558,14 @@ impl ActiveSet {
         }
         if nr == 0 {
             // Box only: u_F = -P_FF^{-1} g_F in one fused pass.
-            self.unit_form();
+            self.unit_form()?;
             let (m, d2) = (&self.l_unit, &self.l_d2);
-            cholesky::solve_gathered_neg(m, n, d2, &self.free, &self.g, &mut self.u);
+            cholesky::solve_gathered_neg(m, n, d2, &self.free, &self.g, &mut self.u)?;
         } else {
             for &j in &self.free {
                 u[j] = 0.0;
             }
-            self.eqp_rows(qp);
+            self.eqp_rows(qp)?;
         }
         // Bound multipliers from stationarity on B (P is symmetric: row j =
         // column j).
@@ -574,6 +578,7 @@ impl ActiveSet {
             }
             lam_star[j] = -grad;
         }
+        Ok(())
     }
 
     /// Whether `fixed` (ascending) and `free` partition the variables as
@@ -587,7 +592,7 @@ impl ActiveSet {
     }
 
     /// Brings the unit form of `L` up to date.
-    fn unit_form(&mut self) {
+    fn unit_form(&mut self) -> Result<(), LinalgError> {
         if !self.unit_valid {
             let (n, nf) = (self.n, self.free.len());
             cholesky::unit_form(
@@ -597,22 +602,23 @@ impl ActiveSet {
                 nf,
                 &mut self.l_unit,
                 &mut self.l_d2,
-            );
+            )?;
             self.unit_valid = true;
         }
+        Ok(())
     }
 
     /// The free-block part of [`Self::eqp`] with rows in the working set:
     /// `u_F` and the row multipliers (into `e` and `lam_star`) from the
     /// range-space factor, for the gradient `g` at `u = (u_B, 0)`.
-    fn eqp_rows(&mut self, qp: &InputQp) {
+    fn eqp_rows(&mut self, qp: &InputQp) -> Result<(), LinalgError> {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
         for (zq, &j) in self.z.iter_mut().zip(&self.free) {
             *zq = self.g[j];
         }
-        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z);
+        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z)?;
         let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
         for c in 0..nr {
             let i = self.rows_w[c];
@@ -621,30 +627,31 @@ impl ActiveSet {
             let a_b = dot(&self.a[i * n..i * n + n], &self.u);
             self.e[c] = b - a_b + dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
         }
-        cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
-        cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
+        cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)?;
+        cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)?;
         for c in 0..nr {
             let mu = -self.e[c];
             self.e[c] = mu;
             self.lam_star[n + self.rows_w[c]] = mu;
             axpy(mu, &self.v[c * n..c * n + nf], &mut self.z[..nf]);
         }
-        cholesky::backward(&self.l, n, &self.l_inv, nf, &mut self.z);
+        cholesky::backward(&self.l, n, &self.l_inv, nf, &mut self.z)?;
         for (zq, &j) in self.z.iter().zip(&self.free) {
             self.u[j] = -zq;
         }
+        Ok(())
     }
 
     /// One step of iterative refinement of the subproblem's solution (with
     /// rows only; the range-space solve loses accuracy when `P` is ill
     /// conditioned): solves the KKT system again for its residual and
     /// corrects `u`, the row multipliers in `lam` and the bound multipliers.
-    fn refine(&mut self, qp: &InputQp) -> bool {
+    fn refine(&mut self, qp: &InputQp) -> Result<bool, LinalgError> {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
         if nr == 0 {
-            return false;
+            return Ok(false);
         }
         let f = qp.f().as_slice();
         let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
@@ -665,7 +672,7 @@ impl ActiveSet {
             needed |= r2.abs() > REFINE_TOL * (b.abs() + mag);
         }
         if !needed {
-            return false;
+            return Ok(false);
         }
         self.g.copy_from_slice(f);
         for j in 0..n {
@@ -678,17 +685,17 @@ impl ActiveSet {
         for (zq, &j) in self.z.iter_mut().zip(&self.free) {
             *zq = -self.g[j];
         }
-        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z);
+        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z)?;
         for c in 0..nr {
             self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]) - self.t2[c];
         }
-        cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
-        cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e);
+        cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)?;
+        cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)?;
         for c in 0..nr {
             axpy(-self.e[c], &self.v[c * n..c * n + nf], &mut self.z[..nf]);
             self.lam[n + self.rows_w[c]] += self.e[c];
         }
-        cholesky::backward(&self.l, n, &self.l_inv, nf, &mut self.z);
+        cholesky::backward(&self.l, n, &self.l_inv, nf, &mut self.z)?;
         for (zq, &j) in self.z.iter().zip(&self.free) {
             self.u[j] += zq;
         }
@@ -700,24 +707,27 @@ impl ActiveSet {
             }
             self.lam[j] = -grad;
         }
-        true
+        Ok(true)
     }
 
     /// Tries to fix variable `j` at `side`; `sgn` is the sign its multiplier
-    /// moves with. On dependence, the null direction is left in `dir`.
-    fn add_bound(&mut self, j: usize, side: Active, sgn: f64) -> Result<Add, ()> {
+    /// moves with. On dependence, the null direction is left in `dir`;
+    /// `None` if `j` is not free.
+    fn add_bound(&mut self, j: usize, side: Active, sgn: f64) -> Result<Option<Add>, LinalgError> {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
-        let pos = self.free.iter().position(|&q| q == j).ok_or(())?;
+        let Some(pos) = self.free.iter().position(|&q| q == j) else {
+            return Ok(None);
+        };
         if nr > 0 {
             // z = L^{-1} e_pos (zero before pos); dependent if it lies in the span of V.
             let z = &mut self.z[..nf];
             z.fill(0.0);
             z[pos] = 1.0;
-            cholesky::forward_from(&self.l, n, &self.l_inv, pos, nf, z);
+            cholesky::forward_from(&self.l, n, &self.l_inv, pos, nf, z)?;
             let gg = dot(z, z);
-            let d = self.project();
+            let d = self.project()?;
             // The normal e_pos has |a_F|^2 = 1.
             if nr >= nf || !self.independent(d, gg, 1.0) {
                 // e_{j,F} = A_RF' c with c = S^{-1} V' z.
@@ -732,12 +742,12 @@ impl ActiveSet {
                     }
                     self.dir[b] = sgn * s;
                 }
-                return Ok(Add::Dependent);
+                return Ok(Some(Add::Dependent));
             }
         }
-        cholesky::delete(&mut self.l, n, nf, pos, Some((&mut self.v, n, nr)));
+        cholesky::delete(&mut self.l, n, nf, pos, Some((&mut self.v, n, nr)))?;
         self.unit_valid = false;
-        cholesky::reciprocals(&self.l, n, pos, nf - 1, &mut self.l_inv);
+        cholesky::reciprocals(&self.l, n, pos, nf - 1, &mut self.l_inv)?;
         self.free.remove(pos);
         let at = self.fixed.partition_point(|&q| q < j);
         self.fixed.insert(at, j);
@@ -746,39 +756,45 @@ impl ActiveSet {
             for c in 0..nr {
                 self.w[c] = self.v[c * n + nf - 1];
             }
-            if cholesky::rank1_downdate(&mut self.ls, self.cap, nr, &mut self.w) {
-                cholesky::reciprocals(&self.ls, self.cap, 0, nr, &mut self.ls_inv);
+            if definite(cholesky::rank1_downdate(
+                &mut self.ls,
+                self.cap,
+                nr,
+                &mut self.w,
+            ))? {
+                cholesky::reciprocals(&self.ls, self.cap, 0, nr, &mut self.ls_inv)?;
             } else {
                 // Borderline dependence that passed the test: refactor the rows.
-                self.rebuild_rows();
+                self.rebuild_rows()?;
             }
         }
-        Ok(Add::Added)
+        Ok(Some(Add::Added))
     }
 
     /// Recomputes `V` and `Ls` from `L` for the rows in the working set,
     /// dropping rows that turn out dependent (a numerical fallback).
-    fn rebuild_rows(&mut self) {
+    fn rebuild_rows(&mut self) -> Result<(), LinalgError> {
         self.list.clear();
         self.list.extend_from_slice(&self.rows_w);
         self.rows_w.clear();
         for c in 0..self.list.len() {
             let i = self.list[c];
-            if let Add::Dependent = self.row_column(i) {
+            if let Add::Dependent = self.row_column(i)? {
                 self.row[i] = Active::Inactive;
                 self.lam[self.n + i] = 0.0;
             } else {
-                self.commit_row(i);
+                self.commit_row(i)?;
             }
         }
+        Ok(())
     }
 
     /// Tries to add row `i` at `side`; on dependence the null direction is in `dir`.
-    fn add_row(&mut self, i: usize, side: Active, sgn: f64) -> Add {
+    fn add_row(&mut self, i: usize, side: Active, sgn: f64) -> Result<Add, LinalgError> {
         let n = self.n;
-        match self.row_column(i) {
+        Ok(match self.row_column(i)? {
             Add::Added => {
-                self.commit_row(i);
+                self.commit_row(i)?;
                 self.row[i] = side;
                 Add::Added
             }
@@ -799,11 +815,11 @@ impl ActiveSet {
                 }
                 Add::Dependent
             }
-        }
+        })
     }
 
     /// Frees variable `j` (its bound leaves the working set).
-    fn remove_bound(&mut self, j: usize) -> bool {
+    fn remove_bound(&mut self, j: usize) -> Result<bool, LinalgError> {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
@@ -811,13 +827,13 @@ impl ActiveSet {
         for (zq, &q) in self.z.iter_mut().zip(&self.free) {
             *zq = p_j[q];
         }
-        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z);
+        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z)?;
         let d = p_j[j] - dot(&self.z[..nf], &self.z[..nf]);
         if !(d > 0.0 && d.is_finite()) {
-            return false;
+            return Ok(false);
         }
         let djj = d.sqrt();
-        cholesky::set_last_row(&mut self.l, n, nf, &self.z, djj);
+        cholesky::set_last_row(&mut self.l, n, nf, &self.z, djj)?;
         self.unit_valid = false;
         self.l_inv[nf] = 1.0 / djj;
         if nr > 0 {
@@ -827,8 +843,8 @@ impl ActiveSet {
                 self.v[c * n + nf] = wc;
                 self.w[c] = wc;
             }
-            cholesky::rank1_update(&mut self.ls, self.cap, nr, &mut self.w);
-            cholesky::reciprocals(&self.ls, self.cap, 0, nr, &mut self.ls_inv);
+            cholesky::rank1_update(&mut self.ls, self.cap, nr, &mut self.w)?;
+            cholesky::reciprocals(&self.ls, self.cap, 0, nr, &mut self.ls_inv)?;
         }
         self.free.push(j);
         if let Some(at) = self.fixed.iter().position(|&q| q == j) {
@@ -836,33 +852,34 @@ impl ActiveSet {
         }
         self.bound[j] = Active::Inactive;
         self.lam[j] = 0.0;
-        true
+        Ok(true)
     }
 
     /// Removes the row at position `c` of the working set.
-    fn remove_row(&mut self, c: usize) {
+    fn remove_row(&mut self, c: usize) -> Result<(), LinalgError> {
         let n = self.n;
         let nr = self.rows_w.len();
         self.v.copy_within((c + 1) * n..nr * n, c * n);
-        cholesky::delete(&mut self.ls, self.cap, nr, c, None);
-        cholesky::reciprocals(&self.ls, self.cap, c, nr - 1, &mut self.ls_inv);
+        cholesky::delete(&mut self.ls, self.cap, nr, c, None)?;
+        cholesky::reciprocals(&self.ls, self.cap, c, nr - 1, &mut self.ls_inv)?;
         let i = self.rows_w.remove(c);
         self.row[i] = Active::Inactive;
         self.lam[n + i] = 0.0;
+        Ok(())
     }
 
     /// Removes constraint `id` (a variable `< n`, else row `id - n`).
-    fn remove(&mut self, id: usize) -> bool {
+    fn remove(&mut self, id: usize) -> Result<bool, LinalgError> {
         if id < self.n {
             self.remove_bound(id)
         } else {
             let i = id - self.n;
             match self.rows_w.iter().position(|&r| r == i) {
                 Some(c) => {
-                    self.remove_row(c);
-                    true
+                    self.remove_row(c)?;
+                    Ok(true)
                 }
-                None => false,
+                None => Ok(false),
             }
         }
     }
@@ -1045,31 +1062,32 @@ impl ActiveSet {
             .fold(false, |any, (&x, (&lo, &hi))| any | (x < lo) | (x > hi))
     }
 
-    fn add(&mut self, id: usize, side: Active, sgn: f64) -> Result<Add, ()> {
+    /// Adds constraint `id`; `None` if it cannot enter (a numerical failure).
+    fn add(&mut self, id: usize, side: Active, sgn: f64) -> Result<Option<Add>, LinalgError> {
         if id < self.n {
             self.add_bound(id, side, sgn)
         } else {
-            Ok(self.add_row(id - self.n, side, sgn))
+            self.add_row(id - self.n, side, sgn).map(Some)
         }
     }
 
     /// The dual active-set iteration from the prepared working set.
-    fn run(&mut self, qp: &InputQp, iterations: &mut usize) -> Status {
-        if !self.factor_valid && !self.refactor() {
-            return Status::NumericalFailure;
+    fn run(&mut self, qp: &InputQp, iterations: &mut usize) -> Result<Status, LinalgError> {
+        if !self.factor_valid && !self.refactor()? {
+            return Ok(Status::NumericalFailure);
         }
         let max = self.settings.max_iterations;
-        self.eqp(qp);
+        self.eqp(qp)?;
         // Warm-start recovery: drop wrong-sign members one at a time.
         while let Some(id) = self.most_wrong_sign() {
             if *iterations >= max {
-                return Status::IterationLimit;
+                return Ok(Status::IterationLimit);
             }
-            if !self.remove(id) {
-                return Status::NumericalFailure;
+            if !self.remove(id)? {
+                return Ok(Status::NumericalFailure);
             }
             *iterations += 1;
-            self.eqp(qp);
+            self.eqp(qp)?;
         }
         self.accept_star();
         // Iterative refinement (with rows) is lazy: once the accepted
@@ -1078,55 +1096,55 @@ impl ActiveSet {
         let mut refined = false;
         loop {
             if *iterations >= max {
-                return Status::IterationLimit;
+                return Ok(Status::IterationLimit);
             }
             let Some((k, side, sgn)) = self.most_violated(qp) else {
-                if !refined && self.refine(qp) {
+                if !refined && self.refine(qp)? {
                     refined = true;
                     continue;
                 }
-                return Status::Optimal;
+                return Ok(Status::Optimal);
             };
             self.lam[k] = 0.0;
             // Add k, stepping along null directions while it is dependent.
             let mut ray_steps = 0;
             let mut recheck = false;
             loop {
-                match self.add(k, side, sgn) {
-                    Err(()) => return Status::NumericalFailure,
-                    Ok(Add::Added) => break,
-                    Ok(Add::Dependent) => {
+                match self.add(k, side, sgn)? {
+                    None => return Ok(Status::NumericalFailure),
+                    Some(Add::Added) => break,
+                    Some(Add::Dependent) => {
                         let Some((i, alpha)) = self.blocking_ray() else {
                             if ray_steps == 0 && !refined && !self.rows_w.is_empty() {
                                 recheck = true;
                                 break;
                             }
-                            return Status::Infeasible;
+                            return Ok(Status::Infeasible);
                         };
                         self.step_along_ray(alpha, k);
-                        if !self.remove(i) {
-                            return Status::NumericalFailure;
+                        if !self.remove(i)? {
+                            return Ok(Status::NumericalFailure);
                         }
                         ray_steps += 1;
                         *iterations += 1;
                         if *iterations >= max {
-                            return Status::IterationLimit;
+                            return Ok(Status::IterationLimit);
                         }
                     }
                 }
             }
             if recheck {
                 self.lam[k] = 0.0;
-                if self.refine(qp) {
+                if self.refine(qp)? {
                     refined = true;
                     continue;
                 }
-                return Status::Infeasible;
+                return Ok(Status::Infeasible);
             }
             *iterations += 1;
             // Walk toward the subproblem's multipliers, dropping blockers.
             loop {
-                self.eqp(qp);
+                self.eqp(qp)?;
                 match self.blocking() {
                     None => {
                         self.accept_star();
@@ -1135,13 +1153,13 @@ impl ActiveSet {
                     }
                     Some((i, alpha)) => {
                         self.step_toward_star(alpha);
-                        if !self.remove(i) {
-                            return Status::NumericalFailure;
+                        if !self.remove(i)? {
+                            return Ok(Status::NumericalFailure);
                         }
                         *iterations += 1;
                         if *iterations >= max {
-                            self.eqp(qp);
-                            return Status::IterationLimit;
+                            self.eqp(qp)?;
+                            return Ok(Status::IterationLimit);
                         }
                     }
                 }
@@ -1312,7 +1330,16 @@ impl InputSolver for ActiveSet {
         self.refresh_cache(qp);
         self.prepare_working_set(qp);
         let mut iterations = 0;
-        let status = self.run(qp, &mut iterations);
+        let status = match self.run(qp, &mut iterations) {
+            Ok(status) => status,
+            Err(e) => {
+                // A kernel refused its buffers: a bug, reported, and nothing
+                // of this solve's state is reused.
+                self.cold = true;
+                self.factor_valid = false;
+                return Err(e.into());
+            }
+        };
         debug_assert!(
             self.members_consistent(),
             "member lists out of step with the bounds"

@@ -107,6 +107,10 @@ pub enum QpError {
         /// Why, and how to enable it.
         reason: &'static str,
     },
+    /// A dense kernel refused its buffers (an internal inconsistency of a
+    /// solver's workspace, never a property of the problem).
+    #[error("dense kernel: {0}")]
+    Linalg(#[from] aphri_linalg::LinalgError),
     /// A regularization weight is negative or not finite.
     #[error("regularization weight {lambda} must be finite and non-negative")]
     Regularization {

@@ -13,7 +13,6 @@
 #![allow(clippy::needless_range_loop)]
 
 mod active_set;
-pub mod cholesky;
 mod clarabel;
 mod error;
 mod kkt;
@@ -45,3 +44,17 @@ pub use replay::{ReplayReport, replay, replay_repeated};
 pub use select::{Solver, SolverKind, SolverSettings};
 pub use solution::{Active, Solution, Status};
 pub use solver::InputSolver;
+
+use aphri_linalg::LinalgError;
+
+/// A kernel's result as "positive definite or not": `Ok(false)` for
+/// [`LinalgError::NotPositiveDefinite`] (a property of the data, which the
+/// solvers report in their status), every other error passed on.
+#[inline]
+fn definite(r: Result<(), LinalgError>) -> Result<bool, LinalgError> {
+    match r {
+        Ok(()) => Ok(true),
+        Err(LinalgError::NotPositiveDefinite { .. }) => Ok(false),
+        Err(e) => Err(e),
+    }
+}

@@ -16,9 +16,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use aphri_linalg::{cholesky, dot, same_bits};
+
 use crate::active_set::{all_finite, check_solution, objective};
-use crate::cholesky::{self, dot};
-use crate::{Active, InputQp, InputSolver, QpError, Solution, Status};
+use crate::{Active, InputQp, InputSolver, QpError, Solution, Status, definite};
 
 /// Settings of [`Psfl`] (none yet; kept for a uniform configuration).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -80,12 +81,13 @@ impl InputSolver for Psfl {
         }
         check_solution(sol, n, qp.m())?;
         let p = qp.p().as_slice();
-        if !self.factored || !cholesky::same_bits(p, &self.p) {
+        if !self.factored || !same_bits(p, &self.p) {
             self.p.copy_from_slice(p);
             let (l, dinv) = (&mut self.l, &mut self.dinv);
-            self.factored = cholesky::factor_gathered(&self.p, n, &self.all, l, n, dinv);
+            self.factored = false;
+            self.factored = definite(cholesky::factor_gathered(&self.p, n, &self.all, l, n, dinv))?;
             if self.factored {
-                cholesky::unit_form(&self.l, n, &self.dinv, n, &mut self.m, &mut self.d2);
+                cholesky::unit_form(&self.l, n, &self.dinv, n, &mut self.m, &mut self.d2)?;
             }
         }
         sol.y_rows.as_mut_slice().fill(0.0);
@@ -98,7 +100,7 @@ impl InputSolver for Psfl {
         }
         let f = qp.f().as_slice();
         // x = -P^{-1} f.
-        cholesky::solve_gathered_neg(&self.m, n, &self.d2, &self.all, f, &mut self.x);
+        cholesky::solve_gathered_neg(&self.m, n, &self.d2, &self.all, f, &mut self.x)?;
         let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
         let mut clipped = false;
         let (lower, upper, u) = (&lower[..n], &upper[..n], &mut sol.u.as_mut_slice()[..n]);

@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::error::ControlError;
-use crate::linalg::{copy_into, lu_solve_in_place};
+use crate::linalg::copy_into;
 
 /// When the controller may skip the QP.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -109,8 +109,13 @@ impl FeedbackLinearization {
             InputSolve::Unavailable => {
                 copy_into(&mut self.lu, g);
                 copy_into(&mut self.u, &self.tau);
-                if !lu_solve_in_place(self.lu.as_mut_slice(), self.u.as_mut_slice()) {
-                    return Ok(false);
+                match aphri_linalg::lu::solve_in_place(
+                    self.lu.as_mut_slice(),
+                    self.u.as_mut_slice(),
+                ) {
+                    Ok(()) => {}
+                    Err(aphri_linalg::LinalgError::Singular { .. }) => return Ok(false),
+                    Err(e) => return Err(e.into()),
                 }
             }
         }

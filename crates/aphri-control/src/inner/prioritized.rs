@@ -44,8 +44,8 @@ impl Prioritized {
             c.e.row_mut(i).scale_mut(w);
             c.r[i] *= w;
         }
-        c.add_least_squares(6, 1.0);
-        c.add_joint_space(input, self.mu1);
+        c.add_least_squares(6, 1.0)?;
+        c.add_joint_space(input, self.mu1)?;
         c.add_regularization();
         let joints = c.write_joint_limit_rows(input, 0);
         let guard = c.write_guard_rows(input, joints);
@@ -65,8 +65,8 @@ impl Prioritized {
         // Stage 2: task space, holding (B u)_i within the band around (B u_1)_i.
         let c2 = &mut self.second;
         c2.clear_objective();
-        c2.add_task_space(input);
-        c2.add_joint_space(input, self.mu2);
+        c2.add_task_space(input)?;
+        c2.add_joint_space(input, self.mu2)?;
         c2.add_regularization();
         let mut m = 0;
         for i in 0..6 {

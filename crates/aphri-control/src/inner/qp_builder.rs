@@ -111,7 +111,7 @@ impl QpBuilder {
 
     /// Adds `weight/2 |E u + r|^2` with `E` = the first `k` rows of `self.e`
     /// and `r` = the first `k` entries of `self.r`.
-    pub(super) fn add_least_squares(&mut self, k: usize, weight: f64) {
+    pub(super) fn add_least_squares(&mut self, k: usize, weight: f64) -> Result<(), ControlError> {
         let ld = self.e.nrows();
         add_gram(
             &mut self.p,
@@ -121,11 +121,16 @@ impl QpBuilder {
             k,
             self.r.as_slice(),
             weight,
-        );
+        )?;
+        Ok(())
     }
 
     /// Adds the joint-space term `weight/2 |B u + h - a_q|^2`.
-    pub(super) fn add_joint_space(&mut self, input: &FormulationInput<'_>, weight: f64) {
+    pub(super) fn add_joint_space(
+        &mut self,
+        input: &FormulationInput<'_>,
+        weight: f64,
+    ) -> Result<(), ControlError> {
         let b = &input.prediction.b;
         copy_into(&mut self.r, &input.prediction.h);
         self.r -= input.a_q;
@@ -137,14 +142,18 @@ impl QpBuilder {
             b.nrows(),
             self.r.as_slice(),
             weight,
-        );
+        )?;
+        Ok(())
     }
 
     /// Adds the task-space term `1/2 |J (B u + h) + Jdot nu - a_e|^2`.
-    pub(super) fn add_task_space(&mut self, input: &FormulationInput<'_>) {
-        matmul_into(&input.terms.jacobian, &input.prediction.b, &mut self.jb);
+    pub(super) fn add_task_space(
+        &mut self,
+        input: &FormulationInput<'_>,
+    ) -> Result<(), ControlError> {
+        matmul_into(&input.terms.jacobian, &input.prediction.b, &mut self.jb)?;
         let mut r6 = Vector6::zeros();
-        matmul_into(&input.terms.jacobian, &input.prediction.h, &mut r6);
+        matmul_into(&input.terms.jacobian, &input.prediction.h, &mut r6)?;
         r6 += input.terms.jdot_nu - input.a_e;
         add_gram(
             &mut self.p,
@@ -154,7 +163,8 @@ impl QpBuilder {
             6,
             r6.as_slice(),
             1.0,
-        );
+        )?;
+        Ok(())
     }
 
     /// Adds `lambda/2 |u - u_prev|^2`.

@@ -41,7 +41,7 @@ impl SingleStage {
         let c = &mut self.builder;
         c.clear_objective();
         match &self.objective {
-            SingleObjective::Joint => c.add_joint_space(input, 1.0),
+            SingleObjective::Joint => c.add_joint_space(input, 1.0)?,
             SingleObjective::Weighted(w) => {
                 copy_into(&mut c.e, &input.prediction.b);
                 copy_into(&mut c.r, &input.prediction.h);
@@ -51,11 +51,11 @@ impl SingleStage {
                     c.r[i] *= wi;
                 }
                 let nv = input.a_q.len();
-                c.add_least_squares(nv, 1.0);
+                c.add_least_squares(nv, 1.0)?;
             }
             SingleObjective::Task { mu } => {
-                c.add_task_space(input);
-                c.add_joint_space(input, *mu);
+                c.add_task_space(input)?;
+                c.add_joint_space(input, *mu)?;
             }
         }
         c.add_regularization();

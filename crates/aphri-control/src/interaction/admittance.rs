@@ -43,7 +43,8 @@
 //! rotation is advanced by the exponential map of the midpoint angular
 //! velocity, `R_e+ = exp(dt w_m) R_e`, then re-orthonormalized.
 
-use nalgebra::{Cholesky, Matrix3, Matrix6, Rotation3, Vector3, Vector6};
+use aphri_linalg::FixedCholesky;
+use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -120,7 +121,7 @@ impl Matrix6Config {
                         reason: "matrix is not symmetric".to_owned(),
                     });
                 }
-                if Cholesky::new(m).is_none() {
+                if Factor6::new(&m).is_none() {
                     return Err(ConfigError::Invalid {
                         path: path.to_owned(),
                         reason: "matrix is not positive definite".to_owned(),
@@ -330,7 +331,7 @@ pub struct Admittance {
     desired_position: Vector3<f64>,
     reference: TrajectorySample,
     /// Factor of `M + dt/2 D + dt^2/4 K` for the last (K_t, dt).
-    factor: Option<(Matrix3<f64>, f64, Cholesky6)>,
+    factor: Option<(Matrix3<f64>, f64, Factor6)>,
     /// See [`AdmittanceSettings::wrench_input`].
     wrench_input: bool,
 }
@@ -348,7 +349,7 @@ impl Admittance {
         settings.validate_at(path)?;
         let mass = settings.mass.to_matrix(&format!("{path}.mass"))?;
         let damping = settings.damping.to_matrix(&format!("{path}.damping"))?;
-        let mass_inv = Cholesky::new(mass)
+        let mass_inv = Factor6::new(&mass)
             .ok_or_else(|| ConfigError::Invalid {
                 path: format!("{path}.mass"),
                 reason: "matrix is not positive definite".to_owned(),
@@ -560,7 +561,7 @@ impl Admittance {
         kt: &Matrix3<f64>,
         k: &Matrix6<f64>,
         dt: f64,
-    ) -> Result<Cholesky6, StepError> {
+    ) -> Result<Factor6, StepError> {
         if let Some((last_k, last_dt, factor)) = &self.factor
             && last_k == kt
             && *last_dt == dt
@@ -570,7 +571,7 @@ impl Admittance {
         let s = self.mass + self.damping * (0.5 * dt) + k * (0.25 * dt * dt);
         // Symmetric part only: the factorization reads the lower triangle.
         let s = (s + s.transpose()) * 0.5;
-        let factor = Cholesky6::new(&s).ok_or(StepError::Spring)?;
+        let factor = Factor6::new(&s).ok_or(StepError::Spring)?;
         self.factor = Some((*kt, dt, factor));
         Ok(factor)
     }
@@ -592,61 +593,36 @@ impl Admittance {
     }
 }
 
-/// Cholesky factor `L` (lower, `S = L L'`) of a symmetric positive definite
-/// 6x6 matrix, written out for the fixed size: nalgebra's generic `solve`
-/// was a fifth of the step.
+/// Cholesky factor of a symmetric positive definite 6x6 matrix: the
+/// size-fixed [`FixedCholesky`] of aphri-linalg, whose sizes are those of its
+/// arrays, so that nothing is checked per call (nalgebra's generic `solve`
+/// was a fifth of the step; the slice kernels' run-time size dispatch and
+/// checks were an eighth).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Cholesky6 {
-    l: Matrix6<f64>,
-    inv_diag: Vector6<f64>,
-}
+struct Factor6(FixedCholesky<6>);
 
-impl Cholesky6 {
-    /// `None` unless every pivot is positive (NaN included).
+impl Factor6 {
+    /// `None` unless every pivot is positive (NaN included); only the lower
+    /// triangle of `s` is read.
+    #[inline(always)]
     fn new(s: &Matrix6<f64>) -> Option<Self> {
-        let mut l = Matrix6::zeros();
-        let mut inv_diag = Vector6::zeros();
-        for j in 0..6 {
-            let mut d = s[(j, j)];
-            for k in 0..j {
-                d -= l[(j, k)] * l[(j, k)];
-            }
-            if d.is_nan() || d <= 0.0 {
-                return None;
-            }
-            let root = d.sqrt();
-            l[(j, j)] = root;
-            inv_diag[j] = 1.0 / root;
-            for i in (j + 1)..6 {
-                let mut v = s[(i, j)];
-                for k in 0..j {
-                    v -= l[(i, k)] * l[(j, k)];
-                }
-                l[(i, j)] = v * inv_diag[j];
-            }
-        }
-        Some(Self { l, inv_diag })
+        FixedCholesky::new(&s.data.0).ok().map(Self)
     }
 
-    /// `S^-1 b`: forward then backward substitution.
+    /// `S^-1 b`.
     fn solve(&self, b: &Vector6<f64>) -> Vector6<f64> {
-        let l = &self.l;
-        let mut y = *b;
-        for i in 0..6 {
-            let mut v = y[i];
-            for k in 0..i {
-                v -= l[(i, k)] * y[k];
-            }
-            y[i] = v * self.inv_diag[i];
+        let mut x = b.data.0[0];
+        self.0.solve_in_place(&mut x);
+        Vector6::from(x)
+    }
+
+    /// `S^-1`.
+    fn inverse(&self) -> Matrix6<f64> {
+        let mut x = Matrix6::identity();
+        for col in &mut x.data.0 {
+            self.0.solve_in_place(col);
         }
-        for i in (0..6).rev() {
-            let mut v = y[i];
-            for k in (i + 1)..6 {
-                v -= l[(k, i)] * y[k];
-            }
-            y[i] = v * self.inv_diag[i];
-        }
-        y
+        x
     }
 }
 
@@ -665,20 +641,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn cholesky6_matches_nalgebra() {
+    fn factor6_matches_nalgebra() {
         let a = Matrix6::from_fn(|i, j| ((i * 7 + j * 3) % 5) as f64 - 2.0);
         let s = a * a.transpose() + Matrix6::identity() * 0.5;
         let b = Vector6::new(1.0, -2.0, 0.5, 3.0, 0.0, -1.0);
-        let ours = Cholesky6::new(&s).unwrap();
-        let theirs = Cholesky::new(s).unwrap();
-        assert!((ours.l - theirs.l()).amax() < 1e-12);
+        let ours = Factor6::new(&s).unwrap();
+        let theirs = nalgebra::Cholesky::new(s).unwrap();
+        let l = Matrix6::from_fn(|i, j| ours.0.entry(i, j));
+        assert!((l - theirs.l()).amax() < 1e-12);
         assert!((ours.solve(&b) - theirs.solve(&b)).amax() < 1e-12);
         assert!((s * ours.solve(&b) - b).amax() < 1e-12);
+        assert!((ours.inverse() - theirs.inverse()).amax() < 1e-12);
         let mut indefinite = s;
         indefinite[(4, 4)] = -1.0;
-        assert!(Cholesky6::new(&indefinite).is_none());
+        assert!(Factor6::new(&indefinite).is_none());
         let mut nan = s;
         nan[(2, 2)] = f64::NAN;
-        assert!(Cholesky6::new(&nan).is_none());
+        assert!(Factor6::new(&nan).is_none());
     }
 }

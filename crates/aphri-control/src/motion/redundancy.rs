@@ -8,15 +8,13 @@
 //! Near a singular `J W^-1 J'` the inverse is damped (damped least squares,
 //! `(J W^-1 J' + lambda^2 I)^-1`) and the step reports it.
 
+use aphri_linalg::Cholesky;
 use aphri_model::Dims;
 use nalgebra::{DMatrix, DVector, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, ControlError, check_non_negative, check_positive};
-use crate::linalg::{
-    cholesky_in_place, cholesky_inverse_trace, cholesky_solve_matrix, cholesky_solve_vector,
-    copy_into, matmul_into,
-};
+use crate::linalg::{copy_into, matmul_into};
 use crate::motion::weighting::{
     JointWeighting, Weighting, WeightingChoice, WeightingConfig, WeightingContext,
 };
@@ -82,7 +80,7 @@ pub struct Redundancy {
     pinv: DMatrix<f64>,
     /// `J W^-1 J'`, its factor and (on demand) its inverse, `6 x 6`.
     a: DMatrix<f64>,
-    factor: DMatrix<f64>,
+    factor: Cholesky,
     inverse: DMatrix<f64>,
     /// `(J W^-1 J')^-1 r`.
     y: DVector<f64>,
@@ -140,7 +138,7 @@ impl Redundancy {
             wjt: DMatrix::zeros(nv, 6),
             pinv: DMatrix::zeros(nv, 6),
             a: DMatrix::zeros(6, 6),
-            factor: DMatrix::zeros(6, 6),
+            factor: Cholesky::new(6),
             inverse: DMatrix::zeros(6, 6),
             y: DVector::zeros(6),
         })
@@ -155,11 +153,11 @@ impl Redundancy {
     /// The weighted (possibly damped) pseudoinverse `J_W^+` of the last call
     /// to [`Self::resolve`]. `resolve` never forms it; this computes it, for
     /// tests and diagnostics.
-    pub fn pseudoinverse(&mut self) -> &DMatrix<f64> {
+    pub fn pseudoinverse(&mut self) -> Result<&DMatrix<f64>, ControlError> {
         self.inverse.fill_with_identity();
-        cholesky_solve_matrix(&self.factor, &mut self.inverse);
-        matmul_into(&self.wjt, &self.inverse, &mut self.pinv);
-        &self.pinv
+        self.factor.solve_in_place(self.inverse.as_mut_slice())?;
+        matmul_into(&self.wjt, &self.inverse, &mut self.pinv)?;
+        Ok(&self.pinv)
     }
 
     /// Computes `a_q` of eq. (14) from the commanded EE acceleration `a_e` and
@@ -174,7 +172,7 @@ impl Redundancy {
         let j = &ctx.terms.jacobian;
         j.transpose_to(&mut self.wjt);
         self.weighting.apply_inverse(ctx, &mut self.wjt)?;
-        matmul_into(j, &self.wjt, &mut self.a);
+        matmul_into(j, &self.wjt, &mut self.a)?;
         let mut report = RedundancyReport::default();
         // Exact symmetry (a user weighting may round asymmetrically).
         for c in 0..6 {
@@ -184,20 +182,23 @@ impl Redundancy {
                 self.a[(c, r)] = v;
             }
         }
-        copy_into(&mut self.factor, &self.a);
-        if cholesky_in_place(&mut self.factor).is_ok() {
-            let work = self.inverse.as_mut_slice();
-            report.min_eigenvalue_bound = 1.0 / cholesky_inverse_trace(&self.factor, work);
+        match self.factor.factor(self.a.as_slice()) {
+            Ok(()) => {
+                let work = self.inverse.as_mut_slice();
+                report.min_eigenvalue_bound = 1.0 / self.factor.inverse_trace(work)?;
+            }
+            Err(aphri_linalg::LinalgError::NotPositiveDefinite { .. }) => {}
+            Err(e) => return Err(e.into()),
         }
         if report.min_eigenvalue_bound < self.threshold_sq {
             let ratio = (report.min_eigenvalue_bound / self.threshold_sq).max(0.0);
             report.damping = self.max_damping_sq * (1.0 - ratio);
             report.damped = true;
-            copy_into(&mut self.factor, &self.a);
+            // `a` is rebuilt every call: damp it in place.
             for i in 0..6 {
-                self.factor[(i, i)] += report.damping;
+                self.a[(i, i)] += report.damping;
             }
-            if cholesky_in_place(&mut self.factor).is_err() {
+            if self.factor.factor(self.a.as_slice()).is_err() {
                 return Err(ControlError::NotPositiveDefinite {
                     what: "J W^-1 J' + lambda^2 I",
                     index: 0,
@@ -208,10 +209,10 @@ impl Redundancy {
 
         // r = a_e - Jdot nu - J a_z; a_q = a_z + W^-1 J' (J W^-1 J')^-1 r.
         let mut j_az = Vector6::zeros();
-        matmul_into(j, a_z, &mut j_az);
+        matmul_into(j, a_z, &mut j_az)?;
         let r = a_e - ctx.terms.jdot_nu - j_az;
         self.y.as_mut_slice().copy_from_slice(r.as_slice());
-        cholesky_solve_vector(&self.factor, &mut self.y);
+        self.factor.solve_in_place(self.y.as_mut_slice())?;
         copy_into(a_q, a_z);
         a_q.gemv(1.0, &self.wjt, &self.y, 1.0);
         if a_q.as_slice().iter().all(|v| v.is_finite()) {

@@ -11,7 +11,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, ControlError, check_positive};
 use crate::inner::Prediction;
-use crate::linalg::cholesky_solve_matrix;
 use crate::registry::{BuiltinKinds, Choice, Registry, WeightingBuild, parse_builtin};
 
 /// What a weighting may look at: the dynamics terms and the factor of `M`.
@@ -194,7 +193,9 @@ impl Weighting for JointWeighting {
                 Ok(())
             }
             Self::Inertia => {
-                cholesky_solve_matrix(&ctx.prediction.mass_factor, x);
+                ctx.prediction
+                    .mass_factor
+                    .solve_in_place(x.as_mut_slice())?;
                 Ok(())
             }
             Self::Custom(w) => w.apply_inverse(ctx, x),
