@@ -149,11 +149,12 @@ pub fn factor(
         check_len("p", p.len(), n.saturating_mul(n))?;
         return check_factor(l, ld, dinv, n);
     }
-    with_size!(
+    let r = with_size!(
         n,
         factor_sized(p, l, ld, dinv),
         factor_any(p, n, None, l, ld, dinv)
-    )
+    );
+    r.map_err(|e| e.into_error(n, dinv))
 }
 
 /// Factors the principal submatrix `P[idx, idx]` of the symmetric
@@ -174,10 +175,35 @@ pub fn factor_gathered(
         return check_factor(l, ld, dinv, k);
     }
     // The size-fixed kernels check the indices in their gather.
-    with_size!(idx.len(), factor_gathered_sized(p, n, idx, l, ld, dinv), {
+    let r = with_size!(idx.len(), factor_gathered_sized(p, n, idx, l, ld, dinv), {
         check_indices("idx", idx, n)?;
         factor_any(p, n, Some(idx), l, ld, dinv)
-    })
+    });
+    r.map_err(|e| e.into_error(n, dinv))
+}
+
+/// Why a factorization stopped, as the size-fixed kernels return it: one
+/// tag and one integer, so that it comes back in two registers (a
+/// [`LinalgError`] comes back through memory); the failing pivot's value is
+/// left in `dinv[j]`.
+#[derive(Debug, Clone, Copy)]
+enum Stop {
+    /// Pivot `j` is not positive or not finite; its value is in `dinv[j]`.
+    Pivot(usize),
+    /// A gathered index is not below the dimension.
+    Index(usize),
+}
+
+impl Stop {
+    /// The error, out of line (`n`: the bound of the indices).
+    #[cold]
+    #[inline(never)]
+    fn into_error(self, n: usize, dinv: &[f64]) -> LinalgError {
+        match self {
+            Stop::Pivot(j) => LinalgError::not_positive_definite(j, dinv[j]),
+            Stop::Index(i) => LinalgError::index("idx", i, n),
+        }
+    }
 }
 
 /// [`factor`] for dimension `K`: the matrix is read column by column into a
@@ -187,7 +213,7 @@ fn factor_sized<const K: usize>(
     l: &mut [f64],
     ld: usize,
     dinv: &mut [f64],
-) -> Result<(), LinalgError> {
+) -> Result<(), Stop> {
     let mut a = [[0.0; K]; K];
     for (col, chunk) in a.iter_mut().zip(p[..K * K].chunks_exact(K)) {
         col.copy_from_slice(chunk);
@@ -203,7 +229,7 @@ fn factor_gathered_sized<const K: usize>(
     l: &mut [f64],
     ld: usize,
     dinv: &mut [f64],
-) -> Result<(), LinalgError> {
+) -> Result<(), Stop> {
     let idx = &idx[..K];
     let p = &p[..n * n];
     let mut a = [[0.0; K]; K];
@@ -212,13 +238,13 @@ fn factor_gathered_sized<const K: usize>(
     // written.
     for j in 0..K {
         if idx[j] >= n {
-            return Err(LinalgError::index("idx", idx[j], n));
+            return Err(Stop::Index(idx[j]));
         }
         let col = &p[idx[j] * n..][..n];
         for i in 0..K {
             match col.get(idx[i]) {
                 Some(&x) => a[j][i] = x,
-                None => return Err(LinalgError::index("idx", idx[i], n)),
+                None => return Err(Stop::Index(idx[i])),
             }
         }
     }
@@ -226,15 +252,22 @@ fn factor_gathered_sized<const K: usize>(
 }
 
 /// The size-fixed factorization of the local `K x K` array `a` (`a[col][row]`)
-/// into `l` and `dinv`; on failure `l` is left as it was.
+/// into `l` and `dinv`; on failure `l` is left as it was and the failing
+/// pivot is in `dinv[j]`.
 #[inline(always)]
 fn factor_local<const K: usize>(
     a: &mut [[f64; K]; K],
     l: &mut [f64],
     ld: usize,
     dinv: &mut [f64],
-) -> Result<(), LinalgError> {
-    let inv = factor_array(a, true)?;
+) -> Result<(), Stop> {
+    let inv = match factor_array(a, true) {
+        Ok(inv) => inv,
+        Err((j, d)) => {
+            dinv[j] = d;
+            return Err(Stop::Pivot(j));
+        }
+    };
     for j in 0..K {
         l[j * ld + j..j * ld + K].copy_from_slice(&a[j][j..]);
     }
@@ -244,17 +277,20 @@ fn factor_local<const K: usize>(
 
 /// The one size-fixed factorization: `a` (`a[col][row]`, lower triangle
 /// read) becomes its factor `L` on and below the diagonal (what lands above
-/// it is never read); the reciprocal pivots are returned.
+/// it is never read); the reciprocal pivots are returned, or the index and
+/// value of the first pivot that is not positive or not finite.
 #[inline(always)]
 fn factor_array<const K: usize>(
     a: &mut [[f64; K]; K],
     whole: bool,
-) -> Result<[f64; K], LinalgError> {
+) -> Result<[f64; K], (usize, f64)> {
     // With `whole`, whole-column updates (constant length, so they vectorize without
     // remainders): entry `i` of a column only combines entries `i` of
     // earlier columns, so the extra work above the diagonal never reaches
     // the factor, which is bit for bit that of the triangular loops.
     let mut inv = [0.0; K];
+    let mut piv = [0.0; K];
+    let mut check = 0.0;
     for j in 0..K {
         for c in 0..j {
             let ljc = a[c][j];
@@ -266,22 +302,38 @@ fn factor_array<const K: usize>(
             }
         }
         let d = a[j][j];
+        // The pivots are tested once, after the loop, which has no branch:
+        // `r / r` is one (a multiply-add into `check`) for a positive finite
+        // `d`, and NaN for a negative, zero, infinite or NaN one, whose NaNs
+        // and infinities stay in the local array, never written out. (A
+        // branch per pivot on `d > 0 && d.is_finite()` is about 18
+        // instructions per pivot, on `1 / sqrt(d) > 0` it waits for the
+        // division.)
+        piv[j] = d;
         let r = d.sqrt();
-        let s = 1.0 / r;
-        // `d > 0` rejects NaN, zero and negative pivots, `s > 0` an infinite
-        // one (`s = 0`): two float compares on different values. On one
-        // value (`d > 0 && d.is_finite()`, or `d < INFINITY`) LLVM may
-        // rewrite them into a long integer sequence per pivot.
-        if !(d > 0.0 && s > 0.0) {
-            return Err(LinalgError::not_positive_definite(j, d));
-        }
-        inv[j] = s;
+        inv[j] = 1.0 / r;
+        check = mul_add(r, inv[j], check);
         for i in (if whole { 0 } else { j + 1 })..K {
             a[j][i] *= inv[j];
         }
         a[j][j] = r;
     }
+    if check.is_nan() {
+        return Err(first_bad_pivot(&piv));
+    }
     Ok(inv)
+}
+
+/// The index and value of the first pivot that is not positive or not
+/// finite, out of line.
+#[cold]
+#[inline(never)]
+fn first_bad_pivot(piv: &[f64]) -> (usize, f64) {
+    let j = piv
+        .iter()
+        .position(|&d| !(d > 0.0 && d.is_finite()))
+        .unwrap_or(0);
+    (j, piv[j])
 }
 
 /// A factor of a symmetric positive definite `N x N` matrix on stack
@@ -302,8 +354,10 @@ impl<const N: usize> FixedCholesky<N> {
     #[inline(always)]
     pub fn new(a: &[[f64; N]; N]) -> Result<Self, LinalgError> {
         let mut l = *a;
-        let dinv = factor_array(&mut l, false)?;
-        Ok(Self { l, dinv })
+        match factor_array(&mut l, false) {
+            Ok(dinv) => Ok(Self { l, dinv }),
+            Err((j, d)) => Err(LinalgError::not_positive_definite(j, d)),
+        }
     }
 
     /// `x <- S^{-1} x`.
@@ -333,7 +387,7 @@ fn factor_any(
     l: &mut [f64],
     ld: usize,
     dinv: &mut [f64],
-) -> Result<(), LinalgError> {
+) -> Result<(), Stop> {
     let k = idx.map_or(n, <[usize]>::len);
     for j in 0..k {
         let (done, rest) = l.split_at_mut(j * ld);
@@ -351,7 +405,10 @@ fn factor_any(
             let prev = &done[c * ld + j..c * ld + k];
             axpy(-prev[0], prev, col);
         }
-        pivot(col, &mut dinv[j]).map_err(|d| LinalgError::not_positive_definite(j, d))?;
+        if let Err(d) = pivot(col, &mut dinv[j]) {
+            dinv[j] = d;
+            return Err(Stop::Pivot(j));
+        }
     }
     Ok(())
 }
@@ -375,9 +432,8 @@ fn norm2(a: f64, b: f64) -> f64 {
 #[inline]
 fn pivot(col: &mut [f64], dinv: &mut f64) -> Result<(), f64> {
     let d = col[0];
-    // Two float compares (NaN fails both); `is_finite` became a long
-    // integer sequence per pivot.
-    if !(d > 0.0 && d < f64::INFINITY) {
+    // On `d`, before the square root (see `factor_array`).
+    if !(d > 0.0 && d.is_finite()) {
         return Err(d);
     }
     let r = d.sqrt();
@@ -429,65 +485,60 @@ pub fn forward_from(
     k: usize,
     x: &mut [f64],
 ) -> Result<(), LinalgError> {
-    // The empty solve (an empty working set: common) in the caller, without
-    // a call; it has nothing to check but `from`.
-    if (k == 0) & (from == 0) {
-        return Ok(());
-    }
-    forward_dispatch(l, ld, dinv, from, k, x)
-}
-
-/// [`forward_from`] past the empty case.
-#[inline(never)]
-fn forward_dispatch(
-    l: &[f64],
-    ld: usize,
-    dinv: &[f64],
-    from: usize,
-    k: usize,
-    x: &mut [f64],
-) -> Result<(), LinalgError> {
-    with_size!(k, forward_sized(l, ld, dinv, from, x), {
-        forward_checks(l, ld, dinv, from, k, x)?;
-        forward_any(l, ld, dinv, from, k, x);
-        Ok(())
-    })
-}
-
-/// The checks of [`forward_from`].
-#[inline(always)]
-fn forward_checks(
-    l: &[f64],
-    ld: usize,
-    dinv: &[f64],
-    from: usize,
-    k: usize,
-    x: &[f64],
-) -> Result<(), LinalgError> {
-    if !(holds(l.len(), ld, k) & (dinv.len() >= k) & (x.len() >= k) & (from <= k)) {
-        check_factor(l, ld, dinv, k)?;
-        check_len("x", x.len(), k)?;
-        return Err(LinalgError::index("from", from, k + 1));
+    // The size-fixed kernels check the sizes after the dispatch, with the
+    // constant dimension, and say whether they fit by a `bool` (in a
+    // register, where a `LinalgError` would come back through memory); the
+    // error is built out of line.
+    let fits = with_size!(k, forward_sized(l, ld, dinv, from, x), {
+        let fits = holds(l.len(), ld, k) & (dinv.len() >= k) & (x.len() >= k) & (from <= k);
+        if fits {
+            forward_any(l, ld, dinv, from, k, x);
+        }
+        fits
+    });
+    if !fits {
+        return Err(forward_error(l, ld, dinv, from, k, x.len()));
     }
     Ok(())
 }
 
-/// [`forward_from`] for dimension `K`, `x` held in a local array.
+/// The error [`forward_from`] found, out of line.
+#[cold]
+#[inline(never)]
+fn forward_error(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    from: usize,
+    k: usize,
+    x: usize,
+) -> LinalgError {
+    let check = || {
+        check_factor(l, ld, dinv, k)?;
+        check_len("x", x, k)
+    };
+    check()
+        .err()
+        .unwrap_or_else(|| LinalgError::index("from", from, k + 1))
+}
+
+/// [`forward_from`] for dimension `K`, `x` held in a local array; `false`
+/// (nothing done) if the sizes do not fit.
 fn forward_sized<const K: usize>(
     l: &[f64],
     ld: usize,
     dinv: &[f64],
     from: usize,
     x: &mut [f64],
-) -> Result<(), LinalgError> {
+) -> bool {
     if !(holds_k::<K>(l.len(), ld) & (dinv.len() >= K) & (x.len() >= K) & (from <= K)) {
-        return forward_checks(l, ld, dinv, from, K, x);
+        return false;
     }
     let mut v = [0.0; K];
     v.copy_from_slice(&x[..K]);
     forward_local(l, ld, dinv, from, &mut v);
     x[..K].copy_from_slice(&v);
-    Ok(())
+    true
 }
 
 /// `v <- L^{-1} v` on a local array, `v` zero before index `from`: the one
@@ -540,60 +591,44 @@ pub fn backward(
     k: usize,
     x: &mut [f64],
 ) -> Result<(), LinalgError> {
-    // The empty solve in the caller, without a call: nothing to check.
-    if k == 0 {
-        return Ok(());
-    }
-    backward_dispatch(l, ld, dinv, k, x)
-}
-
-/// [`backward`] past the empty case.
-#[inline(never)]
-fn backward_dispatch(
-    l: &[f64],
-    ld: usize,
-    dinv: &[f64],
-    k: usize,
-    x: &mut [f64],
-) -> Result<(), LinalgError> {
-    with_size!(k, backward_sized(l, ld, dinv, x), {
-        backward_checks(l, ld, dinv, k, x)?;
-        backward_any(l, ld, dinv, k, x);
-        Ok(())
-    })
-}
-
-/// The checks of [`backward`].
-#[inline(always)]
-fn backward_checks(
-    l: &[f64],
-    ld: usize,
-    dinv: &[f64],
-    k: usize,
-    x: &[f64],
-) -> Result<(), LinalgError> {
-    if !(holds(l.len(), ld, k) & (dinv.len() >= k) & (x.len() >= k)) {
-        check_factor(l, ld, dinv, k)?;
-        return check_len("x", x.len(), k);
+    // Checked as in `forward_from`.
+    let fits = with_size!(k, backward_sized(l, ld, dinv, x), {
+        let fits = holds(l.len(), ld, k) & (dinv.len() >= k) & (x.len() >= k);
+        if fits {
+            backward_any(l, ld, dinv, k, x);
+        }
+        fits
+    });
+    if !fits {
+        return Err(backward_error(l, ld, dinv, k, x.len()));
     }
     Ok(())
 }
 
-/// [`backward`] for dimension `K`, `x` held in a local array.
-fn backward_sized<const K: usize>(
-    l: &[f64],
-    ld: usize,
-    dinv: &[f64],
-    x: &mut [f64],
-) -> Result<(), LinalgError> {
+/// The error [`backward`] found, out of line.
+#[cold]
+#[inline(never)]
+fn backward_error(l: &[f64], ld: usize, dinv: &[f64], k: usize, x: usize) -> LinalgError {
+    let check = || {
+        check_factor(l, ld, dinv, k)?;
+        check_len("x", x, k)
+    };
+    check()
+        .err()
+        .unwrap_or_else(|| LinalgError::size("x", k, x))
+}
+
+/// [`backward`] for dimension `K`, `x` held in a local array; `false`
+/// (nothing done) if the sizes do not fit.
+fn backward_sized<const K: usize>(l: &[f64], ld: usize, dinv: &[f64], x: &mut [f64]) -> bool {
     if !(holds_k::<K>(l.len(), ld) & (dinv.len() >= K) & (x.len() >= K)) {
-        return backward_checks(l, ld, dinv, K, x);
+        return false;
     }
     let mut v = [0.0; K];
     v.copy_from_slice(&x[..K]);
     backward_local(l, ld, dinv, &mut v);
     x[..K].copy_from_slice(&v);
-    Ok(())
+    true
 }
 
 /// `v <- L^{-T} v` on a local array: the one backward substitution of the
@@ -760,11 +795,16 @@ pub fn unit_form(
     m: &mut [f64],
     d2: &mut [f64],
 ) -> Result<(), LinalgError> {
-    with_size!(k, unit_form_sized(l, ld, dinv, m, d2), {
+    // Checked as in `forward_from`.
+    let fits = with_size!(k, unit_form_sized(l, ld, dinv, m, d2), {
         unit_form_checks(l, ld, dinv, k, m, d2)?;
         unit_form_any(l, ld, dinv, k, m, d2);
-        Ok(())
-    })
+        true
+    });
+    if !fits {
+        return unit_form_checks(l, ld, dinv, k, m, d2);
+    }
+    Ok(())
 }
 
 /// The checks of [`unit_form`].
@@ -778,25 +818,40 @@ fn unit_form_checks(
     d2: &[f64],
 ) -> Result<(), LinalgError> {
     if !(holds(l.len(), ld, k) & holds(m.len(), ld, k) & (dinv.len() >= k) & (d2.len() >= k)) {
-        check_factor(l, ld, dinv, k)?;
-        return Err(factor_error("m", m.len(), ld, d2.len(), k));
+        return Err(unit_form_error(l, ld, dinv, k, m.len(), d2.len()));
     }
     Ok(())
 }
 
-/// [`unit_form`] for dimension `K`: whole columns (constant length, so they
-/// vectorize without remainders); what lands on and above the diagonal of
-/// `m` is never read.
+/// The error [`unit_form_checks`] found, out of line.
+#[cold]
+#[inline(never)]
+fn unit_form_error(
+    l: &[f64],
+    ld: usize,
+    dinv: &[f64],
+    k: usize,
+    m: usize,
+    d2: usize,
+) -> LinalgError {
+    check_factor(l, ld, dinv, k)
+        .err()
+        .unwrap_or_else(|| factor_error("m", m, ld, d2, k))
+}
+
+/// [`unit_form`] for dimension `K`: whole columns (constant length, so
+/// they vectorize without remainders); what lands on and above the diagonal
+/// of `m` is never read. `false` (nothing done) if the sizes do not fit.
 fn unit_form_sized<const K: usize>(
     l: &[f64],
     ld: usize,
     dinv: &[f64],
     m: &mut [f64],
     d2: &mut [f64],
-) -> Result<(), LinalgError> {
-    let ok = holds_k::<K>(l.len(), ld) & holds_k::<K>(m.len(), ld);
-    if !(ok & (dinv.len() >= K) & (d2.len() >= K)) {
-        return unit_form_checks(l, ld, dinv, K, m, d2);
+) -> bool {
+    let fits = holds_k::<K>(l.len(), ld) & holds_k::<K>(m.len(), ld);
+    if !(fits & (dinv.len() >= K) & (d2.len() >= K)) {
+        return false;
     }
     for (j, (&s, d2j)) in dinv[..K].iter().zip(&mut d2[..K]).enumerate() {
         let col = j * ld..j * ld + K;
@@ -805,7 +860,7 @@ fn unit_form_sized<const K: usize>(
         }
         *d2j = s * s;
     }
-    Ok(())
+    true
 }
 
 fn unit_form_any(l: &[f64], ld: usize, dinv: &[f64], k: usize, m: &mut [f64], d2: &mut [f64]) {
@@ -837,13 +892,19 @@ pub fn solve_gathered_neg(
 ) -> Result<(), LinalgError> {
     // The size-fixed kernels check the sizes with their constant dimension
     // and the indices in their gather (where the bounds checks were
-    // anyway), before writing anything.
-    with_size!(idx.len(), solve_gathered_sized(m, ld, d2, idx, rhs, out), {
+    // anyway), before writing anything, and return the offending index
+    // (`usize::MAX` for the sizes) in a register.
+    let r = with_size!(idx.len(), solve_gathered_sized(m, ld, d2, idx, rhs, out), {
         solve_gathered_checks(m, ld, d2, idx.len(), rhs, out)?;
         check_indices("idx", idx, rhs.len())?;
         solve_gathered_any(m, ld, d2, idx, rhs, out);
         Ok(())
-    })
+    });
+    match r {
+        Ok(()) => Ok(()),
+        Err(usize::MAX) => solve_gathered_checks(m, ld, d2, idx.len(), rhs, out),
+        Err(j) => Err(LinalgError::index("idx", j, rhs.len())),
+    }
 }
 
 /// The size checks of [`solve_gathered_neg`].
@@ -857,10 +918,29 @@ fn solve_gathered_checks(
     out: &[f64],
 ) -> Result<(), LinalgError> {
     if !(holds(m.len(), ld, k) & (d2.len() >= k) & (out.len() >= rhs.len())) {
-        check_factor(m, ld, d2, k)?;
-        return check_len("out", out.len(), rhs.len());
+        return Err(solve_gathered_error(m, ld, d2, k, rhs.len(), out.len()));
     }
     Ok(())
+}
+
+/// The error [`solve_gathered_checks`] found, out of line.
+#[cold]
+#[inline(never)]
+fn solve_gathered_error(
+    m: &[f64],
+    ld: usize,
+    d2: &[f64],
+    k: usize,
+    rhs: usize,
+    out: usize,
+) -> LinalgError {
+    let check = || {
+        check_factor(m, ld, d2, k)?;
+        check_len("out", out, rhs)
+    };
+    check()
+        .err()
+        .unwrap_or_else(|| LinalgError::size("out", rhs, out))
 }
 
 fn solve_gathered_sized<const K: usize>(
@@ -870,16 +950,16 @@ fn solve_gathered_sized<const K: usize>(
     idx: &[usize],
     rhs: &[f64],
     out: &mut [f64],
-) -> Result<(), LinalgError> {
+) -> Result<(), usize> {
     if !(holds_k::<K>(m.len(), ld) & (d2.len() >= K) & (out.len() >= rhs.len())) {
-        return solve_gathered_checks(m, ld, d2, K, rhs, out);
+        return Err(usize::MAX);
     }
     let (idx, d2) = (&idx[..K], &d2[..K]);
     let mut v = [0.0; K];
     for (x, &j) in v.iter_mut().zip(idx) {
         match rhs.get(j) {
             Some(&r) => *x = r,
-            None => return Err(LinalgError::index("idx", j, rhs.len())),
+            None => return Err(j),
         }
     }
     for j in 0..K {
