@@ -32,9 +32,38 @@
 
 use serde::{Deserialize, Serialize};
 
-use aphri_linalg::{LinalgError, axpy, cholesky, dot, same_bits};
+use aphri_linalg::{LinalgError, axpy, cholesky, dot, mul_add, same_bits};
 
-use crate::{Active, InputQp, InputSolver, QpError, Solution, Status, definite};
+use crate::{Active, InputQp, InputSolver, QpError, Solution, Status};
+
+/// Passes a kernel's `Ok` value through; records its error in `fault`
+/// (out of line) and gives `default`. The kernels check their slices on
+/// entry, inlined into the solver, and the solver's buffers are sized at
+/// set-up, so an error is a bug of the solver: it is reported once, at the
+/// end of the solve ([`ActiveSet::solve`]), instead of being carried
+/// through every internal step as a `Result` (which comes back through
+/// memory: the active set's `pf` solve was 6 % slower with it).
+macro_rules! kernel {
+    ($fault:expr, $call:expr, $default:expr) => {
+        match $call {
+            Ok(v) => v,
+            Err(e) => {
+                record(&mut $fault, e);
+                $default
+            }
+        }
+    };
+    ($fault:expr, $call:expr) => {
+        kernel!($fault, $call, ())
+    };
+}
+
+/// Keeps the first kernel error of a solve.
+#[cold]
+#[inline(never)]
+fn record(fault: &mut Option<LinalgError>, e: LinalgError) {
+    fault.get_or_insert(e);
+}
 
 /// Settings of [`ActiveSet`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -126,6 +155,9 @@ pub struct ActiveSet {
     factor_valid: bool,
     /// The next solve starts cold.
     cold: bool,
+    /// The first error a kernel returned during this solve (a bug: see
+    /// `kernel!`).
+    fault: Option<LinalgError>,
     /// Box bounds (`lower` then `upper`) and row bounds (`lower_A` then
     /// `upper_A`, `2 m` entries) the working set was last prepared for.
     bounds: Vec<f64>,
@@ -189,6 +221,7 @@ impl ActiveSet {
             cache_valid: false,
             factor_valid: false,
             cold: true,
+            fault: None,
             bounds: Vec::new(),
             bounds_a: Vec::new(),
             bounds_valid: false,
@@ -374,7 +407,7 @@ impl ActiveSet {
 
     /// Factors the working set from scratch: `L` of `P_FF`, then the rows one
     /// by one; a row dependent on those before it leaves the working set.
-    fn refactor(&mut self) -> Result<bool, LinalgError> {
+    fn refactor(&mut self) -> bool {
         let n = self.n;
         self.free.clear();
         self.fixed.clear();
@@ -387,10 +420,13 @@ impl ActiveSet {
         }
         self.unit_valid = false;
         let (l, l_inv) = (&mut self.l, &mut self.l_inv);
-        if !definite(cholesky::factor_gathered(
-            &self.p, n, &self.free, l, n, l_inv,
-        ))? {
-            return Ok(false);
+        match cholesky::factor_gathered(&self.p, n, &self.free, l, n, l_inv) {
+            Ok(()) => {}
+            Err(LinalgError::NotPositiveDefinite { .. }) => return false,
+            Err(e) => {
+                record(&mut self.fault, e);
+                return false;
+            }
         }
         // Keep the previous order of the rows, then any new members.
         self.list.clear();
@@ -408,22 +444,22 @@ impl ActiveSet {
         self.rows_w.clear();
         for c in 0..self.list.len() {
             let i = self.list[c];
-            if let Add::Dependent = self.row_column(i)? {
+            if let Add::Dependent = self.row_column(i) {
                 self.row[i] = Active::Inactive;
                 self.lam[n + i] = 0.0;
             } else {
-                self.commit_row(i)?;
+                self.commit_row(i);
             }
         }
         self.factor_valid = true;
-        Ok(true)
+        true
     }
 
     /// Projects `z[..nf]` on the span of `V`'s columns: leaves
     /// `e = Ls^{-1} V' z`, `t = S^{-1} V' z` (with one step of
     /// re-orthogonalization) and returns `||z - V t||^2`, the squared part of
     /// `z` outside that span.
-    fn project(&mut self) -> Result<f64, LinalgError> {
+    fn project(&mut self) -> f64 {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
@@ -431,9 +467,15 @@ impl ActiveSet {
         for c in 0..nr {
             self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
         }
-        cholesky::forward(&self.ls, ld, &self.ls_inv, nr, &mut self.e)?;
+        kernel!(
+            self.fault,
+            cholesky::forward(&self.ls, ld, &self.ls_inv, nr, &mut self.e)
+        );
         self.t[..nr].copy_from_slice(&self.e[..nr]);
-        cholesky::backward(&self.ls, ld, &self.ls_inv, nr, &mut self.t)?;
+        kernel!(
+            self.fault,
+            cholesky::backward(&self.ls, ld, &self.ls_inv, nr, &mut self.t)
+        );
         self.g[..nf].copy_from_slice(&self.z[..nf]);
         for c in 0..nr {
             axpy(-self.t[c], &self.v[c * n..c * n + nf], &mut self.g[..nf]);
@@ -441,25 +483,31 @@ impl ActiveSet {
         let d = dot(&self.g[..nf], &self.g[..nf]);
         if nr == 0 || d > 1e-2 * dot(&self.z[..nf], &self.z[..nf]) {
             // Little cancellation: the first pass is accurate.
-            return Ok(d);
+            return d;
         }
         for c in 0..nr {
             self.t2[c] = dot(&self.v[c * n..c * n + nf], &self.g[..nf]);
         }
-        cholesky::forward(&self.ls, ld, &self.ls_inv, nr, &mut self.t2)?;
-        cholesky::backward(&self.ls, ld, &self.ls_inv, nr, &mut self.t2)?;
+        kernel!(
+            self.fault,
+            cholesky::forward(&self.ls, ld, &self.ls_inv, nr, &mut self.t2)
+        );
+        kernel!(
+            self.fault,
+            cholesky::backward(&self.ls, ld, &self.ls_inv, nr, &mut self.t2)
+        );
         for c in 0..nr {
             axpy(-self.t2[c], &self.v[c * n..c * n + nf], &mut self.g[..nf]);
             self.t[c] += self.t2[c];
         }
-        Ok(dot(&self.g[..nf], &self.g[..nf]))
+        dot(&self.g[..nf], &self.g[..nf])
     }
 
     /// Computes `v = L^{-1} a_{i,F}` into `z`, `s = Ls^{-1} V' v` into `e`
     /// and `c = S^{-1} V' v` into `t`, and decides whether row `i` is
     /// independent of the rows in the working set (then the new pivot of
     /// `Ls` is left in `w[0]`).
-    fn row_column(&mut self, i: usize) -> Result<Add, LinalgError> {
+    fn row_column(&mut self, i: usize) -> Add {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
@@ -468,15 +516,18 @@ impl ActiveSet {
             *zq = a_i[j];
         }
         let aa = dot(&self.z[..nf], &self.z[..nf]);
-        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z)?;
+        kernel!(
+            self.fault,
+            cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z)
+        );
         let vv = dot(&self.z[..nf], &self.z[..nf]);
-        let d = self.project()?;
-        Ok(if nr < nf && self.independent(d, vv, aa) {
+        let d = self.project();
+        if nr < nf && self.independent(d, vv, aa) {
             self.w[0] = d.sqrt();
             Add::Added
         } else {
             Add::Dependent
-        })
+        }
     }
 
     /// Whether an entering normal is independent of the working set's rows,
@@ -507,30 +558,42 @@ impl ActiveSet {
     }
 
     /// Appends row `i` after a successful [`Self::row_column`].
-    fn commit_row(&mut self, i: usize) -> Result<(), LinalgError> {
+    fn commit_row(&mut self, i: usize) {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
         self.v[nr * n..nr * n + nf].copy_from_slice(&self.z[..nf]);
         let ld = self.cap;
-        cholesky::set_last_row(&mut self.ls, ld, nr, &self.e, self.w[0])?;
+        kernel!(
+            self.fault,
+            cholesky::set_last_row(&mut self.ls, ld, nr, &self.e, self.w[0])
+        );
         self.ls_inv[nr] = 1.0 / self.w[0];
         self.rows_w.push(i);
-        Ok(())
     }
 
     /// Solves the subproblem on the working set: `u`, and the multipliers of
     /// the members in `lam_star`.
-    fn eqp(&mut self, qp: &InputQp) -> Result<(), LinalgError> {
+    fn eqp(&mut self, qp: &InputQp) {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
         let f = qp.f().as_slice();
         if nf == n && nr == 0 {
             // Nothing in the working set: u = -P^{-1} f (the gradient at 0 is f).
-            self.unit_form()?;
-            let (m, d2) = (&self.l_unit, &self.l_d2);
-            return cholesky::solve_gathered_neg(m, n, d2, &self.free, f, &mut self.u);
+            self.unit_form();
+            kernel!(
+                self.fault,
+                cholesky::solve_gathered_neg(
+                    &self.l_unit,
+                    n,
+                    &self.l_d2,
+                    &self.free,
+                    f,
+                    &mut self.u
+                )
+            );
+            return;
         }
         let (lower, upper) = (qp.lower().as_slice(), qp.upper().as_slice());
         // u_B, and the gradient g = f + P u_B at u = (u_B, 0), over the
@@ -547,7 +610,7 @@ impl ActiveSet {
             if c == 0 {
                 // g = f + b p_j in one pass (the same rounding as a copy and an axpy).
                 for ((g_i, &f_i), &p_ij) in g.iter_mut().zip(f).zip(p_j) {
-                    *g_i = aphri_linalg::mul_add(b, p_ij, f_i);
+                    *g_i = mul_add(b, p_ij, f_i);
                 }
             } else {
                 axpy(b, p_j, g);
@@ -558,14 +621,17 @@ impl ActiveSet {
         }
         if nr == 0 {
             // Box only: u_F = -P_FF^{-1} g_F in one fused pass.
-            self.unit_form()?;
+            self.unit_form();
             let (m, d2) = (&self.l_unit, &self.l_d2);
-            cholesky::solve_gathered_neg(m, n, d2, &self.free, &self.g, &mut self.u)?;
+            kernel!(
+                self.fault,
+                cholesky::solve_gathered_neg(m, n, d2, &self.free, &self.g, &mut self.u)
+            );
         } else {
             for &j in &self.free {
                 u[j] = 0.0;
             }
-            self.eqp_rows(qp)?;
+            self.eqp_rows(qp);
         }
         // Bound multipliers from stationarity on B (P is symmetric: row j =
         // column j).
@@ -578,7 +644,6 @@ impl ActiveSet {
             }
             lam_star[j] = -grad;
         }
-        Ok(())
     }
 
     /// Whether `fixed` (ascending) and `free` partition the variables as
@@ -592,33 +657,38 @@ impl ActiveSet {
     }
 
     /// Brings the unit form of `L` up to date.
-    fn unit_form(&mut self) -> Result<(), LinalgError> {
+    fn unit_form(&mut self) {
         if !self.unit_valid {
             let (n, nf) = (self.n, self.free.len());
-            cholesky::unit_form(
-                &self.l,
-                n,
-                &self.l_inv,
-                nf,
-                &mut self.l_unit,
-                &mut self.l_d2,
-            )?;
+            kernel!(
+                self.fault,
+                cholesky::unit_form(
+                    &self.l,
+                    n,
+                    &self.l_inv,
+                    nf,
+                    &mut self.l_unit,
+                    &mut self.l_d2,
+                )
+            );
             self.unit_valid = true;
         }
-        Ok(())
     }
 
     /// The free-block part of [`Self::eqp`] with rows in the working set:
     /// `u_F` and the row multipliers (into `e` and `lam_star`) from the
     /// range-space factor, for the gradient `g` at `u = (u_B, 0)`.
-    fn eqp_rows(&mut self, qp: &InputQp) -> Result<(), LinalgError> {
+    fn eqp_rows(&mut self, qp: &InputQp) {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
         for (zq, &j) in self.z.iter_mut().zip(&self.free) {
             *zq = self.g[j];
         }
-        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z)?;
+        kernel!(
+            self.fault,
+            cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z)
+        );
         let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
         for c in 0..nr {
             let i = self.rows_w[c];
@@ -627,31 +697,39 @@ impl ActiveSet {
             let a_b = dot(&self.a[i * n..i * n + n], &self.u);
             self.e[c] = b - a_b + dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
         }
-        cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)?;
-        cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)?;
+        kernel!(
+            self.fault,
+            cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
+        );
+        kernel!(
+            self.fault,
+            cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
+        );
         for c in 0..nr {
             let mu = -self.e[c];
             self.e[c] = mu;
             self.lam_star[n + self.rows_w[c]] = mu;
             axpy(mu, &self.v[c * n..c * n + nf], &mut self.z[..nf]);
         }
-        cholesky::backward(&self.l, n, &self.l_inv, nf, &mut self.z)?;
+        kernel!(
+            self.fault,
+            cholesky::backward(&self.l, n, &self.l_inv, nf, &mut self.z)
+        );
         for (zq, &j) in self.z.iter().zip(&self.free) {
             self.u[j] = -zq;
         }
-        Ok(())
     }
 
     /// One step of iterative refinement of the subproblem's solution (with
     /// rows only; the range-space solve loses accuracy when `P` is ill
     /// conditioned): solves the KKT system again for its residual and
     /// corrects `u`, the row multipliers in `lam` and the bound multipliers.
-    fn refine(&mut self, qp: &InputQp) -> Result<bool, LinalgError> {
+    fn refine(&mut self, qp: &InputQp) -> bool {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
         if nr == 0 {
-            return Ok(false);
+            return false;
         }
         let f = qp.f().as_slice();
         let (lower_a, upper_a) = (qp.lower_a(), qp.upper_a());
@@ -672,7 +750,7 @@ impl ActiveSet {
             needed |= r2.abs() > REFINE_TOL * (b.abs() + mag);
         }
         if !needed {
-            return Ok(false);
+            return false;
         }
         self.g.copy_from_slice(f);
         for j in 0..n {
@@ -685,17 +763,29 @@ impl ActiveSet {
         for (zq, &j) in self.z.iter_mut().zip(&self.free) {
             *zq = -self.g[j];
         }
-        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z)?;
+        kernel!(
+            self.fault,
+            cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z)
+        );
         for c in 0..nr {
             self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]) - self.t2[c];
         }
-        cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)?;
-        cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)?;
+        kernel!(
+            self.fault,
+            cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
+        );
+        kernel!(
+            self.fault,
+            cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
+        );
         for c in 0..nr {
             axpy(-self.e[c], &self.v[c * n..c * n + nf], &mut self.z[..nf]);
             self.lam[n + self.rows_w[c]] += self.e[c];
         }
-        cholesky::backward(&self.l, n, &self.l_inv, nf, &mut self.z)?;
+        kernel!(
+            self.fault,
+            cholesky::backward(&self.l, n, &self.l_inv, nf, &mut self.z)
+        );
         for (zq, &j) in self.z.iter().zip(&self.free) {
             self.u[j] += zq;
         }
@@ -707,27 +797,27 @@ impl ActiveSet {
             }
             self.lam[j] = -grad;
         }
-        Ok(true)
+        true
     }
 
     /// Tries to fix variable `j` at `side`; `sgn` is the sign its multiplier
-    /// moves with. On dependence, the null direction is left in `dir`;
-    /// `None` if `j` is not free.
-    fn add_bound(&mut self, j: usize, side: Active, sgn: f64) -> Result<Option<Add>, LinalgError> {
+    /// moves with. On dependence, the null direction is left in `dir`.
+    fn add_bound(&mut self, j: usize, side: Active, sgn: f64) -> Result<Add, ()> {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
-        let Some(pos) = self.free.iter().position(|&q| q == j) else {
-            return Ok(None);
-        };
+        let pos = self.free.iter().position(|&q| q == j).ok_or(())?;
         if nr > 0 {
             // z = L^{-1} e_pos (zero before pos); dependent if it lies in the span of V.
             let z = &mut self.z[..nf];
             z.fill(0.0);
             z[pos] = 1.0;
-            cholesky::forward_from(&self.l, n, &self.l_inv, pos, nf, z)?;
+            kernel!(
+                self.fault,
+                cholesky::forward_from(&self.l, n, &self.l_inv, pos, nf, z)
+            );
             let gg = dot(z, z);
-            let d = self.project()?;
+            let d = self.project();
             // The normal e_pos has |a_F|^2 = 1.
             if nr >= nf || !self.independent(d, gg, 1.0) {
                 // e_{j,F} = A_RF' c with c = S^{-1} V' z.
@@ -742,12 +832,18 @@ impl ActiveSet {
                     }
                     self.dir[b] = sgn * s;
                 }
-                return Ok(Some(Add::Dependent));
+                return Ok(Add::Dependent);
             }
         }
-        cholesky::delete(&mut self.l, n, nf, pos, Some((&mut self.v, n, nr)))?;
+        kernel!(
+            self.fault,
+            cholesky::delete(&mut self.l, n, nf, pos, Some((&mut self.v, n, nr)))
+        );
         self.unit_valid = false;
-        cholesky::reciprocals(&self.l, n, pos, nf - 1, &mut self.l_inv)?;
+        kernel!(
+            self.fault,
+            cholesky::reciprocals(&self.l, n, pos, nf - 1, &mut self.l_inv)
+        );
         self.free.remove(pos);
         let at = self.fixed.partition_point(|&q| q < j);
         self.fixed.insert(at, j);
@@ -756,45 +852,51 @@ impl ActiveSet {
             for c in 0..nr {
                 self.w[c] = self.v[c * n + nf - 1];
             }
-            if definite(cholesky::rank1_downdate(
-                &mut self.ls,
-                self.cap,
-                nr,
-                &mut self.w,
-            ))? {
-                cholesky::reciprocals(&self.ls, self.cap, 0, nr, &mut self.ls_inv)?;
+            let downdated = match cholesky::rank1_downdate(&mut self.ls, self.cap, nr, &mut self.w)
+            {
+                Ok(()) => true,
+                Err(LinalgError::NotPositiveDefinite { .. }) => false,
+                Err(e) => {
+                    record(&mut self.fault, e);
+                    false
+                }
+            };
+            if downdated {
+                kernel!(
+                    self.fault,
+                    cholesky::reciprocals(&self.ls, self.cap, 0, nr, &mut self.ls_inv)
+                );
             } else {
                 // Borderline dependence that passed the test: refactor the rows.
-                self.rebuild_rows()?;
+                self.rebuild_rows();
             }
         }
-        Ok(Some(Add::Added))
+        Ok(Add::Added)
     }
 
     /// Recomputes `V` and `Ls` from `L` for the rows in the working set,
     /// dropping rows that turn out dependent (a numerical fallback).
-    fn rebuild_rows(&mut self) -> Result<(), LinalgError> {
+    fn rebuild_rows(&mut self) {
         self.list.clear();
         self.list.extend_from_slice(&self.rows_w);
         self.rows_w.clear();
         for c in 0..self.list.len() {
             let i = self.list[c];
-            if let Add::Dependent = self.row_column(i)? {
+            if let Add::Dependent = self.row_column(i) {
                 self.row[i] = Active::Inactive;
                 self.lam[self.n + i] = 0.0;
             } else {
-                self.commit_row(i)?;
+                self.commit_row(i);
             }
         }
-        Ok(())
     }
 
     /// Tries to add row `i` at `side`; on dependence the null direction is in `dir`.
-    fn add_row(&mut self, i: usize, side: Active, sgn: f64) -> Result<Add, LinalgError> {
+    fn add_row(&mut self, i: usize, side: Active, sgn: f64) -> Add {
         let n = self.n;
-        Ok(match self.row_column(i)? {
+        match self.row_column(i) {
             Add::Added => {
-                self.commit_row(i)?;
+                self.commit_row(i);
                 self.row[i] = side;
                 Add::Added
             }
@@ -815,11 +917,11 @@ impl ActiveSet {
                 }
                 Add::Dependent
             }
-        })
+        }
     }
 
     /// Frees variable `j` (its bound leaves the working set).
-    fn remove_bound(&mut self, j: usize) -> Result<bool, LinalgError> {
+    fn remove_bound(&mut self, j: usize) -> bool {
         let n = self.n;
         let nf = self.free.len();
         let nr = self.rows_w.len();
@@ -827,13 +929,19 @@ impl ActiveSet {
         for (zq, &q) in self.z.iter_mut().zip(&self.free) {
             *zq = p_j[q];
         }
-        cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z)?;
+        kernel!(
+            self.fault,
+            cholesky::forward(&self.l, n, &self.l_inv, nf, &mut self.z)
+        );
         let d = p_j[j] - dot(&self.z[..nf], &self.z[..nf]);
         if !(d > 0.0 && d.is_finite()) {
-            return Ok(false);
+            return false;
         }
         let djj = d.sqrt();
-        cholesky::set_last_row(&mut self.l, n, nf, &self.z, djj)?;
+        kernel!(
+            self.fault,
+            cholesky::set_last_row(&mut self.l, n, nf, &self.z, djj)
+        );
         self.unit_valid = false;
         self.l_inv[nf] = 1.0 / djj;
         if nr > 0 {
@@ -843,8 +951,14 @@ impl ActiveSet {
                 self.v[c * n + nf] = wc;
                 self.w[c] = wc;
             }
-            cholesky::rank1_update(&mut self.ls, self.cap, nr, &mut self.w)?;
-            cholesky::reciprocals(&self.ls, self.cap, 0, nr, &mut self.ls_inv)?;
+            kernel!(
+                self.fault,
+                cholesky::rank1_update(&mut self.ls, self.cap, nr, &mut self.w)
+            );
+            kernel!(
+                self.fault,
+                cholesky::reciprocals(&self.ls, self.cap, 0, nr, &mut self.ls_inv)
+            );
         }
         self.free.push(j);
         if let Some(at) = self.fixed.iter().position(|&q| q == j) {
@@ -852,34 +966,39 @@ impl ActiveSet {
         }
         self.bound[j] = Active::Inactive;
         self.lam[j] = 0.0;
-        Ok(true)
+        true
     }
 
     /// Removes the row at position `c` of the working set.
-    fn remove_row(&mut self, c: usize) -> Result<(), LinalgError> {
+    fn remove_row(&mut self, c: usize) {
         let n = self.n;
         let nr = self.rows_w.len();
         self.v.copy_within((c + 1) * n..nr * n, c * n);
-        cholesky::delete(&mut self.ls, self.cap, nr, c, None)?;
-        cholesky::reciprocals(&self.ls, self.cap, c, nr - 1, &mut self.ls_inv)?;
+        kernel!(
+            self.fault,
+            cholesky::delete(&mut self.ls, self.cap, nr, c, None)
+        );
+        kernel!(
+            self.fault,
+            cholesky::reciprocals(&self.ls, self.cap, c, nr - 1, &mut self.ls_inv)
+        );
         let i = self.rows_w.remove(c);
         self.row[i] = Active::Inactive;
         self.lam[n + i] = 0.0;
-        Ok(())
     }
 
     /// Removes constraint `id` (a variable `< n`, else row `id - n`).
-    fn remove(&mut self, id: usize) -> Result<bool, LinalgError> {
+    fn remove(&mut self, id: usize) -> bool {
         if id < self.n {
             self.remove_bound(id)
         } else {
             let i = id - self.n;
             match self.rows_w.iter().position(|&r| r == i) {
                 Some(c) => {
-                    self.remove_row(c)?;
-                    Ok(true)
+                    self.remove_row(c);
+                    true
                 }
-                None => Ok(false),
+                None => false,
             }
         }
     }
@@ -1062,32 +1181,31 @@ impl ActiveSet {
             .fold(false, |any, (&x, (&lo, &hi))| any | (x < lo) | (x > hi))
     }
 
-    /// Adds constraint `id`; `None` if it cannot enter (a numerical failure).
-    fn add(&mut self, id: usize, side: Active, sgn: f64) -> Result<Option<Add>, LinalgError> {
+    fn add(&mut self, id: usize, side: Active, sgn: f64) -> Result<Add, ()> {
         if id < self.n {
             self.add_bound(id, side, sgn)
         } else {
-            self.add_row(id - self.n, side, sgn).map(Some)
+            Ok(self.add_row(id - self.n, side, sgn))
         }
     }
 
     /// The dual active-set iteration from the prepared working set.
-    fn run(&mut self, qp: &InputQp, iterations: &mut usize) -> Result<Status, LinalgError> {
-        if !self.factor_valid && !self.refactor()? {
-            return Ok(Status::NumericalFailure);
+    fn run(&mut self, qp: &InputQp, iterations: &mut usize) -> Status {
+        if !self.factor_valid && !self.refactor() {
+            return Status::NumericalFailure;
         }
         let max = self.settings.max_iterations;
-        self.eqp(qp)?;
+        self.eqp(qp);
         // Warm-start recovery: drop wrong-sign members one at a time.
         while let Some(id) = self.most_wrong_sign() {
             if *iterations >= max {
-                return Ok(Status::IterationLimit);
+                return Status::IterationLimit;
             }
-            if !self.remove(id)? {
-                return Ok(Status::NumericalFailure);
+            if !self.remove(id) {
+                return Status::NumericalFailure;
             }
             *iterations += 1;
-            self.eqp(qp)?;
+            self.eqp(qp);
         }
         self.accept_star();
         // Iterative refinement (with rows) is lazy: once the accepted
@@ -1096,55 +1214,55 @@ impl ActiveSet {
         let mut refined = false;
         loop {
             if *iterations >= max {
-                return Ok(Status::IterationLimit);
+                return Status::IterationLimit;
             }
             let Some((k, side, sgn)) = self.most_violated(qp) else {
-                if !refined && self.refine(qp)? {
+                if !refined && self.refine(qp) {
                     refined = true;
                     continue;
                 }
-                return Ok(Status::Optimal);
+                return Status::Optimal;
             };
             self.lam[k] = 0.0;
             // Add k, stepping along null directions while it is dependent.
             let mut ray_steps = 0;
             let mut recheck = false;
             loop {
-                match self.add(k, side, sgn)? {
-                    None => return Ok(Status::NumericalFailure),
-                    Some(Add::Added) => break,
-                    Some(Add::Dependent) => {
+                match self.add(k, side, sgn) {
+                    Err(()) => return Status::NumericalFailure,
+                    Ok(Add::Added) => break,
+                    Ok(Add::Dependent) => {
                         let Some((i, alpha)) = self.blocking_ray() else {
                             if ray_steps == 0 && !refined && !self.rows_w.is_empty() {
                                 recheck = true;
                                 break;
                             }
-                            return Ok(Status::Infeasible);
+                            return Status::Infeasible;
                         };
                         self.step_along_ray(alpha, k);
-                        if !self.remove(i)? {
-                            return Ok(Status::NumericalFailure);
+                        if !self.remove(i) {
+                            return Status::NumericalFailure;
                         }
                         ray_steps += 1;
                         *iterations += 1;
                         if *iterations >= max {
-                            return Ok(Status::IterationLimit);
+                            return Status::IterationLimit;
                         }
                     }
                 }
             }
             if recheck {
                 self.lam[k] = 0.0;
-                if self.refine(qp)? {
+                if self.refine(qp) {
                     refined = true;
                     continue;
                 }
-                return Ok(Status::Infeasible);
+                return Status::Infeasible;
             }
             *iterations += 1;
             // Walk toward the subproblem's multipliers, dropping blockers.
             loop {
-                self.eqp(qp)?;
+                self.eqp(qp);
                 match self.blocking() {
                     None => {
                         self.accept_star();
@@ -1153,13 +1271,13 @@ impl ActiveSet {
                     }
                     Some((i, alpha)) => {
                         self.step_toward_star(alpha);
-                        if !self.remove(i)? {
-                            return Ok(Status::NumericalFailure);
+                        if !self.remove(i) {
+                            return Status::NumericalFailure;
                         }
                         *iterations += 1;
                         if *iterations >= max {
-                            self.eqp(qp)?;
-                            return Ok(Status::IterationLimit);
+                            self.eqp(qp);
+                            return Status::IterationLimit;
                         }
                     }
                 }
@@ -1330,16 +1448,14 @@ impl InputSolver for ActiveSet {
         self.refresh_cache(qp);
         self.prepare_working_set(qp);
         let mut iterations = 0;
-        let status = match self.run(qp, &mut iterations) {
-            Ok(status) => status,
-            Err(e) => {
-                // A kernel refused its buffers: a bug, reported, and nothing
-                // of this solve's state is reused.
-                self.cold = true;
-                self.factor_valid = false;
-                return Err(e.into());
-            }
-        };
+        let status = self.run(qp, &mut iterations);
+        if let Some(e) = self.fault.take() {
+            // A kernel refused its buffers: reported, and nothing of this
+            // solve's state is reused.
+            self.cold = true;
+            self.factor_valid = false;
+            return Err(e.into());
+        }
         debug_assert!(
             self.members_consistent(),
             "member lists out of step with the bounds"
