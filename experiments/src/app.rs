@@ -5,158 +5,126 @@ use std::time::Instant;
 
 use clap::Parser;
 
-use crate::campaign::{Campaign, Options, run_campaign};
+use crate::cli::{StudyArgs, print_outcome, study_main};
 use crate::error::ExperimentError;
-use crate::figures::{self, Figure};
-use crate::output::{write, write_table1};
-use crate::report::{RunInfo, report};
-use crate::settings::Table1Settings;
+use crate::output::write;
+use crate::report::{RunInfo, StudyReport, report};
+use crate::study::{Study, run_study};
+use crate::table1::Table1Study;
 
-/// The default settings file, relative to the working directory (the workspace root).
-pub const DEFAULT_CONFIG: &str = "experiments/table1.toml";
-
-/// `table1`: the Table I campaign.
-#[derive(Debug, Parser)]
-#[command(
-    name = "table1",
-    about = "The paper's Table I: max e_E'e_E per scheme and push amplitude, and each scheme's limit"
-)]
-pub struct Table1Args {
-    /// The settings.
-    #[arg(long, default_value = DEFAULT_CONFIG)]
-    pub config: PathBuf,
-    /// Where the tables go.
-    #[arg(long, default_value = "out/table1")]
-    pub out: PathBuf,
-    /// The shortened campaign of the settings' `[quick]`.
-    #[arg(long)]
-    pub quick: bool,
-}
-
-/// `reproduce`: every experiment and the report.
+/// `reproduce`: every study and the report.
 #[derive(Debug, Parser)]
 #[command(
     name = "reproduce",
-    about = "Runs every experiment (today: table1) and writes DIR/REPORT.md"
+    about = "Runs every study at its default size and writes DIR/REPORT.md"
 )]
 pub struct ReproduceArgs {
-    /// The Table I settings.
-    #[arg(long, default_value = DEFAULT_CONFIG)]
-    pub table1: PathBuf,
-    /// Where the report and each experiment's folder go.
+    /// The folder of the studies' settings (`<study>.toml` each).
+    #[arg(long, default_value = "experiments")]
+    pub configs: PathBuf,
+    /// Where the report and each study's folder go.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
-    /// The shortened campaigns.
+    /// The shortened studies.
     #[arg(long)]
     pub quick: bool,
     /// Also copy the figures and the tables into the book's source folder
-    /// (`book/src/generated/`, or the folder given), with the commit they
-    /// come from: the results chapter includes them.
+    /// (`book/src/generated/`, or the folder given) as `<study>_<file>`,
+    /// with the commit they come from: the results chapters include them.
     #[arg(long, num_args = 0..=1, default_missing_value = "book/src/generated")]
     pub book: Option<PathBuf>,
 }
 
-/// Runs table1 with `settings` from `config` into `out`, calls the figure
-/// hooks; the campaign and the figures (paths relative to `out`).
-pub fn table1(
-    config: &Path,
-    out: &Path,
-    quick: bool,
-) -> Result<(Campaign, Table1Settings, Vec<Figure>), ExperimentError> {
-    let text = std::fs::read_to_string(config).map_err(|e| ExperimentError::io(config, e))?;
-    let settings = Table1Settings::from_str(&text, config)?;
-    let campaign = run_campaign(
-        &settings,
-        config,
-        Options {
-            quick,
-            progress: true,
-        },
-    )?;
-    write_table1(&campaign, out, &text, settings.output.runs)?;
-    let figures = figures::draw(&figures::hooks(), &campaign, out)?;
-    Ok((campaign, settings, figures))
+/// The `table1` binary: the Table I campaign, whole, one slice, or a merge.
+pub fn table1_main(args: &StudyArgs) -> Result<(), ExperimentError> {
+    let outcome = study_main("table1", args, Table1Study::load)?;
+    print_outcome("table1", &outcome, &args.out_or_default("table1"));
+    Ok(())
 }
 
-/// The `table1` binary.
-pub fn table1_main(args: Table1Args) -> Result<(), ExperimentError> {
-    let (campaign, _, _) = table1(&args.config, &args.out, args.quick)?;
-    for note in &campaign.results.notes {
-        eprintln!("note: {note}");
-    }
-    eprintln!(
-        "table1: {} runs in {:.1} s on {} threads, into {}",
-        campaign.results.runs(),
-        campaign.wall_time_s,
-        campaign.threads,
-        args.out.display()
-    );
-    Ok(())
+/// Runs `study` whole into `out_root/<name>` and times it.
+pub fn run_timed<S: Study>(study: &S, out_root: &Path) -> Result<StudyReport, ExperimentError> {
+    let started = Instant::now();
+    let units = study.units().len();
+    let section = run_study(study, &out_root.join(study.name()), true)?;
+    let wall_time_s = started.elapsed().as_secs_f64();
+    eprintln!("{}: {units} units in {wall_time_s:.1} s", study.name());
+    Ok(StudyReport {
+        folder: study.name().to_owned(),
+        section,
+        wall_time_s,
+        units,
+    })
 }
 
 /// The `reproduce` binary.
 pub fn reproduce_main(args: ReproduceArgs) -> Result<(), ExperimentError> {
     let started = Instant::now();
-    let dir = args.out.join("table1");
-    let (campaign, settings, figures) = table1(&args.table1, &dir, args.quick)?;
-    let figures: Vec<Figure> = figures
-        .into_iter()
-        .map(|f| Figure {
-            path: Path::new("table1").join(f.path),
-            caption: f.caption,
-        })
-        .collect();
+    let config = |name: &str| args.configs.join(format!("{name}.toml"));
+    let studies = vec![run_timed(
+        &Table1Study::load(&config("table1"), args.quick)?,
+        &args.out,
+    )?];
     let info = RunInfo {
         wall_time_s: started.elapsed().as_secs_f64(),
-        threads: campaign.threads,
+        threads: rayon::current_num_threads(),
         command: std::iter::once("reproduce".to_owned())
             .chain(std::env::args().skip(1))
             .collect::<Vec<_>>()
             .join(" "),
     };
     let path = args.out.join("REPORT.md");
-    write(&path, &report(&campaign, &settings.report, &figures, &info))?;
+    write(&path, &report(&studies, &info, args.quick))?;
     if let Some(book) = &args.book {
-        std::fs::create_dir_all(book).map_err(|e| ExperimentError::io(book, e))?;
-        for name in figures
-            .iter()
-            .map(|f| f.path.clone())
-            .chain(["table1/table1.md", "table1/limits.csv"].map(PathBuf::from))
-        {
-            let from = args.out.join(&name);
-            let to = book.join(format!(
-                "table1_{}",
-                name.file_name()
-                    .map(|n| n.to_string_lossy())
-                    .unwrap_or_default()
-            ));
-            std::fs::copy(&from, &to).map_err(|e| ExperimentError::io(&to, e))?;
-        }
-        let stamp = book.join("table1_provenance.md");
-        let commit = std::process::Command::new("git")
-            .args(["rev-parse", "--short", "HEAD"])
-            .output()
-            .ok()
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
-            .unwrap_or_default();
-        write(
-            &stamp,
-            &format!(
-                "Generated by `{}` at commit `{}`: {} runs in {:.1} s on {} threads.\n",
-                info.command,
-                commit,
-                campaign.results.runs(),
-                info.wall_time_s,
-                info.threads
-            ),
-        )?;
+        copy_into_book(&studies, &args.out, book, &info)?;
     }
     eprintln!(
-        "reproduce: {} runs in {:.1} s on {} threads; {}",
-        campaign.results.runs(),
+        "reproduce: {} studies in {:.1} s on {} threads; {}",
+        studies.len(),
         info.wall_time_s,
         info.threads,
         path.display()
     );
+    Ok(())
+}
+
+/// Copies each study's figures and its markdown and CSV tables into
+/// `book` as `<study>_<file>`, and a provenance line per study.
+fn copy_into_book(
+    studies: &[StudyReport],
+    out: &Path,
+    book: &Path,
+    info: &RunInfo,
+) -> Result<(), ExperimentError> {
+    std::fs::create_dir_all(book).map_err(|e| ExperimentError::io(book, e))?;
+    let commit = std::process::Command::new("git")
+        .args(["rev-parse", "--short", "HEAD"])
+        .output()
+        .ok()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+        .unwrap_or_default();
+    for s in studies {
+        let tables = s
+            .section
+            .files
+            .iter()
+            .filter(|f| f.extension().is_some_and(|e| e == "md" || e == "csv"));
+        for name in s.section.figures.iter().map(|f| &f.path).chain(tables) {
+            let from = out.join(&s.folder).join(name);
+            let file = name
+                .file_name()
+                .map(|n| n.to_string_lossy())
+                .unwrap_or_default();
+            let to = book.join(format!("{}_{file}", s.folder));
+            std::fs::copy(&from, &to).map_err(|e| ExperimentError::io(&to, e))?;
+        }
+        write(
+            &book.join(format!("{}_provenance.md", s.folder)),
+            &format!(
+                "Generated by `{}` at commit `{commit}`: {} units in {:.1} s on {} threads.\n",
+                info.command, s.units, s.wall_time_s, info.threads
+            ),
+        )?;
+    }
     Ok(())
 }

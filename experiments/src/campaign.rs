@@ -1,7 +1,7 @@
-//! The Table I campaign: every (column, amplitude) run in parallel, then
-//! each column's bisection (columns in parallel, a bisection's probes in
-//! order), with one progress bar. The results do not depend on the thread
-//! count: they are gathered in the columns' and the amplitudes' order.
+//! The Table I campaign: the columns in parallel, each column's grid of
+//! amplitudes in parallel and then its bisection (probes in order). The
+//! results do not depend on the thread count: they are gathered in the
+//! columns' and the amplitudes' order.
 
 use std::io::IsTerminal;
 use std::path::Path;
@@ -11,11 +11,13 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::bisect::{Limit, limit_from_grid, max_probes};
-use crate::columns::{Column, columns};
+use crate::bisect::{Limit, limit_from_grid};
+use crate::columns::Column;
 use crate::error::ExperimentError;
 use crate::run::{RunRow, run};
-use crate::settings::{Criteria, Plan, Table1Settings, Variant};
+use crate::settings::{Criteria, Plan, Variant};
+use crate::study::{Study, run_units};
+use crate::table1::Table1Study;
 
 /// How to run the campaign.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -107,100 +109,55 @@ pub struct Campaign {
 }
 
 /// Runs the campaign of `settings` (read from `settings_file`, against
-/// which the base scenario's path resolves).
+/// which the base scenario's path resolves): every column in parallel.
 pub fn run_campaign(
-    settings: &Table1Settings,
+    settings_text: &str,
     settings_file: &Path,
     options: Options,
 ) -> Result<Campaign, ExperimentError> {
     let started = Instant::now();
-    let plan = settings.plan(options.quick);
-    let criteria = &settings.criteria;
-    let (cols, notes) = columns(settings, settings_file)?;
-    let n_amp = plan.amplitudes.len();
-    let below = match (plan.floor, plan.amplitudes.first()) {
-        (Some(f), Some(&a)) => max_probes(f, a, plan.resolution),
-        _ => 0,
-    };
-    let upper = plan
+    let study = Table1Study::from_text(settings_text.to_owned(), settings_file, options.quick)?;
+    let units = study.units();
+    let all: Vec<usize> = (0..units.len()).collect();
+    let results = run_units(&study, &units, &all, options.progress)?;
+    Ok(study.campaign(
+        &results,
+        started.elapsed().as_secs_f64(),
+        rayon::current_num_threads(),
+    ))
+}
+
+/// Runs one column: its grid of amplitudes (in parallel, gathered in the
+/// amplitudes' order), then its bisection (probes in order).
+pub fn run_column(
+    column: &Column,
+    plan: &Plan,
+    criteria: &Criteria,
+) -> Result<ColumnResult, ExperimentError> {
+    let mut grid: Vec<RunRow> = plan
         .amplitudes
-        .windows(2)
-        .map(|w| max_probes(w[0], w[1], plan.resolution))
-        .max()
-        .unwrap_or(0)
-        .max(below);
-    let bar = progress_bar(
-        options.progress,
-        (cols.len() * (n_amp + upper)) as u64,
-        "table1",
-    );
-    let tasks: Vec<(usize, f64)> = (0..cols.len())
-        .flat_map(|c| plan.amplitudes.iter().map(move |&a| (c, a)))
-        .collect();
-    let grid: Vec<RunRow> = tasks
         .par_iter()
-        .map(|&(c, a)| {
-            let r = run(&cols[c], &plan.pulses, a, criteria).map(|(row, _)| row);
-            bar.inc(1);
-            r
-        })
+        .map(|&a| run(column, &plan.pulses, a, criteria).map(|(row, _)| row))
         .collect::<Result<_, _>>()?;
-    let mut grid: Vec<Vec<RunRow>> = grid.chunks(n_amp).map(<[RunRow]>::to_vec).collect();
-    for g in &mut grid {
-        g.sort_by(|a, b| a.force_n.total_cmp(&b.force_n));
-    }
-    let limits: Vec<(Limit, Vec<RunRow>)> = cols
-        .par_iter()
-        .zip(grid.par_iter())
-        .map(|(column, g)| {
-            let verdicts: Vec<(f64, bool)> = g.iter().map(|r| (r.force_n, r.stable)).collect();
-            let mut rows = Vec::new();
-            let limit = limit_from_grid(&verdicts, plan.resolution, plan.floor, |a| {
-                let (row, _) = run(column, &plan.pulses, a, criteria)?;
-                bar.inc(1);
-                let stable = row.stable;
-                rows.push(row);
-                Ok::<_, ExperimentError>(stable)
-            })?;
-            // The bar reserved `upper` probes per column.
-            bar.inc(upper.saturating_sub(rows.len()) as u64);
-            Ok((limit, rows))
-        })
-        .collect::<Result<_, ExperimentError>>()?;
-    bar.finish_and_clear();
-    let columns_out = cols
-        .iter()
-        .zip(grid)
-        .zip(limits)
-        .map(|((c, grid), (limit, bisection))| ColumnResult {
-            scheme: c.scheme.clone(),
-            base_scheme: c.base_scheme.clone(),
-            solver: c.solver.clone(),
-            variant: c.variant.clone(),
-            solver_check: c.solver_check,
-            label: c.label(),
-            grid,
-            limit,
-            bisection,
-        })
-        .collect();
-    let results = Table1Results {
-        quick: options.quick,
-        pulses: plan.pulses.clone(),
-        amplitudes: plan.amplitudes.clone(),
-        resolution: plan.resolution,
-        floor: plan.floor,
-        criteria: criteria.clone(),
-        variants: settings.variants.clone(),
-        columns: columns_out,
-        notes,
-    };
-    Ok(Campaign {
-        results,
-        columns: cols,
-        plan,
-        wall_time_s: started.elapsed().as_secs_f64(),
-        threads: rayon::current_num_threads(),
+    grid.sort_by(|a, b| a.force_n.total_cmp(&b.force_n));
+    let verdicts: Vec<(f64, bool)> = grid.iter().map(|r| (r.force_n, r.stable)).collect();
+    let mut bisection = Vec::new();
+    let limit = limit_from_grid(&verdicts, plan.resolution, plan.floor, |a| {
+        let (row, _) = run(column, &plan.pulses, a, criteria)?;
+        let stable = row.stable;
+        bisection.push(row);
+        Ok::<_, ExperimentError>(stable)
+    })?;
+    Ok(ColumnResult {
+        scheme: column.scheme.clone(),
+        base_scheme: column.base_scheme.clone(),
+        solver: column.solver.clone(),
+        variant: column.variant.clone(),
+        solver_check: column.solver_check,
+        label: column.label(),
+        grid,
+        limit,
+        bisection,
     })
 }
 

@@ -23,6 +23,7 @@ pub mod settings;
 pub mod shard;
 pub mod studies;
 pub mod study;
+pub mod table1;
 pub mod tables;
 
 pub use bisect::{Bisection, GridScan, Limit, bisect, find_limit, limit_from_grid, scan};
@@ -34,3 +35,4 @@ pub use run::RunRow;
 pub use settings::Table1Settings;
 pub use shard::{Shard, merge, run_shard};
 pub use study::{Section, Study, run_study};
+pub use table1::Table1Study;

@@ -29,14 +29,12 @@ pub fn run_dir(scheme: &str, solver: &str) -> String {
 }
 
 /// Writes into `out`: `table1.md`, `table1.csv`, `limits.csv`,
-/// `bisection.csv`, `results.json` (every figure, no timings),
-/// `settings.toml` (the settings text that produced them) and, when
+/// `bisection.csv`, `results.json` (every figure, no timings) and, when
 /// `runs`, `runs/<scheme>@<solver>/<force>/summary.json`. Returns the
 /// files written (not the runs).
 pub fn write_table1(
     campaign: &Campaign,
     out: &Path,
-    settings_text: &str,
     runs: bool,
 ) -> Result<Vec<PathBuf>, ExperimentError> {
     let r = &campaign.results;
@@ -49,7 +47,6 @@ pub fn write_table1(
             "results.json",
             serde_json::to_string_pretty(r).map_err(|e| ExperimentError::io(out, e))? + "\n",
         ),
-        ("settings.toml", settings_text.to_owned()),
     ];
     let mut written = Vec::new();
     for (name, text) in files {

@@ -7,6 +7,7 @@ use crate::campaign::{Campaign, ColumnResult, Table1Results};
 use crate::figures::Figure;
 use crate::paper;
 use crate::settings::ReportSettings;
+use crate::study::Section;
 use crate::tables::{amplitude_list, cell, limit_text, table1_md, variant_columns};
 
 /// What the report says about how it was made.
@@ -20,41 +21,118 @@ pub struct RunInfo {
     pub command: String,
 }
 
-/// The report of the campaigns (today: table1), with the figures the hooks
-/// wrote (paths relative to the report's directory).
-pub fn report(
-    table1: &Campaign,
-    settings: &ReportSettings,
-    figures: &[Figure],
-    info: &RunInfo,
-) -> String {
-    let r = &table1.results;
+/// One study's part of the report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyReport {
+    /// The study's folder under the report's directory (its name).
+    pub folder: String,
+    /// What the study wrote; its links are relative to its folder.
+    pub section: Section,
+    /// Wall time of the study (its runs and its outputs), s.
+    pub wall_time_s: f64,
+    /// Its number of units.
+    pub units: usize,
+}
+
+/// `REPORT.md`: how it was made, a table of contents, then each study's
+/// section with its links made relative to the report's directory.
+pub fn report(studies: &[StudyReport], info: &RunInfo, quick: bool) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# aphri: reproduction report\n");
     let _ = writeln!(
         out,
-        "`{}`: {} campaign, {} simulations in {:.1} s of wall time on {} thread{} \
-         (the Table I runs alone: {:.1} s).\n",
+        "`{}`: {} studies, {:.1} s of wall time on {} thread{}.\n",
         info.command,
-        if r.quick { "quick (`--quick`)" } else { "full" },
-        r.runs(),
+        if quick { "quick (`--quick`)" } else { "full" },
         info.wall_time_s,
         info.threads,
         if info.threads == 1 { "" } else { "s" },
-        table1.wall_time_s
     );
     let _ = writeln!(
         out,
-        "The settings that produced every number: `table1/settings.toml`; every run: \
-         `table1/table1.csv`, `table1/bisection.csv`, `table1/results.json`.\n"
+        "| study | units | wall time (s) | settings |\n|---|---:|---:|---|"
     );
+    for s in studies {
+        let _ = writeln!(
+            out,
+            "| [{0}]({0}/) | {1} | {2:.1} | `{0}/settings.toml` |",
+            s.folder, s.units, s.wall_time_s
+        );
+    }
+    let _ = writeln!(out, "\n## Contents\n");
+    for s in studies {
+        let title = s
+            .section
+            .markdown
+            .lines()
+            .next()
+            .unwrap_or_default()
+            .trim_start_matches('#')
+            .trim();
+        let _ = writeln!(out, "- [{title}](#{})", slug(title));
+    }
+    out.push('\n');
+    for s in studies {
+        out.push_str(&relink(&s.section.markdown, &s.folder));
+        if !s.section.markdown.ends_with('\n') {
+            out.push('\n');
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The anchor a markdown renderer (GitHub, mdBook) gives a heading: lower
+/// case, spaces to `-`, only alphanumerics, `-` and `_` kept.
+pub fn slug(heading: &str) -> String {
+    heading
+        .chars()
+        .filter_map(|c| match c {
+            ' ' => Some('-'),
+            c if c.is_alphanumeric() || c == '-' || c == '_' => Some(c.to_ascii_lowercase()),
+            _ => None,
+        })
+        .collect()
+}
+
+/// `markdown` with every relative link target `](path)` prefixed by
+/// `folder/` (absolute paths, anchors and URLs unchanged).
+pub fn relink(markdown: &str, folder: &str) -> String {
+    let mut out = String::with_capacity(markdown.len());
+    let mut rest = markdown;
+    while let Some(i) = rest.find("](") {
+        let (head, tail) = rest.split_at(i + 2);
+        out.push_str(head);
+        let target = &tail[..tail.find(')').unwrap_or(tail.len())];
+        let absolute = target.starts_with('#') || target.starts_with('/') || target.contains("://");
+        if !absolute {
+            out.push_str(folder);
+            out.push('/');
+        }
+        rest = tail;
+    }
+    out.push_str(rest);
+    out
+}
+
+/// The Table I section: the table, the limits, the paper's Table I beside
+/// ours, the reading and the figures (links relative to the study's folder).
+pub fn table1_section(table1: &Campaign, settings: &ReportSettings, figures: &[Figure]) -> String {
+    let r = &table1.results;
+    let mut out = String::new();
     out.push_str(&table1_md(r, "##"));
+    let _ = writeln!(
+        out,
+        "{} simulations. The settings that produced every number: `settings.toml`; every run: \
+         [table1.csv](table1.csv), [bisection.csv](bisection.csv), `results.json`.\n",
+        r.runs()
+    );
     limits(&mut out, r);
     beside_paper(&mut out, r, settings);
     reading(&mut out, r, settings);
-    let _ = writeln!(out, "## Figures\n");
+    let _ = writeln!(out, "### Figures\n");
     if figures.is_empty() {
-        let _ = writeln!(out, "None: no figure hook is installed in this build.\n");
+        let _ = writeln!(out, "None in the quick campaign.\n");
     }
     for f in figures {
         let _ = writeln!(
@@ -69,7 +147,7 @@ pub fn report(
 }
 
 fn limits(out: &mut String, r: &Table1Results) {
-    let _ = writeln!(out, "## Limits\n");
+    let _ = writeln!(out, "### Limits\n");
     let _ = writeln!(
         out,
         "| scheme | solver | variant | limit (N) | first failure (N) | stable above the first failure (N) | bisection runs |\n|---|---|---|---:|---:|---|---:|"
@@ -129,7 +207,7 @@ fn beside_paper(out: &mut String, r: &Table1Results, s: &ReportSettings) {
     let qp = main_column(r, &s.paper_qp, v);
     let best = best_qp(r, v, &s.paper_psfl);
     let name = |c: Option<&ColumnResult>| c.map(|c| c.scheme.clone()).unwrap_or("-".into());
-    let _ = writeln!(out, "## The paper's Table I beside ours\n");
+    let _ = writeln!(out, "### The paper's Table I beside ours\n");
     let _ = writeln!(
         out,
         "The paper's numbers are quoted from its Table I (its platform, not ours: the shape is \
@@ -179,7 +257,7 @@ fn ratio(a: Option<f64>, b: Option<f64>) -> String {
 }
 
 fn reading(out: &mut String, r: &Table1Results, s: &ReportSettings) {
-    let _ = writeln!(out, "## Reading\n");
+    let _ = writeln!(out, "### Reading\n");
     let _ = writeln!(
         out,
         "Generated from this run's results. The paper: PSFL stable up to {} N, its QP up to {} N \

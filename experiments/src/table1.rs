@@ -1,0 +1,123 @@
+//! Table I as a [`Study`]: a unit is one column (a scheme on a plant
+//! variant with a solver), its result the column's grid of amplitudes and
+//! its bisection; the outputs are the tables, the figures and the report
+//! section, written from the columns in their order.
+
+use std::path::{Path, PathBuf};
+
+use crate::campaign::{Campaign, ColumnResult, Table1Results, run_column};
+use crate::columns::{Column, columns};
+use crate::error::ExperimentError;
+use crate::figures;
+use crate::output::write_table1;
+use crate::report::table1_section;
+use crate::settings::{Plan, Table1Settings};
+use crate::study::{Section, Study};
+
+/// The Table I campaign of one settings file, ready to run.
+#[derive(Debug, Clone)]
+pub struct Table1Study {
+    /// The settings.
+    pub settings: Table1Settings,
+    /// Their text (written beside the results).
+    pub text: String,
+    /// The settings file (the base scenario resolves against it).
+    pub file: PathBuf,
+    /// `--quick`.
+    pub quick: bool,
+    /// What runs: the pulse train, the amplitudes, the resolution.
+    pub plan: Plan,
+    /// The columns, in the table's order.
+    pub columns: Vec<Column>,
+    /// What was skipped, and why.
+    pub notes: Vec<String>,
+}
+
+impl Table1Study {
+    /// Reads the settings at `config` and builds the columns.
+    pub fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
+        let text = std::fs::read_to_string(config).map_err(|e| ExperimentError::io(config, e))?;
+        Self::from_text(text, config, quick)
+    }
+
+    /// As [`Table1Study::load`], from the settings' text; `file` names it
+    /// and resolves the base scenario.
+    pub fn from_text(text: String, file: &Path, quick: bool) -> Result<Self, ExperimentError> {
+        let settings = Table1Settings::from_str(&text, file)?;
+        let plan = settings.plan(quick);
+        let (columns, notes) = columns(&settings, file)?;
+        Ok(Self {
+            settings,
+            text,
+            file: file.to_path_buf(),
+            quick,
+            plan,
+            columns,
+            notes,
+        })
+    }
+
+    /// The campaign the columns' results make (`wall_time_s` and `threads`
+    /// as measured by the caller).
+    pub fn campaign(&self, results: &[ColumnResult], wall_time_s: f64, threads: usize) -> Campaign {
+        let plan = &self.plan;
+        Campaign {
+            results: Table1Results {
+                quick: self.quick,
+                pulses: plan.pulses.clone(),
+                amplitudes: plan.amplitudes.clone(),
+                resolution: plan.resolution,
+                floor: plan.floor,
+                criteria: self.settings.criteria.clone(),
+                variants: self.settings.variants.clone(),
+                columns: results.to_vec(),
+                notes: self.notes.clone(),
+            },
+            columns: self.columns.clone(),
+            plan: plan.clone(),
+            wall_time_s,
+            threads,
+        }
+    }
+}
+
+impl Study for Table1Study {
+    type Unit = usize;
+    type Result = ColumnResult;
+
+    fn name(&self) -> &str {
+        "table1"
+    }
+
+    fn units(&self) -> Vec<usize> {
+        (0..self.columns.len()).collect()
+    }
+
+    fn run_unit(&self, unit: &usize) -> Result<ColumnResult, ExperimentError> {
+        run_column(&self.columns[*unit], &self.plan, &self.settings.criteria)
+    }
+
+    fn write(
+        &self,
+        _units: &[usize],
+        results: &[ColumnResult],
+        out: &Path,
+    ) -> Result<Section, ExperimentError> {
+        let campaign = self.campaign(results, 0.0, rayon::current_num_threads());
+        let files = write_table1(&campaign, out, self.settings.output.runs)?;
+        let figures = figures::draw(&figures::hooks(), &campaign, out)?;
+        let markdown = table1_section(&campaign, &self.settings.report, &figures);
+        Ok(Section {
+            markdown,
+            figures,
+            files: files
+                .into_iter()
+                .map(|p| p.strip_prefix(out).map(Path::to_path_buf).unwrap_or(p))
+                .collect(),
+        })
+    }
+
+    fn settings_text(&self) -> &str {
+        &self.text
+    }
+}
