@@ -47,11 +47,20 @@ pub fn base_scenario(
     settings: &Table1Settings,
     settings_file: &Path,
 ) -> Result<(Table, String, PathBuf), ExperimentError> {
+    load_base(&settings.scenario, settings_file)
+}
+
+/// [`base_scenario`] for any settings file's `scenario` key (a path
+/// relative to `settings_file`, or an inline table).
+pub fn load_base(
+    scenario: &BaseScenario,
+    settings_file: &Path,
+) -> Result<(Table, String, PathBuf), ExperimentError> {
     let settings_dir = settings_file
         .parent()
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("."));
-    match &settings.scenario {
+    match scenario {
         BaseScenario::File(p) => {
             let path = settings_dir.join(p);
             let text = std::fs::read_to_string(&path).map_err(|e| ExperimentError::Config {
@@ -163,6 +172,46 @@ fn column(
     variant: &Variant,
     solver_check: bool,
 ) -> Result<Column, ExperimentError> {
+    let label = format!("{}{}", scheme.name, variant.suffix);
+    let mut scenario = scheme_scenario(
+        base,
+        name,
+        dir,
+        settings_file,
+        index,
+        scheme,
+        solver,
+        &label,
+    )?;
+    scenario.spec.plant.rotors.lag = variant.rotor_lag;
+    scenario.spec.plant.arm.joint_stops = variant.joint_stops;
+    Ok(Column {
+        scheme: label,
+        base_scheme: scheme.name.clone(),
+        solver: solver.to_owned(),
+        variant: variant.name.clone(),
+        solver_check,
+        scenario,
+    })
+}
+
+/// The scenario `base` (named `name` in messages, its relative paths
+/// resolving against `dir`) with `scheme` (the `index`-th of the settings
+/// file `settings_file`) merged into its `[controller]` and `solver` as
+/// its inner-loop solver; `label` names the scheme in errors. The plant is
+/// the base's. Other studies run table1's schemes on their own scenarios
+/// through this (one definition of a scheme).
+#[allow(clippy::too_many_arguments)]
+pub fn scheme_scenario(
+    base: &Table,
+    name: &str,
+    dir: &Path,
+    settings_file: &Path,
+    index: usize,
+    scheme: &Scheme,
+    solver: &str,
+    label: &str,
+) -> Result<Scenario, ExperimentError> {
     let key = format!("schemes[{index}].controller.solver.kind");
     if let Some(kind) = scheme
         .controller
@@ -197,7 +246,6 @@ fn column(
     solver_table.insert("kind".into(), Value::String(solver.to_owned()));
     fragment.insert("solver".into(), Value::Table(solver_table));
     merge(controller, &fragment);
-    let label = format!("{}{}", scheme.name, variant.suffix);
     let text = toml::to_string(&table).map_err(|e| ExperimentError::Config {
         file: settings_file.display().to_string(),
         key: format!("schemes[{index}]"),
@@ -207,19 +255,8 @@ fn column(
         "{name} with schemes[{index}] ({}) merged",
         scheme.name
     ));
-    let mut scenario =
-        Scenario::from_str(&text, &file, dir).map_err(|source| ExperimentError::Scenario {
-            scheme: format!("{label} [{solver}]"),
-            source,
-        })?;
-    scenario.spec.plant.rotors.lag = variant.rotor_lag;
-    scenario.spec.plant.arm.joint_stops = variant.joint_stops;
-    Ok(Column {
-        scheme: label,
-        base_scheme: scheme.name.clone(),
-        solver: solver.to_owned(),
-        variant: variant.name.clone(),
-        solver_check,
-        scenario,
+    Scenario::from_str(&text, &file, dir).map_err(|source| ExperimentError::Scenario {
+        scheme: format!("{label} [{solver}]"),
+        source,
     })
 }

@@ -565,7 +565,7 @@ impl Table1Settings {
 
 /// The key path at byte `offset` of a TOML text: the last table header
 /// above it and the key on its line (best effort, for messages).
-fn key_at(text: &str, offset: usize) -> String {
+pub fn key_at(text: &str, offset: usize) -> String {
     let before = &text[..offset.min(text.len())];
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
     let line = text[line_start..].lines().next().unwrap_or("").trim();
