@@ -490,13 +490,11 @@ fn figures(study: &Scenario1, s: &Sorted, out: &Path) -> Result<Vec<Figure>, Exp
         )?;
         let mut panels = xyz_panels("EE", "m", &roles[..2], t);
         panels.push(
-            Panel::new(Axis::new("supervisor stiffness", "N/m"))
-                .log_y()
-                .series(Series::new(
-                    "stiffness",
-                    t.clone(),
-                    g.stiffness.iter().map(|k| k.max(1e-9)).collect(),
-                )),
+            Panel::new(Axis::new("supervisor stiffness", "N/m")).series(Series::new(
+                "stiffness",
+                t.clone(),
+                g.stiffness.clone(),
+            )),
         );
         panels.push(
             Panel::new(Axis::new("distance to the region's boundary", "m"))
