@@ -371,7 +371,7 @@ fn section_md(study: &Scenario1, s: &Sorted, figures: &[Figure]) -> String {
     let (start, end, count) = study.pushes;
     let _ = writeln!(
         out,
-        "## Scenario 1: navigation, interaction, collision\n\n{} run. The paper's Sec. IV-B: the AM flies its EE to just inside the interaction region, a hand guides it inside (light stiffness), then {count} pushes of {} N between {start} s and {end} s. Stable: the run completes and over the last {} s the EE is within {} m and {} rad of the admittance filter's reference. Settings: `scenario1/settings.toml`; tables: `runs.csv`, `phases.csv`, `margin.csv`.\n",
+        "## Scenario 1: navigation, interaction, collision\n\n{} run. The paper's Sec. IV-B: the AM flies its EE to just inside the interaction region, a hand guides it inside (light stiffness), then {count} pushes of {} N between {start} s and {end} s. Stable: the run completes and over the last {} s the EE is within {} m and {} rad of the admittance filter's reference. Settings: `scenario1/settings.toml`; tables: `runs.csv`, `phases.csv`, `limits.csv`, `margin.csv`.\n",
         if study.quick {
             "Quick (`--quick`)"
         } else {
