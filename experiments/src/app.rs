@@ -9,6 +9,7 @@ use crate::cli::{StudyArgs, print_outcome, study_main};
 use crate::error::ExperimentError;
 use crate::output::write;
 use crate::report::{RunInfo, StudyReport, report};
+use crate::studies::scenario1::Scenario1;
 use crate::study::{Study, run_study};
 use crate::table1::Table1Study;
 
@@ -61,10 +62,11 @@ pub fn run_timed<S: Study>(study: &S, out_root: &Path) -> Result<StudyReport, Ex
 pub fn reproduce_main(args: ReproduceArgs) -> Result<(), ExperimentError> {
     let started = Instant::now();
     let config = |name: &str| args.configs.join(format!("{name}.toml"));
-    let studies = vec![run_timed(
-        &Table1Study::load(&config("table1"), args.quick)?,
-        &args.out,
-    )?];
+    let (quick, out) = (args.quick, &args.out);
+    let studies = vec![
+        run_timed(&Table1Study::load(&config("table1"), quick)?, out)?,
+        run_timed(&Scenario1::load(&config("scenario1"), quick)?, out)?,
+    ];
     let info = RunInfo {
         wall_time_s: started.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),
