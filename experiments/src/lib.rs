@@ -17,6 +17,7 @@ pub mod figures;
 pub mod merge;
 pub mod output;
 pub mod paper;
+pub mod quasi_static;
 pub mod report;
 pub mod run;
 pub mod settings;

@@ -6,6 +6,7 @@ use std::fmt::Write;
 use crate::campaign::{Campaign, ColumnResult, Table1Results};
 use crate::figures::Figure;
 use crate::paper;
+use crate::quasi_static::{Capacity, capacities_md};
 use crate::settings::ReportSettings;
 use crate::study::Section;
 use crate::tables::{amplitude_list, cell, limit_text, table1_md, variant_columns};
@@ -117,7 +118,13 @@ pub fn relink(markdown: &str, folder: &str) -> String {
 
 /// The Table I section: the table, the limits, the paper's Table I beside
 /// ours, the reading and the figures (links relative to the study's folder).
-pub fn table1_section(table1: &Campaign, settings: &ReportSettings, figures: &[Figure]) -> String {
+pub fn table1_section(
+    table1: &Campaign,
+    settings: &ReportSettings,
+    figures: &[Figure],
+    quasi_static: &[Capacity],
+    step_deg: f64,
+) -> String {
     let r = &table1.results;
     let mut out = String::new();
     out.push_str(&table1_md(r, "##"));
@@ -128,6 +135,9 @@ pub fn table1_section(table1: &Campaign, settings: &ReportSettings, figures: &[F
         r.runs()
     );
     limits(&mut out, r);
+    let _ = writeln!(out, "### The quasi-static picture\n");
+    out.push_str(&capacities_md(quasi_static, r.pulses.direction, step_deg));
+    out.push('\n');
     beside_paper(&mut out, r, settings);
     reading(&mut out, r, settings);
     let _ = writeln!(out, "### Figures\n");

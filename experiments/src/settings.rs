@@ -43,6 +43,30 @@ pub struct Table1Settings {
     /// What is written besides the tables.
     #[serde(default)]
     pub output: OutputSettings,
+    /// The quasi-static capacity table.
+    #[serde(default)]
+    pub quasi_static: QuasiStaticSettings,
+}
+
+/// `[quasi_static]`: the table of the largest steady push each attitude
+/// rule holds inside the input bounds (`crate::quasi_static`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct QuasiStaticSettings {
+    /// The thrust-vectoring rule's largest tilt, rad: the schemes'
+    /// `max_tilt`. Default 0.35.
+    pub vectoring_max_tilt: f64,
+    /// Spacing of the tilts tried, deg. Default 0.1.
+    pub step_deg: f64,
+}
+
+impl Default for QuasiStaticSettings {
+    fn default() -> Self {
+        Self {
+            vectoring_max_tilt: 0.35,
+            step_deg: 0.1,
+        }
+    }
 }
 
 /// `scenario`: a path or an inline table.
@@ -394,6 +418,11 @@ impl Table1Settings {
                 err(k, format!("must be finite and >= 0, got {v}"))
             }
         };
+        positive(
+            "quasi_static.vectoring_max_tilt",
+            self.quasi_static.vectoring_max_tilt,
+        )?;
+        positive("quasi_static.step_deg", self.quasi_static.step_deg)?;
         let p = &self.pulses;
         if p.count == 0 {
             return err("pulses.count", "must be at least 1".into());

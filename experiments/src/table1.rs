@@ -9,7 +9,8 @@ use crate::campaign::{Campaign, ColumnResult, Table1Results, run_column};
 use crate::columns::{Column, columns};
 use crate::error::ExperimentError;
 use crate::figures;
-use crate::output::write_table1;
+use crate::output::{write, write_table1};
+use crate::quasi_static::{Capacity, capacities, capacities_csv, capacities_md, rules};
 use crate::report::table1_section;
 use crate::settings::{Plan, Table1Settings};
 use crate::study::{Section, Study};
@@ -81,6 +82,33 @@ impl Table1Study {
     }
 }
 
+impl Table1Study {
+    /// The quasi-static capacities along the pulses' direction, from the
+    /// first column's model and initial state.
+    pub fn quasi_static(&self) -> Result<Vec<Capacity>, ExperimentError> {
+        let Some(column) = self.columns.first() else {
+            return Ok(Vec::new());
+        };
+        let scenario_error = |source| ExperimentError::Scenario {
+            scheme: column.scheme.clone(),
+            source,
+        };
+        let model = column.scenario.load_model().map_err(scenario_error)?;
+        let state = column
+            .scenario
+            .initial_state(&model)
+            .map_err(scenario_error)?;
+        let q = &self.settings.quasi_static;
+        capacities(
+            &model,
+            &state,
+            self.plan.pulses.direction,
+            &rules(q.vectoring_max_tilt, self.settings.criteria.max_tilt_deg),
+            q.step_deg,
+        )
+    }
+}
+
 impl Study for Table1Study {
     type Unit = usize;
     type Result = ColumnResult;
@@ -106,7 +134,27 @@ impl Study for Table1Study {
         let campaign = self.campaign(results, 0.0, rayon::current_num_threads());
         let files = write_table1(&campaign, out, self.settings.output.runs)?;
         let figures = figures::draw(&figures::hooks(), &campaign, out)?;
-        let markdown = table1_section(&campaign, &self.settings.report, &figures);
+        let caps = self.quasi_static()?;
+        let direction = self.plan.pulses.direction;
+        let mut files = files;
+        for (name, text) in [
+            (
+                "quasi_static.md",
+                capacities_md(&caps, direction, self.settings.quasi_static.step_deg),
+            ),
+            ("quasi_static.csv", capacities_csv(&caps)),
+        ] {
+            let path = out.join(name);
+            write(&path, &text)?;
+            files.push(path);
+        }
+        let markdown = table1_section(
+            &campaign,
+            &self.settings.report,
+            &figures,
+            &caps,
+            self.settings.quasi_static.step_deg,
+        );
         Ok(Section {
             markdown,
             figures,
