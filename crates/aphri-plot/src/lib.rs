@@ -6,6 +6,8 @@
 //!   optional log-scale ordinate;
 //! - [`PathView`]: the top (x-y) and side (x-z) views of EE paths with the
 //!   interaction [`Region`] drawn.
+//! - [`Polar`]: a quantity against a direction, on a circle or a sector;
+//! - [`HeatMap`]: a value per (row, column) of two categories, coloured.
 //!
 //! Every figure has a title, axes labelled with their units ([`Axis`]) and a
 //! legend; a series' colour depends on its name only ([`style`]); a series
@@ -18,8 +20,10 @@ mod axis;
 pub mod downsample;
 mod error;
 mod figure;
+mod heat_map;
 mod legend;
 mod path_view;
+mod polar;
 mod series;
 pub mod style;
 mod svg;
@@ -28,7 +32,9 @@ mod time_series;
 pub use axis::Axis;
 pub use error::PlotError;
 pub use figure::Figure;
+pub use heat_map::HeatMap;
 pub use path_view::{EePath, PathView, Region};
+pub use polar::Polar;
 pub use series::Series;
 pub use style::Colour;
 pub use svg::Class;

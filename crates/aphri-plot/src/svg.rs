@@ -25,6 +25,8 @@ pub enum Class {
     Region,
     /// The legend box, its samples and labels.
     Legend,
+    /// A cell of a heat map (`data-name` = `row / column`).
+    Cell,
 }
 
 impl Class {
@@ -36,6 +38,7 @@ impl Class {
             Class::Phase => "phase",
             Class::Region => "region",
             Class::Legend => "legend",
+            Class::Cell => "cell",
         }
     }
 }
