@@ -3,7 +3,9 @@
 //! onset every pair tracks exactly; the identity weighting is Table I's
 //! default (its runs are Table I's scheme's, number for number), and with
 //! the full pulse train its limits are Table I's (the book's
-//! `table1_limits.csv`) to 0.1 N.
+//! `table1_limits.csv`) to 0.1 N, as is the limit of the joint-space
+//! formulation with the base-rotation-heavy weighting (Table I's
+//! joint-space+W).
 #![allow(clippy::unwrap_used, missing_docs)]
 
 mod common;
@@ -139,22 +141,22 @@ fn quick_outputs_cross_every_weighting_with_every_formulation() {
 }
 
 #[test]
-fn with_the_full_pulse_train_the_identity_weighting_gives_table1s_limits() {
+fn with_the_full_pulse_train_the_identity_and_base_rotation_rows_give_table1s_limits() {
     let mut s = settings();
     s.insert(
         "table1".into(),
         toml::Value::String(manifest("table1.toml").display().to_string()),
     );
     s.insert("amplitudes".into(), toml::Value::Array(vec![6.0.into()]));
-    let identity: Vec<toml::Value> = s["weightings"]
+    let kept: Vec<toml::Value> = s["weightings"]
         .as_array()
         .unwrap()
         .iter()
-        .filter(|w| w["name"].as_str() == Some("identity"))
+        .filter(|w| matches!(w["name"].as_str(), Some("identity" | "base-rotation-heavy")))
         .cloned()
         .collect();
-    assert_eq!(identity.len(), 1);
-    s.insert("weightings".into(), toml::Value::Array(identity));
+    assert_eq!(kept.len(), 2);
+    s.insert("weightings".into(), toml::Value::Array(kept));
     let dir = out_dir("weightings-identity");
     std::fs::create_dir_all(&dir).unwrap();
     let cfg = dir.join("weightings.toml");
@@ -162,8 +164,20 @@ fn with_the_full_pulse_train_the_identity_weighting_gives_table1s_limits() {
     weightings(&[], &dir.join("out"), &cfg);
     let (_, limits) = csv(&dir.join("out/limits.csv"));
     let (_, table1) = csv(&manifest("../book/src/generated/table1_limits.csv"));
-    assert_eq!(limits.len(), names(&s["formulations"]).len());
-    for l in &limits {
+    assert_eq!(limits.len(), 2 * names(&s["formulations"]).len());
+    // base-rotation-heavy with the joint-space formulation is Table I's
+    // joint-space+W scheme.
+    let w = limits
+        .iter()
+        .find(|l| l[0] == "joint-space" && l[1] == "base-rotation-heavy")
+        .unwrap();
+    let t = table1.iter().find(|t| t[0] == "joint-space+W").unwrap();
+    let (mine, theirs): (f64, f64) = (w[2].parse().unwrap(), t[2].parse().unwrap());
+    assert!(
+        (mine - theirs).abs() <= 0.1 + 1e-9,
+        "joint-space with base-rotation-heavy: {mine} N, Table I's joint-space+W {theirs} N"
+    );
+    for l in limits.iter().filter(|l| l[1] == "identity") {
         let t = table1
             .iter()
             .find(|t| t[0] == l[0] && t[1] == "active-set")
