@@ -653,3 +653,31 @@ mod tests {
         assert_eq!(num(None), "-");
     }
 }
+
+#[cfg(test)]
+mod settings_tests {
+    use super::*;
+
+    const GOOD: &str = "table1 = \"table1.toml\"\nformulations = [\"joint-space\"]\n\
+                        amplitudes = [6.0, 7.0]\n[[weightings]]\nname = \"identity\"\n\
+                        weighting = { kind = \"identity\" }\n[search]\nfirst_step = 1.0\n\
+                        growth = 2.0\n[quick]\namplitudes = [6.0]\n";
+
+    fn error(text: &str) -> String {
+        WeightingsSettings::from_str(text, Path::new("w.toml"))
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn good_settings_parse_and_bad_ones_name_their_key() {
+        let s = WeightingsSettings::from_str(GOOD, Path::new("w.toml")).unwrap();
+        assert_eq!(s.weightings[0].name, "identity");
+        let e = error(&GOOD.replace("[6.0, 7.0]", "[7.0, 6.0]"));
+        assert!(e.contains("amplitudes"), "{e}");
+        let e = error(&GOOD.replace("{ kind = \"identity\" }", "{ arm = 1.0 }"));
+        assert!(e.contains("weightings[0].weighting"), "{e}");
+        let e = error(&GOOD.replace("growth = 2.0", "growth = 0.0"));
+        assert!(e.contains("search.growth"), "{e}");
+    }
+}

@@ -118,3 +118,30 @@ impl EnvelopeSettings {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = "table1 = \"table1.toml\"\nschemes = [\"psfl\"]\n[horizontal]\ncount = 4\n\
+                        [vertical]\ncount = 3\n[search]\nfirst_step = 1.0\ngrowth = 2.0\n\
+                        [quick]\nhorizontal = 2\nvertical = 0\n";
+
+    fn error(text: &str) -> String {
+        EnvelopeSettings::from_str(text, Path::new("e.toml"))
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn good_settings_parse_and_bad_ones_name_their_key() {
+        let s = EnvelopeSettings::from_str(GOOD, Path::new("e.toml")).unwrap();
+        assert_eq!((s.variant.as_str(), s.horizontal.count), ("ideal", 4));
+        let e = error(&GOOD.replace("growth = 2.0", "growth = 0.5"));
+        assert!(e.contains("search.growth"), "{e}");
+        let e = error(&GOOD.replace("[\"psfl\"]", "[\"psfl\", \"psfl\"]"));
+        assert!(e.contains("schemes[1]"), "{e}");
+        let e = error(&GOOD.replace("count = 4", "count = 4\ncuont = 1"));
+        assert!(e.contains("cuont"), "{e}");
+    }
+}
