@@ -9,7 +9,9 @@ use crate::cli::{StudyArgs, print_outcome, study_main};
 use crate::error::ExperimentError;
 use crate::output::write;
 use crate::report::{RunInfo, StudyReport, report};
+use crate::studies::envelope::Envelope;
 use crate::studies::scenario1::Scenario1;
+use crate::studies::weightings::Weightings;
 use crate::study::{Study, run_study};
 use crate::table1::Table1Study;
 
@@ -66,6 +68,8 @@ pub fn reproduce_main(args: ReproduceArgs) -> Result<(), ExperimentError> {
     let studies = vec![
         run_timed(&Table1Study::load(&config("table1"), quick)?, out)?,
         run_timed(&Scenario1::load(&config("scenario1"), quick)?, out)?,
+        run_timed(&Weightings::load(&config("weightings"), quick)?, out)?,
+        run_timed(&Envelope::load(&config("envelope"), quick)?, out)?,
     ];
     let info = RunInfo {
         wall_time_s: started.elapsed().as_secs_f64(),

@@ -132,11 +132,10 @@ impl Study for Table1Study {
         out: &Path,
     ) -> Result<Section, ExperimentError> {
         let campaign = self.campaign(results, 0.0, rayon::current_num_threads());
-        let files = write_table1(&campaign, out, self.settings.output.runs)?;
+        let mut files = write_table1(&campaign, out, self.settings.output.runs)?;
         let figures = figures::draw(&figures::hooks(), &campaign, out)?;
         let caps = self.quasi_static()?;
         let direction = self.plan.pulses.direction;
-        let mut files = files;
         for (name, text) in [
             (
                 "quasi_static.md",

@@ -1,3 +1,5 @@
 //! The studies beyond Table I, one module each (issue: the remaining
 //! studies). Each implements [`crate::Study`] and has a binary of its name.
+pub mod envelope;
 pub mod scenario1;
+pub mod weightings;
