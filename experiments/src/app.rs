@@ -94,6 +94,22 @@ pub fn reproduce_main(args: ReproduceArgs) -> Result<(), ExperimentError> {
     Ok(())
 }
 
+/// The book's name of a study's output `name`: `a/b.svg` becomes
+/// `<study>_a_b.svg` (one flat folder, no collisions), without doubling a
+/// prefix the file already has (`envelope_horizontal.svg` stays).
+pub fn book_name(study: &str, name: &Path) -> String {
+    let flat = name
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy())
+        .collect::<Vec<_>>()
+        .join("_");
+    if flat.starts_with(&format!("{study}_")) {
+        flat
+    } else {
+        format!("{study}_{flat}")
+    }
+}
+
 /// Copies each study's figures and its markdown and CSV tables into
 /// `book` as `<study>_<file>`, and a provenance line per study.
 fn copy_into_book(
@@ -117,11 +133,7 @@ fn copy_into_book(
             .filter(|f| f.extension().is_some_and(|e| e == "md" || e == "csv"));
         for name in s.section.figures.iter().map(|f| &f.path).chain(tables) {
             let from = out.join(&s.folder).join(name);
-            let file = name
-                .file_name()
-                .map(|n| n.to_string_lossy())
-                .unwrap_or_default();
-            let to = book.join(format!("{}_{file}", s.folder));
+            let to = book.join(book_name(&s.folder, name));
             std::fs::copy(&from, &to).map_err(|e| ExperimentError::io(&to, e))?;
         }
         write(
