@@ -1,2 +1,3 @@
 //! The studies beyond Table I, one module each (issue: the remaining
 //! studies). Each implements [`crate::Study`] and has a binary of its name.
+pub mod stiffness_laws;

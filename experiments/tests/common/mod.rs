@@ -17,8 +17,7 @@ pub fn out_dir(name: &str) -> PathBuf {
 /// The elements of an SVG file as (tag, class, data-name), parsed as XML
 /// (a parse error fails the test); asserts no NaN or infinity in its text.
 pub fn svg_elements(path: &Path) -> Vec<(String, Option<String>, Option<String>)> {
-    let svg = std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let svg = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     assert!(
         !svg.contains("NaN") && !svg.contains("inf"),
         "{}: a non-finite coordinate",
@@ -67,8 +66,7 @@ pub fn assert_figure(path: &Path, expected: usize) {
 
 /// A CSV as its header and rows of fields (no quoting: the studies write none).
 pub fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut lines = text.lines();
     let header = lines
         .next()
