@@ -6,6 +6,8 @@
 //!   optional log-scale ordinate;
 //! - [`PathView`]: the top (x-y) and side (x-z) views of EE paths with the
 //!   interaction [`Region`] drawn.
+//! - [`Histogram`]: the distribution of named [`Samples`] sets over shared
+//!   (optionally logarithmic) bins, as fractions, with dashed markers.
 //!
 //! Every figure has a title, axes labelled with their units ([`Axis`]) and a
 //! legend; a series' colour depends on its name only ([`style`]); a series
@@ -18,6 +20,7 @@ mod axis;
 pub mod downsample;
 mod error;
 mod figure;
+mod histogram;
 mod legend;
 mod path_view;
 mod series;
@@ -28,6 +31,7 @@ mod time_series;
 pub use axis::Axis;
 pub use error::PlotError;
 pub use figure::Figure;
+pub use histogram::{Histogram, Samples};
 pub use path_view::{EePath, PathView, Region};
 pub use series::Series;
 pub use style::Colour;
