@@ -43,6 +43,8 @@ pub struct SolverResult {
     pub problems: usize,
     /// The objective `1/2 u'Pu + f'u` of its answer to each problem (first pass).
     pub objectives: Vec<f64>,
+    /// The scaled primal infeasibility of its answer to each problem.
+    pub primal: Vec<f64>,
     /// The control time of each problem, s.
     pub times: Vec<f64>,
     /// Largest scaled KKT residual over the problems (none: a NaN answer).
@@ -354,6 +356,10 @@ impl Study for Solvers {
             max_kkt: finite_max(&kkt),
             median_kkt: median(&kkt),
             max_primal: finite_max(&primal),
+            primal: primal
+                .iter()
+                .map(|p| if p.is_finite() { *p } else { f64::MAX })
+                .collect(),
             mean_iterations: if seq.is_empty() {
                 0.0
             } else {

@@ -25,19 +25,31 @@ pub const TIMINGS_HEADER: &str = "solver,solves,median_ns,p99_ns,max_ns";
 /// The floor of the log-scale figures (an exact zero cannot be drawn).
 pub const FLOOR: f64 = 1e-18;
 
-/// Per solver and problem: its objective minus the best of every solver's.
-pub fn suboptimality(results: &[SolverResult]) -> Vec<Vec<f64>> {
+/// Per solver and problem: its objective minus the best objective among
+/// the answers feasible to `feasibility` (scaled primal infeasibility; an
+/// answer outside the bounds by a hair can have an objective below the
+/// optimum). A problem no answer is feasible for takes the best of all.
+pub fn suboptimality(results: &[SolverResult], feasibility: f64) -> Vec<Vec<f64>> {
     let n = results
         .iter()
-        .map(|r| r.objectives.len())
+        .map(|r| r.objectives.len().min(r.primal.len()))
         .min()
         .unwrap_or(0);
     let best: Vec<f64> = (0..n)
         .map(|k| {
-            results
+            let feasible = results
                 .iter()
+                .filter(|r| r.primal[k] <= feasibility)
                 .map(|r| r.objectives[k])
-                .fold(f64::INFINITY, f64::min)
+                .fold(f64::INFINITY, f64::min);
+            if feasible.is_finite() {
+                feasible
+            } else {
+                results
+                    .iter()
+                    .map(|r| r.objectives[k])
+                    .fold(f64::INFINITY, f64::min)
+            }
         })
         .collect();
     results
@@ -66,7 +78,7 @@ fn same_tolerance(study: &Solvers, r: &SolverResult) -> bool {
 
 /// `solvers.csv`.
 pub fn solvers_csv(study: &Solvers, results: &[SolverResult]) -> String {
-    let sub = suboptimality(results);
+    let sub = suboptimality(results, study.settings().kkt_tolerance);
     let mut out = format!("{HEADER}\n");
     for (r, s) in results.iter().zip(&sub) {
         let statuses: Vec<String> = r.statuses.iter().map(|(k, v)| format!("{k}:{v}")).collect();
@@ -93,8 +105,8 @@ pub fn solvers_csv(study: &Solvers, results: &[SolverResult]) -> String {
 }
 
 /// `suboptimality.csv`: per problem, its time and every solver's gap.
-pub fn suboptimality_csv(results: &[SolverResult]) -> String {
-    let sub = suboptimality(results);
+pub fn suboptimality_csv(study: &Solvers, results: &[SolverResult]) -> String {
+    let sub = suboptimality(results, study.settings().kkt_tolerance);
     let mut out = String::from("problem,t_s");
     for r in results {
         let _ = write!(out, ",{}", r.name);
@@ -144,7 +156,7 @@ fn sci(v: Option<f64>) -> String {
 
 /// The deterministic table.
 pub fn solvers_md(study: &Solvers, results: &[SolverResult]) -> String {
-    let sub = suboptimality(results);
+    let sub = suboptimality(results, study.settings().kkt_tolerance);
     let reference = results.first();
     let mut out = String::from(
         "| solver | max KKT residual | max primal infeasibility | mean iterations | statuses | max suboptimality | median suboptimality | reaches the tolerance | its closed loop | max EE difference (m) |\n|---|---:|---:|---:|---|---:|---:|---|---|---:|\n",
@@ -270,7 +282,7 @@ fn figures(
     }
 
     // Suboptimality along the run.
-    let sub = suboptimality(results);
+    let sub = suboptimality(results, study.settings().kkt_tolerance);
     let mut panel = Panel::new(Axis::new("objective minus the best solver's", "1")).log_y();
     let every = study.settings().trace_every;
     for (r, s) in results.iter().zip(&sub) {
@@ -317,7 +329,7 @@ pub fn write(
 ) -> Result<Section, ExperimentError> {
     let files = [
         ("solvers.csv", solvers_csv(study, results)),
-        ("suboptimality.csv", suboptimality_csv(results)),
+        ("suboptimality.csv", suboptimality_csv(study, results)),
         ("solvers.md", solvers_md(study, results)),
         ("timings.csv", timings_csv(results)),
         ("timings.md", timings_md(results)),
@@ -339,8 +351,9 @@ pub fn write(
          for the timings, the first for everything else); then each solver drives the same \
          closed loop and its EE path is compared with the active set's at every control \
          step. Suboptimality: the objective of a solver's answer minus the smallest \
-         objective any solver found for that problem (a slightly infeasible answer can set \
-         that below the true optimum: see the primal infeasibility). A solver reaches the \
+         objective of the answers to that problem whose scaled primal infeasibility is at \
+         most the tolerance below (a slightly infeasible answer can have an objective below \
+         the optimum, and negative gaps are such answers). A solver reaches the \
          reference's tolerance when its largest scaled KKT residual is at most {:e}; its \
          closed loop should then stay within {:e} m of the active set's.\n",
         if study.quick() { "Quick" } else { "Full" },
