@@ -61,6 +61,8 @@ pub struct SolverResult {
     pub completed: bool,
     /// Why that loop stopped early (empty when completed).
     pub reason: String,
+    /// Largest EE distance to the desired position in its own closed loop, m.
+    pub max_ee_error_m: f64,
     /// Largest EE position difference to the reference's closed loop over
     /// the control steps both reached, m.
     pub max_ee_difference_m: f64,
@@ -77,6 +79,8 @@ pub struct SolverResult {
 /// (why not).
 struct LoopRun {
     ee: Vec<Vector3<f64>>,
+    /// The largest EE distance to the desired position, m.
+    max_error: f64,
     qps: Vec<InputQp>,
     times: Vec<f64>,
     completed: bool,
@@ -244,9 +248,17 @@ impl Solvers {
                 })
         };
         let (x, y, z) = (col("ee_x[m]")?, col("ee_y[m]")?, col("ee_z[m]")?);
-        let ee = (0..x.len())
+        let (dx, dy, dz) = (
+            col("desired_x[m]")?,
+            col("desired_y[m]")?,
+            col("desired_z[m]")?,
+        );
+        let ee: Vec<Vector3<f64>> = (0..x.len())
             .map(|k| Vector3::new(x[k], y[k], z[k]))
             .collect();
+        let max_error = (0..x.len())
+            .map(|k| (ee[k] - Vector3::new(dx[k], dy[k], dz[k])).norm())
+            .fold(0.0, f64::max);
         let completed = result.status == RunStatus::Completed;
         let reason = result
             .reason
@@ -255,6 +267,7 @@ impl Solvers {
             .unwrap_or_default();
         Ok(LoopRun {
             ee,
+            max_error,
             qps,
             times,
             completed,
@@ -331,6 +344,7 @@ impl Study for Solvers {
         // The loop this solver drives, against the recorded one.
         let LoopRun {
             ee,
+            max_error,
             completed,
             reason,
             ..
@@ -368,6 +382,7 @@ impl Study for Solvers {
             statuses,
             completed,
             reason,
+            max_ee_error_m: max_error,
             max_ee_difference_m: diff.iter().copied().fold(0.0, f64::max),
             trace_t: keep.iter().map(|&k| k as f64 * dt).collect(),
             trace_difference: keep.iter().map(|&k| diff[k]).collect(),

@@ -16,8 +16,8 @@ use crate::study::Section;
 
 /// The header of `solvers.csv`.
 pub const HEADER: &str = "solver,kind,problems,max_kkt,median_kkt,max_primal,mean_iterations,\
-statuses,max_suboptimality,median_suboptimality,same_tolerance,completed,max_ee_difference_m,\
-within_closed_loop_tolerance";
+statuses,max_suboptimality,median_suboptimality,same_tolerance,completed,max_ee_error_m,\
+max_ee_difference_m,within_closed_loop_tolerance";
 
 /// The header of `timings.csv`.
 pub const TIMINGS_HEADER: &str = "solver,solves,median_ns,p99_ns,max_ns";
@@ -84,7 +84,7 @@ pub fn solvers_csv(study: &Solvers, results: &[SolverResult]) -> String {
         let statuses: Vec<String> = r.statuses.iter().map(|(k, v)| format!("{k}:{v}")).collect();
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{:e},{},{},{},{:e},{}",
+            "{},{},{},{},{},{},{},{},{:e},{},{},{},{:e},{:e},{}",
             r.name,
             r.kind,
             r.problems,
@@ -97,6 +97,7 @@ pub fn solvers_csv(study: &Solvers, results: &[SolverResult]) -> String {
             opt(median(s)),
             same_tolerance(study, r),
             r.completed,
+            r.max_ee_error_m,
             r.max_ee_difference_m,
             r.max_ee_difference_m <= study.settings().closed_loop_tolerance
         );
@@ -159,7 +160,7 @@ pub fn solvers_md(study: &Solvers, results: &[SolverResult]) -> String {
     let sub = suboptimality(results, study.settings().kkt_tolerance);
     let reference = results.first();
     let mut out = String::from(
-        "| solver | max KKT residual | max primal infeasibility | mean iterations | statuses | max suboptimality | median suboptimality | reaches the tolerance | its closed loop | max EE difference (m) |\n|---|---:|---:|---:|---|---:|---:|---|---|---:|\n",
+        "| solver | max KKT residual | max primal infeasibility | mean iterations | statuses | max suboptimality | median suboptimality | reaches the tolerance | its closed loop | its max EE error (m) | max EE difference (m) |\n|---|---:|---:|---:|---|---:|---:|---|---|---:|---:|\n",
     );
     for (r, s) in results.iter().zip(&sub) {
         let statuses: Vec<String> = r.statuses.iter().map(|(k, v)| format!("{k} {v}")).collect();
@@ -170,7 +171,7 @@ pub fn solvers_md(study: &Solvers, results: &[SolverResult]) -> String {
         };
         let _ = writeln!(
             out,
-            "| {}{} | {} | {} | {:.1} | {} | {:.2e} | {} | {} | {} | {:.2e} |",
+            "| {}{} | {} | {} | {:.1} | {} | {:.2e} | {} | {} | {} | {:.4} | {:.2e} |",
             r.name,
             if reference.is_some_and(|f| f.name == r.name) {
                 " (reference)"
@@ -189,6 +190,7 @@ pub fn solvers_md(study: &Solvers, results: &[SolverResult]) -> String {
                 "no"
             },
             loop_text,
+            r.max_ee_error_m,
             r.max_ee_difference_m
         );
     }
