@@ -233,3 +233,51 @@ pub(super) fn measure(
         trace,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aphri_control::interaction::stiffness::{ConstantLaw, ExponentialLaw, PaperLaw};
+
+    #[test]
+    fn the_trapezoid_integrates_a_line_exactly() {
+        let t: Vec<f64> = (0..=10).map(|k| k as f64 * 0.1).collect();
+        let p: Vec<f64> = t.iter().map(|t| 2.0 * t + 1.0).collect();
+        let e = energy_trapezoid(&t, &p);
+        assert_eq!(e.len(), t.len());
+        assert_eq!(e[0], 0.0);
+        assert!((e[10] - 2.0).abs() < 1e-12, "{}", e[10]);
+    }
+
+    #[test]
+    fn the_stored_energy_is_the_naive_minus_the_true_potential() {
+        // Paper law: K = k_in + a d^2, K' = 2 a d: G = a d^4 / 4.
+        let law = PaperLaw {
+            k_in: 1.0,
+            gain: 200.0,
+            k_max: None,
+        };
+        let d: f64 = 0.0456;
+        let g = stored_energy(&law, d);
+        assert!(
+            (g - 200.0 * d.powi(4) / 4.0).abs() < 1e-12 * g.max(1.0),
+            "{g}"
+        );
+        assert_eq!(stored_energy(&law, -0.1), 0.0);
+        assert_eq!(stored_energy(&ConstantLaw { k: 15.0 }, 0.3), 0.0);
+        // Exponential: G = K d^2 / 2 - int_0^d K s ds, by parts.
+        let e = ExponentialLaw::default();
+        let d = 0.05;
+        let k = |s: f64| e.evaluate(s).stiffness;
+        let n = 20_000;
+        let h = d / n as f64;
+        let potential: f64 = (0..n)
+            .map(|i| {
+                let s = (i as f64 + 0.5) * h;
+                k(s) * s * h
+            })
+            .sum();
+        let by_parts = 0.5 * k(d) * d * d - potential;
+        assert!((stored_energy(&e, d) - by_parts).abs() < 1e-9, "{by_parts}");
+    }
+}
