@@ -52,6 +52,8 @@ pub mod book {
         scenario1 => "studies/scenario1.md",
         weightings => "studies/weightings.md",
         envelope => "studies/envelope.md",
+        stiffness_laws => "studies/stiffness_laws.md",
+        solvers => "studies/solvers.md",
         sweeps => "sweeps.md",
         benchmarks => "benchmarks.md",
         paper_notes => "paper-notes.md",

@@ -11,6 +11,8 @@ use crate::output::write;
 use crate::report::{RunInfo, StudyReport, report};
 use crate::studies::envelope::Envelope;
 use crate::studies::scenario1::Scenario1;
+use crate::studies::solvers::Solvers;
+use crate::studies::stiffness_laws::StiffnessLaws;
 use crate::studies::weightings::Weightings;
 use crate::study::{Study, run_study};
 use crate::table1::Table1Study;
@@ -70,6 +72,8 @@ pub fn reproduce_main(args: ReproduceArgs) -> Result<(), ExperimentError> {
         run_timed(&Scenario1::load(&config("scenario1"), quick)?, out)?,
         run_timed(&Weightings::load(&config("weightings"), quick)?, out)?,
         run_timed(&Envelope::load(&config("envelope"), quick)?, out)?,
+        run_timed(&StiffnessLaws::load(&config("stiffness_laws"), quick)?, out)?,
+        run_timed(&Solvers::load(&config("solvers"), quick)?, out)?,
     ];
     let info = RunInfo {
         wall_time_s: started.elapsed().as_secs_f64(),

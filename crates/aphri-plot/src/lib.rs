@@ -8,6 +8,8 @@
 //!   interaction [`Region`] drawn.
 //! - [`Polar`]: a quantity against a direction, on a circle or a sector;
 //! - [`HeatMap`]: a value per (row, column) of two categories, coloured.
+//! - [`Histogram`]: the distribution of named [`Samples`] sets over shared
+//!   (optionally logarithmic) bins, as fractions, with dashed markers.
 //!
 //! Every figure has a title, axes labelled with their units ([`Axis`]) and a
 //! legend; a series' colour depends on its name only ([`style`]); a series
@@ -21,6 +23,7 @@ pub mod downsample;
 mod error;
 mod figure;
 mod heat_map;
+mod histogram;
 mod legend;
 mod path_view;
 mod polar;
@@ -33,6 +36,7 @@ pub use axis::Axis;
 pub use error::PlotError;
 pub use figure::Figure;
 pub use heat_map::HeatMap;
+pub use histogram::{Histogram, Samples};
 pub use path_view::{EePath, PathView, Region};
 pub use polar::Polar;
 pub use series::Series;

@@ -2,4 +2,6 @@
 //! studies). Each implements [`crate::Study`] and has a binary of its name.
 pub mod envelope;
 pub mod scenario1;
+pub mod solvers;
+pub mod stiffness_laws;
 pub mod weightings;
