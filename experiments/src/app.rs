@@ -98,6 +98,9 @@ pub fn reproduce_main(args: ReproduceArgs) -> Result<(), ExperimentError> {
     Ok(())
 }
 
+/// The largest CSV `--book` copies, bytes.
+pub const BOOK_CSV_MAX_BYTES: u64 = 64 * 1024;
+
 /// The book's name of a study's output `name`: `a/b.svg` becomes
 /// `<study>_a_b.svg` (one flat folder, no collisions), without doubling a
 /// prefix the file already has (`envelope_horizontal.svg` stays).
@@ -130,11 +133,15 @@ fn copy_into_book(
         .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
         .unwrap_or_default();
     for s in studies {
-        let tables = s
-            .section
-            .files
-            .iter()
-            .filter(|f| f.extension().is_some_and(|e| e == "md" || e == "csv"));
+        // The markdown tables and the CSVs small enough for a book (per-run
+        // traces stay in the output folder).
+        let tables = s.section.files.iter().filter(|f| {
+            let ext = f.extension().and_then(|e| e.to_str()).unwrap_or("");
+            ext == "md"
+                || ext == "csv"
+                    && std::fs::metadata(out.join(&s.folder).join(f))
+                        .is_ok_and(|m| m.len() <= BOOK_CSV_MAX_BYTES)
+        });
         for name in s.section.figures.iter().map(|f| &f.path).chain(tables) {
             let from = out.join(&s.folder).join(name);
             let to = book.join(book_name(&s.folder, name));
