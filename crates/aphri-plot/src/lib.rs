@@ -15,6 +15,7 @@
 //! `data-name`.
 
 mod axis;
+mod box_plot;
 pub mod downsample;
 mod error;
 mod figure;
@@ -26,6 +27,7 @@ mod svg;
 mod time_series;
 
 pub use axis::Axis;
+pub use box_plot::{BoxGroup, BoxPlot, Quartiles, quantile};
 pub use error::PlotError;
 pub use figure::Figure;
 pub use path_view::{EePath, PathView, Region};

@@ -1,3 +1,4 @@
 //! The studies beyond Table I, one module each (issue: the remaining
 //! studies). Each implements [`crate::Study`] and has a binary of its name.
+pub mod mismatch;
 pub mod scenario1;
