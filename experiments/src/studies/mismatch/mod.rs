@@ -1,11 +1,12 @@
 //! The mismatch Monte Carlo: Table I's limit when the plant is not the
 //! controller's model. Each sample is a plant drawn from a seed (link
 //! masses, inertias and centres of mass, the thrust coefficient; the
-//! measurement noise's seed), on Table I's lag variant; each scheme named
-//! in `experiments/mismatch.toml` (a scheme of `table1.toml`) keeps the
-//! nominal model and has its Table I limit found on it (the pulse train,
-//! the amplitude grid, the bisection and the criteria of `table1.toml`),
-//! and its verdict at one fixed amplitude. A unit is one (sample, scheme).
+//! measurement noise's seed), on a Table I plant variant (rotor lag by
+//! default); each scheme named in `experiments/mismatch.toml` (a scheme of
+//! `table1.toml`) keeps the nominal model. A unit is one (sample, scheme):
+//! its limit under Table I's verdict and under "the run completes" (the
+//! pulse train, the amplitude grid, the bisection and the criteria of
+//! `table1.toml`), its verdicts at one fixed amplitude and without a push.
 
 pub mod draw;
 pub mod settings;
