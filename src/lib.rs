@@ -54,6 +54,7 @@ pub mod book {
         envelope => "studies/envelope.md",
         stiffness_laws => "studies/stiffness_laws.md",
         solvers => "studies/solvers.md",
+        mismatch => "studies/mismatch.md",
         sweeps => "sweeps.md",
         benchmarks => "benchmarks.md",
         paper_notes => "paper-notes.md",

@@ -10,6 +10,7 @@ use crate::error::ExperimentError;
 use crate::output::write;
 use crate::report::{RunInfo, StudyReport, report};
 use crate::studies::envelope::Envelope;
+use crate::studies::mismatch::MismatchStudy;
 use crate::studies::scenario1::Scenario1;
 use crate::studies::solvers::Solvers;
 use crate::studies::stiffness_laws::StiffnessLaws;
@@ -74,6 +75,7 @@ pub fn reproduce_main(args: ReproduceArgs) -> Result<(), ExperimentError> {
         run_timed(&Envelope::load(&config("envelope"), quick)?, out)?,
         run_timed(&StiffnessLaws::load(&config("stiffness_laws"), quick)?, out)?,
         run_timed(&Solvers::load(&config("solvers"), quick)?, out)?,
+        run_timed(&MismatchStudy::load(&config("mismatch"), quick)?, out)?,
     ];
     let info = RunInfo {
         wall_time_s: started.elapsed().as_secs_f64(),

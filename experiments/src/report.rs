@@ -42,9 +42,10 @@ pub fn report(studies: &[StudyReport], info: &RunInfo, quick: bool) -> String {
     let _ = writeln!(out, "# aphri: reproduction report\n");
     let _ = writeln!(
         out,
-        "`{}`: {} studies, {:.1} s of wall time on {} thread{}.\n",
+        "`{}`: {} run of {} studies, {:.1} s of wall time on {} thread{}.\n",
         info.command,
         if quick { "quick (`--quick`)" } else { "full" },
+        studies.len(),
         info.wall_time_s,
         info.threads,
         if info.threads == 1 { "" } else { "s" },

@@ -19,6 +19,7 @@
 //! `data-name`.
 
 mod axis;
+mod box_plot;
 pub mod downsample;
 mod error;
 mod figure;
@@ -33,6 +34,7 @@ mod svg;
 mod time_series;
 
 pub use axis::Axis;
+pub use box_plot::{BoxGroup, BoxPlot, Quartiles, quantile};
 pub use error::PlotError;
 pub use figure::Figure;
 pub use heat_map::HeatMap;
