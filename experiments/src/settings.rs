@@ -378,27 +378,7 @@ impl Table1Settings {
 
     /// Parses and checks settings text; `file` names it in messages.
     pub fn from_str(text: &str, file: &Path) -> Result<Self, ExperimentError> {
-        let settings: Self = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            ExperimentError::Config {
-                file: match line {
-                    Some(l) => format!("{}:{l}", file.display()),
-                    None => file.display().to_string(),
-                },
-                key: e.span().map(|s| key_at(text, s.start)).unwrap_or_default(),
-                reason: e.message().to_owned(),
-            }
-        })?;
-        settings
-            .validate()
-            .map_err(|(key, reason)| ExperimentError::Config {
-                file: file.display().to_string(),
-                key,
-                reason,
-            })?;
-        Ok(settings)
+        parse_settings(text, file, Self::validate)
     }
 
     /// Checks the values; an error is `(key path, reason)`.
@@ -590,6 +570,36 @@ impl Table1Settings {
             }
         }
     }
+}
+
+/// Parses settings `text` of type `T` and checks them with `validate`
+/// (which names a bad value by its key path); every study's settings go
+/// through it. A TOML error names `file` with the line and the key path at
+/// the error, a value error `file` and the key path.
+pub fn parse_settings<T: serde::de::DeserializeOwned>(
+    text: &str,
+    file: &Path,
+    validate: impl FnOnce(&T) -> Result<(), (String, String)>,
+) -> Result<T, ExperimentError> {
+    let settings: T = toml::from_str(text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        ExperimentError::Config {
+            file: match line {
+                Some(l) => format!("{}:{l}", file.display()),
+                None => file.display().to_string(),
+            },
+            key: e.span().map(|s| key_at(text, s.start)).unwrap_or_default(),
+            reason: e.message().to_owned(),
+        }
+    })?;
+    validate(&settings).map_err(|(key, reason)| ExperimentError::Config {
+        file: file.display().to_string(),
+        key,
+        reason,
+    })?;
+    Ok(settings)
 }
 
 /// The key path at byte `offset` of a TOML text: the last table header

@@ -21,7 +21,7 @@ use crate::error::ExperimentError;
 use crate::figures::Figure;
 use crate::merge::merge;
 use crate::run::run;
-use crate::settings::{Criteria, Plan, Scheme, Table1Settings};
+use crate::settings::{Criteria, Plan, Scheme, Table1Settings, parse_settings};
 use crate::studies::envelope::search::Search;
 use crate::studies::envelope::settings::Bracket;
 use crate::study::{Section, Study};
@@ -81,7 +81,7 @@ impl WeightingsSettings {
             key,
             reason,
         };
-        let s: Self = toml::from_str(text).map_err(|e| config(String::new(), e.to_string()))?;
+        let s: Self = parse_settings(text, file, |_| Ok(()))?;
         let increasing = |key: &str, v: &[f64]| {
             if v.is_empty()
                 || v.iter().any(|a| !a.is_finite() || *a < 0.0)

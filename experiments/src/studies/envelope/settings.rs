@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::ExperimentError;
+use crate::settings::parse_settings;
 
 /// The whole `envelope.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -71,19 +72,7 @@ pub struct Quick {
 impl EnvelopeSettings {
     /// Parses and checks `text` (read from `file`).
     pub fn from_str(text: &str, file: &Path) -> Result<Self, ExperimentError> {
-        let settings: Self = toml::from_str(text).map_err(|e| ExperimentError::Config {
-            file: file.display().to_string(),
-            key: String::new(),
-            reason: e.to_string(),
-        })?;
-        settings
-            .validate()
-            .map_err(|(key, reason)| ExperimentError::Config {
-                file: file.display().to_string(),
-                key,
-                reason,
-            })?;
-        Ok(settings)
+        parse_settings(text, file, Self::validate)
     }
 
     fn validate(&self) -> Result<(), (String, String)> {

@@ -8,7 +8,7 @@ use aphri_sim::noise::NoiseSettings;
 use serde::{Deserialize, Serialize};
 
 use crate::error::ExperimentError;
-use crate::settings::key_at;
+use crate::settings::parse_settings;
 
 /// The whole `mismatch.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -130,27 +130,7 @@ impl MismatchStudySettings {
 
     /// Parses and checks settings text; `file` names it in messages.
     pub fn from_str(text: &str, file: &Path) -> Result<Self, ExperimentError> {
-        let settings: Self = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            ExperimentError::Config {
-                file: match line {
-                    Some(l) => format!("{}:{l}", file.display()),
-                    None => file.display().to_string(),
-                },
-                key: e.span().map(|s| key_at(text, s.start)).unwrap_or_default(),
-                reason: e.message().to_owned(),
-            }
-        })?;
-        settings
-            .validate()
-            .map_err(|(key, reason)| ExperimentError::Config {
-                file: file.display().to_string(),
-                key,
-                reason,
-            })?;
-        Ok(settings)
+        parse_settings(text, file, Self::validate)
     }
 
     /// Checks the values; an error is `(key path, reason)`.

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::ExperimentError;
-use crate::settings::{BaseScenario, key_at};
+use crate::settings::{BaseScenario, parse_settings};
 
 /// The whole `scenario1.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -167,27 +167,7 @@ impl Scenario1Settings {
 
     /// Parses and checks settings text; `file` names it in messages.
     pub fn from_str(text: &str, file: &Path) -> Result<Self, ExperimentError> {
-        let settings: Self = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            ExperimentError::Config {
-                file: match line {
-                    Some(l) => format!("{}:{l}", file.display()),
-                    None => file.display().to_string(),
-                },
-                key: e.span().map(|s| key_at(text, s.start)).unwrap_or_default(),
-                reason: e.message().to_owned(),
-            }
-        })?;
-        settings
-            .validate()
-            .map_err(|(key, reason)| ExperimentError::Config {
-                file: file.display().to_string(),
-                key,
-                reason,
-            })?;
-        Ok(settings)
+        parse_settings(text, file, Self::validate)
     }
 
     /// Checks the values; an error is `(key path, reason)`.

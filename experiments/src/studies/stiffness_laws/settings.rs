@@ -9,6 +9,7 @@ use aphri_control::interaction::supervisor::AnchorMode;
 use serde::{Deserialize, Serialize};
 
 use crate::error::ExperimentError;
+use crate::settings::parse_settings;
 
 /// The whole settings file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -144,27 +145,7 @@ impl Settings {
     /// Reads, parses and checks the file.
     pub fn from_file(path: &Path) -> Result<(Self, String), ExperimentError> {
         let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::io(path, e))?;
-        let file = path.display().to_string();
-        let settings: Self = toml::from_str(&text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            ExperimentError::Config {
-                file: match line {
-                    Some(l) => format!("{file}:{l}"),
-                    None => file.clone(),
-                },
-                key: String::new(),
-                reason: e.message().to_owned(),
-            }
-        })?;
-        settings
-            .validate()
-            .map_err(|(key, reason)| ExperimentError::Config {
-                file: file.clone(),
-                key,
-                reason,
-            })?;
+        let settings = parse_settings(&text, path, Self::validate)?;
         Ok((settings, text))
     }
 
