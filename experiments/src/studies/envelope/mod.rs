@@ -14,12 +14,13 @@ use std::path::{Path, PathBuf};
 use aphri_plot::{Axis, Figure as _, Polar, Series};
 use serde::{Deserialize, Serialize};
 
-use crate::columns::{Column, base_scenario, columns};
+use crate::columns::{Column, columns};
 use crate::error::ExperimentError;
 use crate::figures::Figure;
 use crate::run::run;
-use crate::settings::{Criteria, Plan, Table1Settings};
+use crate::settings::{Criteria, Plan};
 use crate::study::{Section, Study};
+use crate::table1::Table1Ref;
 use search::Search;
 use settings::EnvelopeSettings;
 
@@ -135,39 +136,13 @@ impl Envelope {
     pub fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
         let text = std::fs::read_to_string(config).map_err(|e| ExperimentError::io(config, e))?;
         let settings = EnvelopeSettings::from_str(&text, config)?;
-        let dir = config.parent().unwrap_or(Path::new("."));
-        let table1_file = dir.join(&settings.table1);
-        let table1_text =
-            std::fs::read_to_string(&table1_file).map_err(|e| ExperimentError::Config {
-                file: config.display().to_string(),
-                key: "table1".into(),
-                reason: format!("cannot read {}: {e}", table1_file.display()),
-            })?;
-        let table1 = Table1Settings::from_str(&table1_text, &table1_file)?;
-        let (scenario, _, _) = base_scenario(&table1, &table1_file)?;
-        let scenario_text = toml::to_string(&scenario).unwrap_or_default();
-        let (all, _) = columns(&table1, &table1_file)?;
+        let t1 = Table1Ref::read(config, &settings.table1)?;
+        let (table1, table1_file) = (&t1.settings, &t1.file);
+        let (all, _) = columns(table1, table1_file)?;
         let chosen = select(&all, &settings, config)?;
         let plan = table1.plan(quick);
-        let first = plan
-            .amplitudes
-            .first()
-            .copied()
-            .unwrap_or(table1.amplitudes.from);
-        let search = Search {
-            from: first,
-            to: table1.amplitudes.to,
-            first_step: settings.search.first_step,
-            growth: settings.search.growth,
-            resolution: plan.resolution,
-            floor: plan.floor,
-        };
-        let text = format!(
-            "# envelope{}\n{text}\n# ---- {} (the Table I settings read) ----\n{table1_text}\n\
-             # ---- Table I's base scenario, as read ----\n{scenario_text}",
-            if quick { " --quick" } else { "" },
-            settings.table1.display()
-        );
+        let search = Search::from_plan(&plan, table1, &settings.search);
+        let text = t1.record("envelope", quick, &text, &settings.table1);
         Ok(Self {
             quick,
             settings,

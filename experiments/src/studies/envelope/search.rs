@@ -40,6 +40,30 @@ pub struct Search {
     pub floor: Option<f64>,
 }
 
+impl Search {
+    /// The search of `bracket` over Table I's amplitudes (from the plan's
+    /// first, or the settings' `amplitudes.from`, to `amplitudes.to`) with
+    /// the plan's resolution and floor.
+    pub fn from_plan(
+        plan: &crate::settings::Plan,
+        table1: &crate::settings::Table1Settings,
+        bracket: &super::settings::Bracket,
+    ) -> Self {
+        Self {
+            from: plan
+                .amplitudes
+                .first()
+                .copied()
+                .unwrap_or(table1.amplitudes.from),
+            to: table1.amplitudes.to,
+            first_step: bracket.first_step,
+            growth: bracket.growth,
+            resolution: plan.resolution,
+            floor: plan.floor,
+        }
+    }
+}
+
 /// What the search found.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Found {
