@@ -21,6 +21,13 @@ pub fn field(s: &str) -> String {
     }
 }
 
+/// A run's reason as a field of the studies' CSVs, which are read without
+/// quoting: commas become semicolons and line breaks spaces (then [`field`]
+/// quotes what still needs it).
+pub fn reason_field(r: &str) -> String {
+    field(&r.replace(',', ";").replace(['\n', '\r'], " "))
+}
+
 fn runs_csv<'a>(rows: impl Iterator<Item = &'a RunRow>) -> String {
     let mut out = format!("{RUNS_HEADER}\n");
     for r in rows {

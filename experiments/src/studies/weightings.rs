@@ -26,6 +26,7 @@ use crate::studies::envelope::search::Search;
 use crate::studies::envelope::settings::Bracket;
 use crate::study::{Section, Study};
 use crate::table1::Table1Ref;
+use crate::tables::reason_field;
 
 /// The whole `weightings.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -443,7 +444,6 @@ impl Study for Weightings {
         results: &[Outcome],
         out: &Path,
     ) -> Result<Section, ExperimentError> {
-        let plain = |s: &str| s.replace(',', ";").replace(['\n', '\r'], " ");
         let from = self.search.from;
         let mut runs_csv = format!("{RUNS_HEADER}\n");
         let mut limits_csv = format!("{LIMITS_HEADER}\n");
@@ -466,7 +466,7 @@ impl Study for Weightings {
                         opt(m.saturation_time_s),
                         opt(m.peak_tilt_deg),
                         m.time_s,
-                        plain(&m.reason)
+                        reason_field(&m.reason)
                     );
                     runs.push((u.column(), m));
                 }
@@ -477,7 +477,7 @@ impl Study for Weightings {
                         opt(l.limit_n),
                         opt(l.failure_n),
                         l.runs,
-                        plain(&l.failure_reason)
+                        reason_field(&l.failure_reason)
                     );
                     if let Some(slot) = limits.get_mut(u.column()) {
                         *slot = Some(l);

@@ -21,6 +21,7 @@ use crate::run::run;
 use crate::settings::{Criteria, Plan};
 use crate::study::{Section, Study};
 use crate::table1::Table1Ref;
+use crate::tables::reason_field;
 use search::Search;
 use settings::EnvelopeSettings;
 
@@ -210,11 +211,6 @@ pub fn limit_text(r: &DirectionLimit, from: f64) -> String {
     }
 }
 
-/// A reason as one CSV field: commas become semicolons.
-fn plain(s: &str) -> String {
-    s.replace(',', ";").replace(['\n', '\r'], " ")
-}
-
 /// The header of `envelope.csv`.
 pub const ENVELOPE_HEADER: &str = "plane,angle_deg,direction_x,direction_y,direction_z,scheme,limit_n,failure_n,runs,failure_reason";
 /// The header of `weakest.csv`.
@@ -291,7 +287,7 @@ impl Study for Envelope {
                 opt(r.limit_n),
                 opt(r.failure_n),
                 r.probes.len(),
-                plain(r.failure_reason())
+                reason_field(r.failure_reason())
             );
         }
         // The weakest and the strongest directions per scheme. A missing

@@ -14,7 +14,7 @@ use crate::error::ExperimentError;
 use crate::figures::Figure;
 use crate::output;
 use crate::study::Section;
-use crate::tables::field;
+use crate::tables::{field, reason_field};
 
 /// The header of `limits.csv`.
 pub const LIMITS_HEADER: &str = "sample,nominal,scheme,limit_n,first_failure_n,stable_at_fixed,completion_limit_n,completion_first_failure_n,completes_at_fixed,hover_stable,hover_completes,runs";
@@ -29,12 +29,6 @@ fn opt(v: Option<f64>) -> String {
 
 fn sci(v: Option<f64>) -> String {
     v.map(|v| format!("{v:.4e}")).unwrap_or_default()
-}
-
-/// A reason as a CSV field without commas (the studies' CSVs are read
-/// without quoting): `, ` becomes `; `.
-fn reason(r: &str) -> String {
-    field(&r.replace(", ", "; ").replace(',', ";"))
 }
 
 /// The results by scheme (in the settings' order), each in the samples'
@@ -180,7 +174,7 @@ fn runs_csv(rows: &[Vec<(bool, &UnitResult)>]) -> String {
                     p.time_s,
                     sci(p.max_sq_error),
                     sci(p.final_position_error_m),
-                    reason(&p.reason)
+                    reason_field(&p.reason)
                 );
             }
         }

@@ -15,7 +15,7 @@ use crate::error::ExperimentError;
 use crate::figures::Figure;
 use crate::output;
 use crate::study::Section;
-use crate::tables::{amplitude_list, field};
+use crate::tables::{amplitude_list, field, reason_field};
 
 /// The header of `runs.csv`.
 pub const RUNS_HEADER: &str = "scheme,solver,amplitude_n,stable,time_s,final_position_error_m,final_orientation_error_rad,reason";
@@ -45,12 +45,6 @@ pub fn slug(name: &str) -> String {
 
 fn opt(v: Option<f64>) -> String {
     v.map(|v| format!("{v:.4e}")).unwrap_or_default()
-}
-
-/// A reason as a CSV field without commas (the studies' CSVs are read
-/// without quoting): `, ` becomes `; `.
-fn reason(r: &str) -> String {
-    field(&r.replace(", ", "; ").replace(',', ";"))
 }
 
 fn plot(e: PlotError) -> ExperimentError {
@@ -137,7 +131,7 @@ fn runs_csv(s: &Sorted) -> String {
             v.time_s,
             opt(v.final_position_error_m),
             opt(v.final_orientation_error_rad),
-            reason(&v.reason)
+            reason_field(&v.reason)
         );
     }
     out
@@ -226,7 +220,7 @@ fn margin_csv(s: &Sorted, collision: &str) -> String {
                 c.map(|c| c.rotors_at_bound.to_string()).unwrap_or_default(),
                 c.map(|c| format!("{:.3}", c.any_rotor_at_bound_s))
                     .unwrap_or_default(),
-                reason(&r.verdict.reason)
+                reason_field(&r.verdict.reason)
             );
         }
     }
