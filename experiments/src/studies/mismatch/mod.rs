@@ -13,7 +13,7 @@ pub mod settings;
 pub mod write;
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
@@ -21,8 +21,9 @@ use crate::bisect::{Limit, limit_from_grid};
 use crate::columns::{Column, columns, load_base};
 use crate::error::ExperimentError;
 use crate::run::{RunRow, run};
-use crate::settings::{BaseScenario, Criteria, Plan, Table1Settings};
+use crate::settings::{BaseScenario, Criteria, Plan};
 use crate::study::{Section, Study};
+use crate::table1::Table1Ref;
 
 use draw::Sample;
 use settings::MismatchStudySettings;
@@ -208,18 +209,8 @@ impl MismatchStudy {
             key: key.to_owned(),
             reason,
         };
-        let dir = config
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
-        let table1_path = dir.join(&settings.table1);
-        let table1_text = std::fs::read_to_string(&table1_path).map_err(|e| {
-            cfg(
-                "table1",
-                format!("cannot read {}: {e}", table1_path.display()),
-            )
-        })?;
-        let table1 = Table1Settings::from_str(&table1_text, &table1_path)?;
+        let t1 = Table1Ref::read(config, &settings.table1)?;
+        let (table1, table1_path, table1_text) = (&t1.settings, &t1.file, &t1.text);
         if !table1.variants.iter().any(|v| v.name == settings.variant) {
             return Err(cfg(
                 "variant",
@@ -231,7 +222,7 @@ impl MismatchStudy {
             ));
         }
         let plan = table1.plan(quick && settings.quick.table1_quick);
-        let (all, _) = columns(&table1, &table1_path)?;
+        let (all, _) = columns(table1, table1_path)?;
         let mut picked = Vec::new();
         for (i, name) in settings.schemes.iter().enumerate() {
             let column = all
@@ -274,9 +265,9 @@ impl MismatchStudy {
                 let _ = writeln!(text, "#| {line}");
             }
         };
-        quote(&table1_path.display().to_string(), &table1_text);
+        quote(&table1_path.display().to_string(), table1_text);
         if let BaseScenario::File(f) = &table1.scenario {
-            let (_, base_name, _) = load_base(&table1.scenario, &table1_path)?;
+            let (_, base_name, _) = load_base(&table1.scenario, table1_path)?;
             let path = table1_path
                 .parent()
                 .map(|d| d.join(f))

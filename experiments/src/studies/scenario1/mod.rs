@@ -19,8 +19,8 @@ use serde::{Deserialize, Serialize};
 use crate::bisect::{Limit, find_limit};
 use crate::columns::{load_base, scheme_scenario};
 use crate::error::ExperimentError;
-use crate::settings::Table1Settings;
 use crate::study::{Section, Study};
+use crate::table1::Table1Ref;
 
 use run::{RunOutcome, Window};
 use settings::{PushVariant, Scenario1Settings};
@@ -122,8 +122,8 @@ impl Scenario1 {
             .map(Path::to_path_buf)
             .unwrap_or_else(|| PathBuf::from("."));
         let (base, base_name, base_dir) = load_base(&settings.scenario, config)?;
-        let table1_path = dir.join(&settings.table1);
-        let table1 = Table1Settings::from_file(&table1_path)?;
+        let t1 = Table1Ref::read(config, &settings.table1)?;
+        let (table1, table1_path) = (&t1.settings, &t1.file);
         let mut schemes = Vec::new();
         for (i, name) in settings.schemes.iter().enumerate() {
             let (index, scheme) = table1
@@ -141,7 +141,7 @@ impl Scenario1 {
                 &base,
                 &base_name,
                 &base_dir,
-                &table1_path,
+                table1_path,
                 index,
                 scheme,
                 &scheme.solver,
