@@ -4,8 +4,6 @@
 //! columns' and the amplitudes' order.
 
 use std::io::IsTerminal;
-use std::path::Path;
-use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -16,17 +14,6 @@ use crate::columns::Column;
 use crate::error::ExperimentError;
 use crate::run::{RunRow, run};
 use crate::settings::{Criteria, Plan, Variant};
-use crate::study::{Study, run_units};
-use crate::table1::Table1Study;
-
-/// How to run the campaign.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Options {
-    /// The shortened campaign (`[quick]`).
-    pub quick: bool,
-    /// Draw a progress bar on stderr (only when it is a terminal).
-    pub progress: bool,
-}
 
 /// One column's results.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -93,7 +80,7 @@ impl Table1Results {
 }
 
 /// The campaign with its columns (for figure hooks that rerun a run to
-/// record it) and its wall time.
+/// record it).
 #[derive(Debug, Clone)]
 pub struct Campaign {
     /// The results.
@@ -102,29 +89,6 @@ pub struct Campaign {
     pub columns: Vec<Column>,
     /// What ran.
     pub plan: Plan,
-    /// Wall time of the runs, s.
-    pub wall_time_s: f64,
-    /// Threads of the rayon pool.
-    pub threads: usize,
-}
-
-/// Runs the campaign of `settings` (read from `settings_file`, against
-/// which the base scenario's path resolves): every column in parallel.
-pub fn run_campaign(
-    settings_text: &str,
-    settings_file: &Path,
-    options: Options,
-) -> Result<Campaign, ExperimentError> {
-    let started = Instant::now();
-    let study = Table1Study::from_text(settings_text.to_owned(), settings_file, options.quick)?;
-    let units = study.units();
-    let all: Vec<usize> = (0..units.len()).collect();
-    let results = run_units(&study, &units, &all, options.progress)?;
-    Ok(study.campaign(
-        &results,
-        started.elapsed().as_secs_f64(),
-        rayon::current_num_threads(),
-    ))
 }
 
 /// Runs one column: its grid of amplitudes (in parallel, gathered in the

@@ -28,7 +28,7 @@ pub mod table1;
 pub mod tables;
 
 pub use bisect::{Bisection, GridScan, Limit, bisect, find_limit, limit_from_grid, scan};
-pub use campaign::{Campaign, ColumnResult, Options, Table1Results, run_campaign};
+pub use campaign::{Campaign, ColumnResult, Table1Results};
 pub use columns::{Column, columns};
 pub use error::ExperimentError;
 pub use figures::{Figure, FigureHook};

@@ -58,9 +58,8 @@ impl Table1Study {
         })
     }
 
-    /// The campaign the columns' results make (`wall_time_s` and `threads`
-    /// as measured by the caller).
-    pub fn campaign(&self, results: &[ColumnResult], wall_time_s: f64, threads: usize) -> Campaign {
+    /// The campaign the columns' results make.
+    pub fn campaign(&self, results: &[ColumnResult]) -> Campaign {
         let plan = &self.plan;
         Campaign {
             results: Table1Results {
@@ -76,8 +75,6 @@ impl Table1Study {
             },
             columns: self.columns.clone(),
             plan: plan.clone(),
-            wall_time_s,
-            threads,
         }
     }
 }
@@ -131,7 +128,7 @@ impl Study for Table1Study {
         results: &[ColumnResult],
         out: &Path,
     ) -> Result<Section, ExperimentError> {
-        let campaign = self.campaign(results, 0.0, rayon::current_num_threads());
+        let campaign = self.campaign(results);
         let mut files = write_table1(&campaign, out, self.settings.output.runs)?;
         let figures = figures::draw(&figures::hooks(), &campaign, out)?;
         let caps = self.quasi_static()?;
