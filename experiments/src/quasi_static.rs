@@ -75,6 +75,7 @@ pub fn rules(vectoring_max_tilt_rad: f64, criterion_tilt_deg: f64) -> Vec<Rule> 
 /// when no push is held there or the input map is singular.
 fn interval(
     dynamics: &mut RigidBodyDynamics,
+    t: &mut aphri_model::Terms,
     state: &State,
     direction: &Vector3<f64>,
     tilt: f64,
@@ -88,9 +89,8 @@ fn interval(
     let mut q = state.q.clone();
     q.quat_b = UnitQuaternion::from_scaled_axis(axis * tilt) * q.quat_b;
     let nu = DVector::zeros(state.nu.len());
-    let mut t = dynamics.new_terms();
     dynamics
-        .terms(&q, &nu, &mut t)
+        .terms(&q, &nu, t)
         .map_err(|e| ExperimentError::Figures(format!("quasi-static terms: {e}")))?;
     let w1 = Vector6::new(direction.x, direction.y, direction.z, 0.0, 0.0, 0.0);
     let g: &DMatrix<f64> = &t.input_map;
@@ -138,6 +138,7 @@ pub fn capacities(
     }
     let d = d / norm;
     let mut dynamics = RigidBodyDynamics::new(model.clone());
+    let mut terms = dynamics.new_terms();
     let n_p = model.dims().n_p;
     let mut out = Vec::new();
     for rule in rules {
@@ -145,7 +146,7 @@ pub fn capacities(
         let mut intervals = Vec::new();
         for j in -n..=n {
             let tilt = (j as f64 * step_deg).to_radians();
-            if let Some((lo, hi, b)) = interval(&mut dynamics, state, &d, tilt)? {
+            if let Some((lo, hi, b)) = interval(&mut dynamics, &mut terms, state, &d, tilt)? {
                 intervals.push((lo, hi, b, tilt));
             }
         }
