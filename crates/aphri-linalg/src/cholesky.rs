@@ -289,8 +289,6 @@ fn factor_array<const K: usize>(
     // earlier columns, so the extra work above the diagonal never reaches
     // the factor, which is bit for bit that of the triangular loops.
     let mut inv = [0.0; K];
-    let mut piv = [0.0; K];
-    let mut check = 0.0;
     for j in 0..K {
         for c in 0..j {
             let ljc = a[c][j];
@@ -302,38 +300,23 @@ fn factor_array<const K: usize>(
             }
         }
         let d = a[j][j];
-        // The pivots are tested once, after the loop, which has no branch:
-        // `r / r` is one (a multiply-add into `check`) for a positive finite
-        // `d`, and NaN for a negative, zero, infinite or NaN one, whose NaNs
-        // and infinities stay in the local array, never written out. (A
-        // branch per pivot on `d > 0 && d.is_finite()` is about 18
-        // instructions per pivot, on `1 / sqrt(d) > 0` it waits for the
-        // division.)
-        piv[j] = d;
+        // Each pivot is tested as it is formed, on `d` itself, so the branch
+        // waits for neither the square root nor the division, and in a
+        // solver's loop it always goes the same way. (Testing them once
+        // after the loop through a multiply-add accumulator executes fewer
+        // instructions, but made the active set's `pf` solve about 1.5 % and
+        // PSFL's about 4 % slower in interleaved runs.)
+        if !(d > 0.0 && d.is_finite()) {
+            return Err((j, d));
+        }
         let r = d.sqrt();
         inv[j] = 1.0 / r;
-        check = mul_add(r, inv[j], check);
         for i in (if whole { 0 } else { j + 1 })..K {
             a[j][i] *= inv[j];
         }
         a[j][j] = r;
     }
-    if check.is_nan() {
-        return Err(first_bad_pivot(&piv));
-    }
     Ok(inv)
-}
-
-/// The index and value of the first pivot that is not positive or not
-/// finite, out of line.
-#[cold]
-#[inline(never)]
-fn first_bad_pivot(piv: &[f64]) -> (usize, f64) {
-    let j = piv
-        .iter()
-        .position(|&d| !(d > 0.0 && d.is_finite()))
-        .unwrap_or(0);
-    (j, piv[j])
 }
 
 /// A factor of a symmetric positive definite `N x N` matrix on stack

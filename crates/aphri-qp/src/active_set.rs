@@ -464,8 +464,9 @@ impl ActiveSet {
         let nf = self.free.len();
         let nr = self.rows_w.len();
         let ld = self.cap;
-        for c in 0..nr {
-            self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
+        let (v, z) = (&self.v[..], &self.z[..nf]);
+        for (c, e_c) in self.e[..nr].iter_mut().enumerate() {
+            *e_c = dot(&v[c * n..c * n + nf], z);
         }
         kernel!(
             self.fault,
@@ -476,17 +477,19 @@ impl ActiveSet {
             self.fault,
             cholesky::backward(&self.ls, ld, &self.ls_inv, nr, &mut self.t)
         );
-        self.g[..nf].copy_from_slice(&self.z[..nf]);
-        for c in 0..nr {
-            axpy(-self.t[c], &self.v[c * n..c * n + nf], &mut self.g[..nf]);
+        let (v, g) = (&self.v[..], &mut self.g[..nf]);
+        g.copy_from_slice(&self.z[..nf]);
+        for (c, &t_c) in self.t[..nr].iter().enumerate() {
+            axpy(-t_c, &v[c * n..c * n + nf], g);
         }
-        let d = dot(&self.g[..nf], &self.g[..nf]);
+        let d = dot(g, g);
         if nr == 0 || d > 1e-2 * dot(&self.z[..nf], &self.z[..nf]) {
             // Little cancellation: the first pass is accurate.
             return d;
         }
-        for c in 0..nr {
-            self.t2[c] = dot(&self.v[c * n..c * n + nf], &self.g[..nf]);
+        let (v, g) = (&self.v[..], &self.g[..nf]);
+        for (c, t2_c) in self.t2[..nr].iter_mut().enumerate() {
+            *t2_c = dot(&v[c * n..c * n + nf], g);
         }
         kernel!(
             self.fault,
@@ -496,11 +499,12 @@ impl ActiveSet {
             self.fault,
             cholesky::backward(&self.ls, ld, &self.ls_inv, nr, &mut self.t2)
         );
-        for c in 0..nr {
-            axpy(-self.t2[c], &self.v[c * n..c * n + nf], &mut self.g[..nf]);
-            self.t[c] += self.t2[c];
+        let (v, g) = (&self.v[..], &mut self.g[..nf]);
+        for (c, (t_c, &t2_c)) in self.t[..nr].iter_mut().zip(&self.t2[..nr]).enumerate() {
+            axpy(-t2_c, &v[c * n..c * n + nf], g);
+            *t_c += t2_c;
         }
-        dot(&self.g[..nf], &self.g[..nf])
+        dot(g, g)
     }
 
     /// Computes `v = L^{-1} a_{i,F}` into `z`, `s = Ls^{-1} V' v` into `e`
