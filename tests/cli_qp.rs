@@ -54,6 +54,7 @@ fn replay_prints_one_json_object_per_solver() {
             "median_ns",
             "p99_ns",
             "max_ns",
+            "best_pass_ns_per_solve",
             "max_kkt_residual",
             "mean_iterations",
         ] {
@@ -61,6 +62,8 @@ fn replay_prints_one_json_object_per_solver() {
         }
         assert!(v["median_ns"].as_u64() <= v["p99_ns"].as_u64());
         assert!(v["p99_ns"].as_u64() <= v["max_ns"].as_u64());
+        let best = v["best_pass_ns_per_solve"].as_f64().unwrap();
+        assert!(best > 0.0 && best.is_finite(), "{out}");
         if solver == "active-set" || solver == "clarabel" {
             assert!(v["max_kkt_residual"].as_f64().unwrap() <= 1e-8, "{out}");
         }

@@ -22,6 +22,12 @@ pub struct ReplayReport {
     pub p99_ns: u64,
     /// Longest solve, nanoseconds.
     pub max_ns: u64,
+    /// The fastest of `passes` further passes, each timed as a whole (no
+    /// per-solve clock reads, no residuals), divided by the sequence length:
+    /// nanoseconds per solve. Interference from other jobs only ever adds
+    /// time, so this is the steadiest figure for comparing two builds on a
+    /// shared machine.
+    pub best_pass_ns_per_solve: f64,
     /// Largest scaled KKT residual ([`crate::kkt_residual`]) over the solves
     /// (PSFL's measures its distance from the QP optimum; infinite if a
     /// solve produced NaN).
@@ -42,7 +48,8 @@ pub fn replay(seq: &[InputQp], solver: &mut dyn InputSolver) -> Result<ReplayRep
 /// start carried from the end of one pass to the start of the next; the
 /// statistics are over every solve. More passes give a steadier 99th
 /// percentile on a noisy machine, and after the first pass the problems'
-/// data is no longer touched for the first time.
+/// data is no longer touched for the first time. Then `passes` more passes,
+/// each timed as one block, for [`ReplayReport::best_pass_ns_per_solve`].
 pub fn replay_repeated(
     seq: &[InputQp],
     solver: &mut dyn InputSolver,
@@ -73,6 +80,14 @@ pub fn replay_repeated(
             .entry(status_name(sol.status).to_string())
             .or_insert(0) += 1;
     }
+    let mut best_pass = f64::INFINITY;
+    for _ in 0..passes {
+        let start = Instant::now();
+        for qp in seq {
+            solver.solve(qp, &mut sol)?;
+        }
+        best_pass = best_pass.min(start.elapsed().as_nanos() as f64);
+    }
     times.sort_unstable();
     let count = times.len();
     let rank = |q: f64| {
@@ -89,6 +104,11 @@ pub fn replay_repeated(
         median_ns: rank(0.5),
         p99_ns: rank(0.99),
         max_ns: times.last().copied().unwrap_or(0),
+        best_pass_ns_per_solve: if seq.is_empty() {
+            0.0
+        } else {
+            best_pass / seq.len() as f64
+        },
         max_kkt_residual: max_kkt,
         mean_iterations: if count == 0 {
             0.0

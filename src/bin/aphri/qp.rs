@@ -35,7 +35,8 @@ pub struct ReplayArgs {
     #[arg(long)]
     pub settings: Option<PathBuf>,
     /// Passes over the sequence, the warm start carried across; the
-    /// statistics are over every solve of every pass.
+    /// statistics are over every solve of every pass. As many passes again,
+    /// each timed as a whole, give `best_pass_ns_per_solve`.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     pub passes: u32,
 }
