@@ -142,8 +142,9 @@ pub fn run(
 /// of `R_d' R`) to the desired pose over the recorded rows from time `from`
 /// on. The EE pose comes from the recorded state (`p_b`, `quat_b`, `q_a`)
 /// through the plant's kinematics, the desired pose from `desired` at the
-/// row's time: the recording's rotation-vector columns are not used, since
-/// they can be wrong near the identity (see the crate's notes).
+/// row's time, so the verdict does not rest on the simulator's recorded
+/// pose columns; the angle is that of a quaternion, exact at any size (the
+/// controller's `e_R` of eq. 13 has the magnitude `sin` of the angle).
 pub fn final_errors(
     recording: &Recording,
     from: f64,
