@@ -32,7 +32,8 @@ pub struct Verdict {
     /// Largest `|p_r - p_e|` in the final window, m (none when the run
     /// stopped early).
     pub final_position_error_m: Option<f64>,
-    /// Largest `|e_R|` in the final window, rad.
+    /// Largest angle between the EE's and the reference's orientation in
+    /// the final window, rad.
     pub final_orientation_error_rad: Option<f64>,
 }
 
@@ -45,7 +46,7 @@ pub struct PhaseStats {
     pub reached: bool,
     /// Largest `|p_r - p_e|`, m.
     pub max_position_error_m: f64,
-    /// Largest `|e_R|`, rad.
+    /// Largest angle between the EE's and the reference's orientation, rad.
     pub max_orientation_error_rad: f64,
     /// Largest `|p_d - p_e|`, the EE from the desired position, m.
     pub max_deviation_m: f64,
@@ -169,6 +170,15 @@ fn quat(row: &[f64], c: &[usize; 4]) -> UnitQuaternion<f64> {
     UnitQuaternion::from_quaternion(Quaternion::new(row[c[0]], row[c[1]], row[c[2]], row[c[3]]))
 }
 
+/// The angle between two recorded orientations, rad, in `[0, pi]`, accurate
+/// at every size (`2 atan2(|v|, |w|)` of the relative quaternion). Not the
+/// norm of the recorded `e_R`: that is the controller's error of eq. 13,
+/// whose magnitude is the sine of the angle and falls again past 90 degrees.
+fn angle_between(row: &[f64], a: &[usize; 4], b: &[usize; 4]) -> f64 {
+    let d = quat(row, a).inverse() * quat(row, b);
+    2.0 * d.imag().norm().atan2(d.w.abs())
+}
+
 /// The larger of two values; NaN when either is (a NaN fails what reads it).
 fn nan_max(a: f64, b: f64) -> f64 {
     if a.is_nan() || b.is_nan() {
@@ -269,12 +279,13 @@ pub fn run(
     })
 }
 
-/// The largest `|e_p|` and `|e_r|` over the rows from time `from` on.
+/// The largest `|e_p|` and the largest angle between the EE's and the
+/// reference's orientation over the rows from time `from` on.
 fn final_errors(rec: &Recording, from: f64) -> Result<(f64, f64), String> {
     let c = Cols { rec };
     let t = c.get("t[s]")?;
     let ep = c.xyz("e_p", "[m]")?;
-    let er = c.xyz("e_r", "[rad]")?;
+    let (ee, reference) = (c.quat("ee")?, c.quat("reference")?);
     let (mut p, mut r, mut rows) = (0.0_f64, 0.0_f64, 0);
     for i in 0..rec.len() {
         let row = rec.row(i);
@@ -282,7 +293,7 @@ fn final_errors(rec: &Recording, from: f64) -> Result<(f64, f64), String> {
             continue;
         }
         p = nan_max(p, norm(row, &ep));
-        r = nan_max(r, norm(row, &er));
+        r = nan_max(r, angle_between(row, &reference, &ee));
         rows += 1;
     }
     if rows == 0 {
@@ -301,7 +312,7 @@ fn phase_stats(
     let c = Cols { rec };
     let t = c.get("t[s]")?;
     let ep = c.xyz("e_p", "[m]")?;
-    let er = c.xyz("e_r", "[rad]")?;
+    let (ee_q, reference_q) = (c.quat("ee")?, c.quat("reference")?);
     let ee = c.xyz("ee_", "[m]")?;
     let desired = c.xyz("desired_", "[m]")?;
     let force = c.xyz("w_h_f", "[N]")?;
@@ -334,7 +345,8 @@ fn phase_stats(
             }
             s.reached = true;
             s.max_position_error_m = nan_max(s.max_position_error_m, norm(row, &ep));
-            s.max_orientation_error_rad = nan_max(s.max_orientation_error_rad, norm(row, &er));
+            let angle = angle_between(row, &reference_q, &ee_q);
+            s.max_orientation_error_rad = nan_max(s.max_orientation_error_rad, angle);
             let dev = ((row[ee[0]] - row[desired[0]]).powi(2)
                 + (row[ee[1]] - row[desired[1]]).powi(2)
                 + (row[ee[2]] - row[desired[2]]).powi(2))
