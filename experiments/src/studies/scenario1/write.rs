@@ -327,7 +327,7 @@ fn tables_md(study: &Scenario1, s: &Sorted, heading: &str) -> String {
     out.push('\n');
     let _ = writeln!(
         out,
-        "{heading}# Per scheme and phase\n\nErrors are the EE against the admittance filter's reference (`|p_r - p_e|`, `|e_R|`); the deviation is the EE from the desired position; the region column is the largest signed distance of the supervisor's point to the region's boundary (negative: inside); rotors at a bound count the rotors whose command touched a thrust bound, with the time at least one did and the longest time one did.\n\n| scheme | phase | max position error (m) | max orientation error (rad) | max deviation from desired (m) | peak force (N) | peak tilt (deg) | outside the region (m) | rotors at a bound | time any at a bound (s) | longest one rotor (s) |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        "{heading}# Per scheme and phase\n\nErrors are the EE against the admittance filter's reference (`|p_r - p_e|`, and the angle between their orientations); the deviation is the EE from the desired position; the region column is the largest signed distance of the supervisor's point to the region's boundary (negative: inside); rotors at a bound count the rotors whose command touched a thrust bound, with the time at least one did and the longest time one did.\n\n| scheme | phase | max position error (m) | max orientation error (rad) | max deviation from desired (m) | peak force (N) | peak tilt (deg) | outside the region (m) | rotors at a bound | time any at a bound (s) | longest one rotor (s) |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
     for r in s.runs.iter().flatten() {
         for p in &r.phases {
