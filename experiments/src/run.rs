@@ -215,7 +215,7 @@ pub fn orientation_error(r_d: &Matrix3<f64>, r: &Matrix3<f64>) -> f64 {
 }
 
 /// The larger of two errors; NaN when either is (a NaN fails the verdict).
-fn nan_max(a: f64, b: f64) -> f64 {
+pub(crate) fn nan_max(a: f64, b: f64) -> f64 {
     if a.is_nan() || b.is_nan() {
         f64::NAN
     } else {
@@ -224,6 +224,6 @@ fn nan_max(a: f64, b: f64) -> f64 {
 }
 
 /// Whether `value` is under `bound` (false for NaN).
-fn under(value: f64, bound: f64) -> bool {
+pub(crate) fn under(value: f64, bound: f64) -> bool {
     value < bound
 }

@@ -6,6 +6,7 @@ use nalgebra::{Quaternion, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
 use super::settings::RecoveryCriteria;
+use crate::run::{nan_max, under};
 
 /// A phase of the scenario: its name and window, s (the last one's end is
 /// the run's duration).
@@ -177,20 +178,6 @@ fn quat(row: &[f64], c: &[usize; 4]) -> UnitQuaternion<f64> {
 fn angle_between(row: &[f64], a: &[usize; 4], b: &[usize; 4]) -> f64 {
     let d = quat(row, a).inverse() * quat(row, b);
     2.0 * d.imag().norm().atan2(d.w.abs())
-}
-
-/// The larger of two values; NaN when either is (a NaN fails what reads it).
-fn nan_max(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() {
-        f64::NAN
-    } else {
-        a.max(b)
-    }
-}
-
-/// Whether `value` is under `bound` (false for NaN).
-fn under(value: f64, bound: f64) -> bool {
-    value < bound
 }
 
 /// Runs `scenario` (the pushes already set) and reads its outcome. An error
