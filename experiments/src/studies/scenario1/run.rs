@@ -171,13 +171,13 @@ fn quat(row: &[f64], c: &[usize; 4]) -> UnitQuaternion<f64> {
     UnitQuaternion::from_quaternion(Quaternion::new(row[c[0]], row[c[1]], row[c[2]], row[c[3]]))
 }
 
-/// The angle between two recorded orientations, rad, in `[0, pi]`, accurate
-/// at every size (`2 atan2(|v|, |w|)` of the relative quaternion). Not the
-/// norm of the recorded `e_R`: that is the controller's error of eq. 13,
-/// whose magnitude is the sine of the angle and falls again past 90 degrees.
+/// The angle between two recorded orientations, rad, in `[0, pi]`: that of
+/// the relative quaternion (nalgebra's `2 atan2(|v|, |w|)`, accurate at every
+/// size). Not the norm of the recorded `e_R`: that is the controller's error
+/// of eq. 13, whose magnitude is the sine of the angle and falls again past
+/// 90 degrees.
 fn angle_between(row: &[f64], a: &[usize; 4], b: &[usize; 4]) -> f64 {
-    let d = quat(row, a).inverse() * quat(row, b);
-    2.0 * d.imag().norm().atan2(d.w.abs())
+    (quat(row, a).inverse() * quat(row, b)).angle()
 }
 
 /// Runs `scenario` (the pushes already set) and reads its outcome. An error
