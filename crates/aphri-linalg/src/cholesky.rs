@@ -154,7 +154,7 @@ pub fn factor(
         factor_sized(p, l, ld, dinv),
         factor_any(p, n, None, l, ld, dinv)
     );
-    r.map_err(|e| e.into_error(n, dinv))
+    r.map_err(|e| e.into_error(n, l, ld, dinv, n))
 }
 
 /// Factors the principal submatrix `P[idx, idx]` of the symmetric
@@ -170,16 +170,18 @@ pub fn factor_gathered(
     dinv: &mut [f64],
 ) -> Result<(), LinalgError> {
     let k = idx.len();
-    if !((p.len() as u128 >= n as u128 * n as u128) & holds(l.len(), ld, k) & (dinv.len() >= k)) {
-        check_len("p", p.len(), n.saturating_mul(n))?;
-        return check_factor(l, ld, dinv, k);
+    // The size-fixed kernels check `l` and `dinv` against their constant
+    // dimension and the indices in their gather; only `p` is checked here.
+    let square = n.checked_mul(n).is_some_and(|nn| nn <= p.len());
+    if !square {
+        return check_len("p", p.len(), n.saturating_mul(n));
     }
-    // The size-fixed kernels check the indices in their gather.
-    let r = with_size!(idx.len(), factor_gathered_sized(p, n, idx, l, ld, dinv), {
+    let r = with_size!(k, factor_gathered_sized(p, n, idx, l, ld, dinv), {
+        check_factor(l, ld, dinv, k)?;
         check_indices("idx", idx, n)?;
         factor_any(p, n, Some(idx), l, ld, dinv)
     });
-    r.map_err(|e| e.into_error(n, dinv))
+    r.map_err(|e| e.into_error(n, l, ld, dinv, k))
 }
 
 /// Why a factorization stopped, as the size-fixed kernels return it: one
@@ -192,16 +194,22 @@ enum Stop {
     Pivot(usize),
     /// A gathered index is not below the dimension.
     Index(usize),
+    /// `l` or `dinv` cannot hold the factor.
+    Size,
 }
 
 impl Stop {
-    /// The error, out of line (`n`: the bound of the indices).
+    /// The error, out of line (`n`: the bound of the indices; `l`, `ld`,
+    /// `dinv` and `k`: the factor's buffers and dimension).
     #[cold]
     #[inline(never)]
-    fn into_error(self, n: usize, dinv: &[f64]) -> LinalgError {
+    fn into_error(self, n: usize, l: &[f64], ld: usize, dinv: &[f64], k: usize) -> LinalgError {
         match self {
             Stop::Pivot(j) => LinalgError::not_positive_definite(j, dinv[j]),
             Stop::Index(i) => LinalgError::index("idx", i, n),
+            Stop::Size => check_factor(l, ld, dinv, k)
+                .err()
+                .unwrap_or_else(|| LinalgError::size("l", span(ld, k, k), l.len())),
         }
     }
 }
@@ -230,17 +238,22 @@ fn factor_gathered_sized<const K: usize>(
     ld: usize,
     dinv: &mut [f64],
 ) -> Result<(), Stop> {
+    if !(holds_k::<K>(l.len(), ld) & (dinv.len() >= K)) {
+        return Err(Stop::Size);
+    }
     let idx = &idx[..K];
-    let p = &p[..n * n];
     let mut a = [[0.0; K]; K];
     // The indices are checked where the gather's bounds checks are anyway
     // (a compare and a branch each, no separate pass), before anything is
-    // written.
+    // written. Every index is an entry index of every column, so each one
+    // is tested against `n` there (`col` has `n` entries); a column start
+    // only has to lie inside `p`, and a wrapped product can only select a
+    // wrong column of a gather whose index test then fails.
     for j in 0..K {
-        if idx[j] >= n {
+        let start = idx[j].wrapping_mul(n);
+        let Some(col) = p.get(start..start.wrapping_add(n)) else {
             return Err(Stop::Index(idx[j]));
-        }
-        let col = &p[idx[j] * n..][..n];
+        };
         for i in 0..K {
             match col.get(idx[i]) {
                 Some(&x) => a[j][i] = x,
@@ -310,7 +323,7 @@ fn factor_array<const K: usize>(
             return Err((j, d));
         }
         let r = d.sqrt();
-        inv[j] = 1.0 / r;
+        inv[j] = reciprocal_root(d, r);
         for i in (if whole { 0 } else { j + 1 })..K {
             a[j][i] *= inv[j];
         }
@@ -410,6 +423,25 @@ fn norm2(a: f64, b: f64) -> f64 {
     }
 }
 
+/// `1 / sqrt(d)` for a pivot `d > 0` whose square root is `r`, computed as
+/// `r * (1 / d)`: the division runs beside the square root instead of after
+/// it. A factorization's pivots form one chain of dependent operations
+/// (each pivot needs the columns scaled by the pivots before it), and this
+/// takes a division's latency off every link of it. Its relative error is
+/// at most three roundings (2^-53 each), against two for `1 / r`. Where
+/// `1 / d` would not be a normal number (`d` below [`f64::MIN_POSITIVE`] or
+/// above 2^1022) it is `1 / r`.
+#[inline(always)]
+fn reciprocal_root(d: f64, r: f64) -> f64 {
+    /// 2^1022: above it, `1 / d` is subnormal.
+    const LARGEST: f64 = 4.49423283715579e307;
+    if (f64::MIN_POSITIVE..=LARGEST).contains(&d) {
+        r * (1.0 / d)
+    } else {
+        1.0 / r
+    }
+}
+
 /// Finishes a column: square root of the pivot `col[0]`, scaling below it;
 /// the failing pivot as the error.
 #[inline]
@@ -420,7 +452,7 @@ fn pivot(col: &mut [f64], dinv: &mut f64) -> Result<(), f64> {
         return Err(d);
     }
     let r = d.sqrt();
-    let inv = 1.0 / r;
+    let inv = reciprocal_root(d, r);
     col[0] = r;
     for x in &mut col[1..] {
         *x *= inv;
@@ -1183,6 +1215,47 @@ mod tests {
         p
     }
 
+    /// The reciprocal root is `1 / sqrt(d)` to a few roundings over the
+    /// whole range of positive numbers, the subnormal ones and those whose
+    /// reciprocal is subnormal included, and its bounds are what they say.
+    #[test]
+    fn reciprocal_root_over_every_exponent() {
+        assert_eq!(f64::MIN_POSITIVE, 2f64.powi(-1022));
+        let mut ds = vec![
+            f64::from_bits(1),
+            1e-310,
+            f64::MIN_POSITIVE,
+            4.49423283715579e307,
+        ];
+        ds.extend([f64::MAX, 1.0, 2.0, 0.5]);
+        let mut s = 0x2545_f491_4f6c_dd1d_u64;
+        for _ in 0..20_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            // A random positive finite number: any exponent, any mantissa.
+            let d = f64::from_bits(s % 0x7ff0_0000_0000_0000);
+            ds.push(d);
+        }
+        for d in ds {
+            if d == 0.0 {
+                continue;
+            }
+            let x = reciprocal_root(d, d.sqrt());
+            let near = 1.0 / d.sqrt();
+            assert!(x.is_finite() && x > 0.0, "1/sqrt({d:e}) = {x:e}");
+            assert!(
+                (x - near).abs() <= 3.0 * f64::EPSILON * near,
+                "1/sqrt({d:e}): {x:e} against {near:e}"
+            );
+        }
+        assert_eq!(2f64.powi(1022), 4.49423283715579e307);
+        // Beyond the fast range it is the plain reciprocal, bit for bit.
+        for d in [1e-310, f64::MAX] {
+            assert_eq!(reciprocal_root(d, d.sqrt()), 1.0 / d.sqrt());
+        }
+    }
+
     /// The size-specialized kernels (whole-column factor updates, unrolled
     /// solves) give the run-time kernels' factor and forward solve bit for
     /// bit, for every size they cover, the whole matrix and a gathered,
@@ -1314,6 +1387,75 @@ mod tests {
                 pivot: -1.0
             })
         );
+    }
+
+    /// The gathered factorization names each bad argument, in the order
+    /// `p`, the factor's buffers, the indices, for every size (the
+    /// size-fixed kernels, which check in their gather, and the run-time
+    /// loops), and writes nothing when it fails that way.
+    #[test]
+    fn gathered_errors_at_every_size() {
+        let n = 14;
+        let p = spd(n, 5);
+        for k in 1..=n {
+            let idx: Vec<usize> = (0..k).map(|i| (i * 5 + 3) % n).collect();
+            let (mut l, mut dinv) = (vec![7.0; n * n], vec![7.0; n]);
+            let mut run = |p: &[f64], idx: &[usize], l_len: usize, ld: usize, d_len: usize| {
+                l.fill(7.0);
+                dinv.fill(7.0);
+                let r = factor_gathered(p, n, idx, &mut l[..l_len], ld, &mut dinv[..d_len]);
+                assert!(
+                    l.iter().chain(&dinv).all(|&x| x == 7.0),
+                    "k {k}: written on {r:?}"
+                );
+                r
+            };
+            let need = (k - 1) * n + k;
+            let short_p = run(&p[..n * n - 1], &idx, need, n, k);
+            assert!(
+                matches!(short_p, Err(LinalgError::Size(e)) if e.what == "p"),
+                "k {k}"
+            );
+            let short_l = run(&p, &idx, need - 1, n, k);
+            assert!(
+                matches!(short_l, Err(LinalgError::Size(e)) if e.what == "l"),
+                "k {k}"
+            );
+            let narrow = run(&p, &idx, need, k - 1, k);
+            assert!(
+                matches!(narrow, Err(LinalgError::LeadingDimension(_))),
+                "k {k}"
+            );
+            let short_d = run(&p, &idx, need, n, k - 1);
+            assert!(
+                matches!(short_d, Err(LinalgError::Size(e)) if e.what == "reciprocal pivots"),
+                "k {k}"
+            );
+            // An index out of range first, last, and so large that its column
+            // offset wraps: past `p` (`usize::MAX`), and onto column 3's
+            // start (`(2^63 + 3) * 14 = 7 * 2^64 + 42` with 64-bit `usize`).
+            let wraps = usize::MAX / 2 + 4;
+            assert_eq!(wraps.wrapping_mul(n), 3 * n);
+            for (at, bad) in [(0, n), (k - 1, n + 3), (k / 2, usize::MAX), (k / 3, wraps)] {
+                let mut wrong = idx.clone();
+                wrong[at] = bad;
+                let r = run(&p, &wrong, need, n, k);
+                assert!(
+                    matches!(&r, Err(LinalgError::Index(e)) if e.index == bad && e.bound == n),
+                    "k {k} index {bad} at {at}: {r:?}"
+                );
+            }
+            // A short `p` is named before a bad index.
+            let mut wrong = idx.clone();
+            wrong[0] = n;
+            let r = run(&p[..n], &wrong, need, n, k);
+            assert!(
+                matches!(r, Err(LinalgError::Size(e)) if e.what == "p"),
+                "k {k}"
+            );
+            // The smallest buffers that hold the factor are enough.
+            factor_gathered(&p, n, &idx, &mut l[..need], n, &mut dinv[..k]).unwrap();
+        }
     }
 
     #[test]

@@ -50,7 +50,7 @@ fn max_rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 proptest! {
     /// The factor equals nalgebra's (the Cholesky factor with a positive
     /// diagonal is unique), the reciprocal pivots are the reciprocals of its
-    /// diagonal, and the solves (one vector, several columns) agree with
+    /// diagonal to a few roundings, and the solves (one vector, several columns) agree with
     /// nalgebra's solve to a small multiple of `cond * eps`.
     #[test]
     fn factor_and_solves(
@@ -68,7 +68,10 @@ proptest! {
         let want = p.clone().cholesky().unwrap();
         prop_assert!(max_rel(&lower(&l, ld, n), &want.l()) <= 1e-12 * cond.sqrt().max(1.0) * 10.0);
         for j in 0..n {
-            prop_assert_eq!(dinv[j], 1.0 / l[j * ld + j]);
+            // `sqrt(d) * (1 / d)` is three roundings from `1 / sqrt(d)`, and
+            // `1 / L[j][j]` as computed here two more.
+            let near = 1.0 / l[j * ld + j];
+            prop_assert!((dinv[j] - near).abs() <= 3.0 * f64::EPSILON * near);
         }
         let b = DMatrix::from_column_slice(n, 3, &rhs[..3 * n]);
         let x_want = want.solve(&b);
