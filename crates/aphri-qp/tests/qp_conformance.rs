@@ -423,8 +423,7 @@ fn clarabel_converges_when_p_is_nearly_singular() {
     }
 }
 
-// The open cases of the book's "Known rare failures" (soak runs of 13 Dec
-// 2026). The soak output kept only the seed and a summary (size, condition
+// The cases of the book's "Rare failures" (soak runs of 13 Dec 2026). The soak output kept only the seed and a summary (size, condition
 // number, symptom), so each shape below was recovered by regenerating the
 // seed over the strategy's discrete options and a grid of condition numbers
 // and keeping a shape that shows the recorded symptom: the same seed and
@@ -450,7 +449,8 @@ fn barely_feasible_parallel_rows() -> InputQp {
 }
 
 /// Seed 5023181963757011550 (n = 15) and 4906928302591846867 (n = 23):
-/// infeasible rows on which the active set cycles.
+/// infeasible rows on which the active set cycled (see
+/// `active_set_reports_cycling_cases_infeasible`).
 fn cycling_infeasible_problems() -> [InputQp; 2] {
     let n15 = Shape {
         n: 15,
@@ -556,8 +556,12 @@ fn barely_feasible_parallel_rows_are_solved_with_a_tighter_dependency_tol() {
     );
 }
 
+/// Both used to end at the iteration cap, cycling, under either FMA policy;
+/// since the factorization's reciprocal pivots are `sqrt(d) * (1 / d)` (one
+/// rounding more) they end `Infeasible` under both. Nothing in the
+/// iteration changed, so the cycle was a matter of rounding, and
+/// `max_iterations` is still what ends one.
 #[test]
-#[ignore = "seeds 5023181963757011550 (n = 15) and 4906928302591846867 (n = 23): the active set cycles on infeasible rows and ends at the iteration cap instead of Infeasible"]
 fn active_set_reports_cycling_cases_infeasible() {
     for qp in cycling_infeasible_problems() {
         let sol = solve_cold(ActiveSet::default(), &qp);
