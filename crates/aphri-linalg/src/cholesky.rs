@@ -136,7 +136,7 @@ impl Cholesky {
 /// Factors the symmetric column-major `n x n` matrix `p` into `l` (leading
 /// dimension `ld`) and the reciprocal pivots `dinv`. Only the lower triangle
 /// of `p` is read. Fails with [`LinalgError::NotPositiveDefinite`] if a
-/// pivot is not positive or not finite.
+/// pivot is not a positive normal number.
 #[inline]
 pub fn factor(
     p: &[f64],
@@ -190,7 +190,7 @@ pub fn factor_gathered(
 /// left in `dinv[j]`.
 #[derive(Debug, Clone, Copy)]
 enum Stop {
-    /// Pivot `j` is not positive or not finite; its value is in `dinv[j]`.
+    /// Pivot `j` is not usable ([`usable_pivot`]); its value is in `dinv[j]`.
     Pivot(usize),
     /// A gathered index is not below the dimension.
     Index(usize),
@@ -291,7 +291,7 @@ fn factor_local<const K: usize>(
 /// The one size-fixed factorization: `a` (`a[col][row]`, lower triangle
 /// read) becomes its factor `L` on and below the diagonal (what lands above
 /// it is never read); the reciprocal pivots are returned, or the index and
-/// value of the first pivot that is not positive or not finite.
+/// value of the first pivot that is not usable ([`usable_pivot`]).
 #[inline(always)]
 fn factor_array<const K: usize>(
     a: &mut [[f64; K]; K],
@@ -319,7 +319,7 @@ fn factor_array<const K: usize>(
         // after the loop through a multiply-add accumulator executes fewer
         // instructions, but made the active set's `pf` solve about 1.5 % and
         // PSFL's about 4 % slower in interleaved runs.)
-        if !(d > 0.0 && d.is_finite()) {
+        if !usable_pivot(d) {
             return Err((j, d));
         }
         let r = d.sqrt();
@@ -346,7 +346,7 @@ pub struct FixedCholesky<const N: usize> {
 impl<const N: usize> FixedCholesky<N> {
     /// Factors the column-major `a` (`a[col][row]`; only its lower triangle
     /// is read). Fails with [`LinalgError::NotPositiveDefinite`] if a pivot
-    /// is not positive or not finite.
+    /// is not a positive normal number.
     #[inline(always)]
     pub fn new(a: &[[f64; N]; N]) -> Result<Self, LinalgError> {
         let mut l = *a;
@@ -423,23 +423,29 @@ fn norm2(a: f64, b: f64) -> f64 {
     }
 }
 
-/// `1 / sqrt(d)` for a pivot `d > 0` whose square root is `r`, computed as
-/// `r * (1 / d)`: the division runs beside the square root instead of after
-/// it. A factorization's pivots form one chain of dependent operations
-/// (each pivot needs the columns scaled by the pivots before it), and this
-/// takes a division's latency off every link of it. Its relative error is
-/// at most three roundings (2^-53 each), against two for `1 / r`. Where
-/// `1 / d` would not be a normal number (`d` below [`f64::MIN_POSITIVE`] or
-/// above 2^1022) it is `1 / r`.
+/// Whether `d` can be a pivot: a positive normal number. Zero, negative,
+/// infinite and NaN pivots mean that the matrix is not numerically positive
+/// definite, and so does a subnormal one, below [`f64::MIN_POSITIVE`]
+/// (about 2.2e-308): it has lost bits already, and its reciprocal can
+/// overflow (see [`reciprocal_root`]). Two compares on `d` itself, so the
+/// branch waits for neither the square root nor the division.
+#[inline(always)]
+fn usable_pivot(d: f64) -> bool {
+    (f64::MIN_POSITIVE..=f64::MAX).contains(&d)
+}
+
+/// `1 / sqrt(d)` for a usable pivot `d` (see [`usable_pivot`]) whose square
+/// root is `r`, computed as `r * (1 / d)`: the division runs beside the
+/// square root instead of after it. A factorization's pivots form one chain
+/// of dependent operations (each pivot needs the columns scaled by the
+/// pivots before it), and this takes a division's latency off every link
+/// of it. It is three roundings from the exact value (2^-53 each) against
+/// two for `1 / r`; above 2^1022, where `1 / d` is subnormal, that has one
+/// or two bits fewer. There is no branch: a select between this and
+/// `1 / r` would put the division after the root again.
 #[inline(always)]
 fn reciprocal_root(d: f64, r: f64) -> f64 {
-    /// 2^1022: above it, `1 / d` is subnormal.
-    const LARGEST: f64 = 4.49423283715579e307;
-    if (f64::MIN_POSITIVE..=LARGEST).contains(&d) {
-        r * (1.0 / d)
-    } else {
-        1.0 / r
-    }
+    r * (1.0 / d)
 }
 
 /// Finishes a column: square root of the pivot `col[0]`, scaling below it;
@@ -448,7 +454,7 @@ fn reciprocal_root(d: f64, r: f64) -> f64 {
 fn pivot(col: &mut [f64], dinv: &mut f64) -> Result<(), f64> {
     let d = col[0];
     // On `d`, before the square root (see `factor_array`).
-    if !(d > 0.0 && d.is_finite()) {
+    if !usable_pivot(d) {
         return Err(d);
     }
     let r = d.sqrt();
@@ -1216,44 +1222,61 @@ mod tests {
     }
 
     /// The reciprocal root is `1 / sqrt(d)` to a few roundings over the
-    /// whole range of positive numbers, the subnormal ones and those whose
-    /// reciprocal is subnormal included, and its bounds are what they say.
+    /// whole range of usable pivots, those whose reciprocal is subnormal
+    /// included, and the pivots outside that range are refused.
     #[test]
     fn reciprocal_root_over_every_exponent() {
-        assert_eq!(f64::MIN_POSITIVE, 2f64.powi(-1022));
-        let mut ds = vec![
-            f64::from_bits(1),
-            1e-310,
-            f64::MIN_POSITIVE,
-            4.49423283715579e307,
-        ];
-        ds.extend([f64::MAX, 1.0, 2.0, 0.5]);
+        let mut ds = vec![f64::MIN_POSITIVE, 2f64.powi(1022), f64::MAX, 1.0, 2.0, 0.5];
         let mut s = 0x2545_f491_4f6c_dd1d_u64;
         for _ in 0..20_000 {
             s ^= s << 13;
             s ^= s >> 7;
             s ^= s << 17;
-            // A random positive finite number: any exponent, any mantissa.
-            let d = f64::from_bits(s % 0x7ff0_0000_0000_0000);
-            ds.push(d);
+            // A random normal positive number: any exponent, any mantissa.
+            let lowest = f64::MIN_POSITIVE.to_bits();
+            ds.push(f64::from_bits(
+                lowest + s % (f64::MAX.to_bits() - lowest + 1),
+            ));
         }
         for d in ds {
-            if d == 0.0 {
-                continue;
-            }
+            assert!(usable_pivot(d), "{d:e}");
             let x = reciprocal_root(d, d.sqrt());
             let near = 1.0 / d.sqrt();
-            assert!(x.is_finite() && x > 0.0, "1/sqrt({d:e}) = {x:e}");
+            // Three roundings, and `near`'s two; one more where `1 / d` is
+            // subnormal.
+            let tol = if d > 2f64.powi(1022) { 4.0 } else { 3.0 };
             assert!(
-                (x - near).abs() <= 3.0 * f64::EPSILON * near,
+                (x - near).abs() <= tol * f64::EPSILON * near,
                 "1/sqrt({d:e}): {x:e} against {near:e}"
             );
         }
-        assert_eq!(2f64.powi(1022), 4.49423283715579e307);
-        // Beyond the fast range it is the plain reciprocal, bit for bit.
-        for d in [1e-310, f64::MAX] {
-            assert_eq!(reciprocal_root(d, d.sqrt()), 1.0 / d.sqrt());
+        let refused = [
+            0.0,
+            -0.0,
+            -1.0,
+            f64::from_bits(1),
+            1e-310,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for d in refused {
+            assert!(!usable_pivot(d), "{d:e}");
+            assert!(
+                matches!(factor(&[d], 1, &mut [0.0], 1, &mut [0.0]), Err(LinalgError::NotPositiveDefinite { index: 0, pivot }) if pivot.to_bits() == d.to_bits()),
+                "{d:e}"
+            );
         }
+        // The run-time loops (beyond the size-fixed kernels) refuse the same.
+        let n = 13;
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            a[i * n + i] = if i == n - 1 { 1e-310 } else { 1.0 };
+        }
+        let r = factor(&a, n, &mut vec![0.0; n * n], n, &mut vec![0.0; n]);
+        assert!(
+            matches!(r, Err(LinalgError::NotPositiveDefinite { index: 12, .. })),
+            "{r:?}"
+        );
     }
 
     /// The size-specialized kernels (whole-column factor updates, unrolled
