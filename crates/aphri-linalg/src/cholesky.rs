@@ -207,9 +207,7 @@ impl Stop {
         match self {
             Stop::Pivot(j) => LinalgError::not_positive_definite(j, dinv[j]),
             Stop::Index(i) => LinalgError::index("idx", i, n),
-            Stop::Size => check_factor(l, ld, dinv, k)
-                .err()
-                .unwrap_or_else(|| LinalgError::size("l", span(ld, k, k), l.len())),
+            Stop::Size => factor_error("l", l.len(), ld, dinv.len(), k),
         }
     }
 }

@@ -50,8 +50,9 @@ fn max_rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 proptest! {
     /// The factor equals nalgebra's (the Cholesky factor with a positive
     /// diagonal is unique), the reciprocal pivots are the reciprocals of its
-    /// diagonal to a few roundings, and the solves (one vector, several columns) agree with
-    /// nalgebra's solve to a small multiple of `cond * eps`.
+    /// diagonal to a few roundings, and the solves (one vector, several
+    /// columns) agree with nalgebra's solve to a small multiple of
+    /// `cond * eps`.
     #[test]
     fn factor_and_solves(
         n in 1usize..=14,

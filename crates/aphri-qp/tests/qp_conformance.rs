@@ -423,8 +423,9 @@ fn clarabel_converges_when_p_is_nearly_singular() {
     }
 }
 
-// The cases of the book's "Rare failures" (soak runs of 13 Dec 2026). The soak output kept only the seed and a summary (size, condition
-// number, symptom), so each shape below was recovered by regenerating the
+// The cases of the book's "Rare failures" (soak runs of 13 Dec 2026). The
+// soak output kept only the seed and a summary (size, condition number,
+// symptom), so each shape below was recovered by regenerating the
 // seed over the strategy's discrete options and a grid of condition numbers
 // and keeping a shape that shows the recorded symptom: the same seed and
 // size, and the same failure, but the condition number may differ from the
