@@ -1,6 +1,7 @@
-//! `aphri inspect`: JSON lines in, one JSON object per good line out; bad
-//! lines are reported with their number, later lines still processed, exit 2;
-//! `--describe` reports what the loader understood.
+//! `aphri inspect`: JSON lines in, exactly one JSON object per line out (an
+//! error object for a bad line, also reported on stderr with its number);
+//! later lines still processed, exit 2; `--describe` reports what the loader
+//! understood.
 #![allow(clippy::unwrap_used, clippy::needless_range_loop, missing_docs)]
 
 use std::io::Write;
@@ -9,6 +10,10 @@ use std::process::{Command, Output, Stdio};
 use serde_json::Value;
 
 fn inspect(args: &[&str], stdin: &str) -> Output {
+    inspect_bytes(args, stdin.as_bytes().to_vec())
+}
+
+fn inspect_bytes(args: &[&str], stdin: Vec<u8>) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_aphri"))
         .arg("inspect")
         .args(args)
@@ -18,13 +23,11 @@ fn inspect(args: &[&str], stdin: &str) -> Output {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(stdin.as_bytes())
-        .unwrap();
-    child.wait_with_output().unwrap()
+    let mut input = child.stdin.take().unwrap();
+    let writer = std::thread::spawn(move || input.write_all(&stdin).unwrap());
+    let out = child.wait_with_output().unwrap();
+    writer.join().unwrap();
+    out
 }
 
 const MODEL: &str = "models/hexarotor_arm.toml";
@@ -40,7 +43,7 @@ fn matrix(v: &Value, rows: usize, cols: usize) -> Vec<Vec<f64>> {
 
 #[test]
 fn evaluates_each_line() {
-    let out = inspect(&[MODEL], &format!("{HOME}\n\n{MOVING}\n"));
+    let out = inspect(&[MODEL], &format!("{HOME}\n{MOVING}\n"));
     assert!(
         out.status.success(),
         "{}",
@@ -176,8 +179,30 @@ fn moving_state_values_match_the_library() {
     );
 }
 
+/// The answers on stdout, one JSON value per line.
+fn answers(out: &Output) -> Vec<Value> {
+    String::from_utf8(out.stdout.clone())
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+/// `answer` is the error object of line `line`, its message starting `what`.
+fn assert_error(answer: &Value, line: usize, what: &str) {
+    let message = answer["error"]
+        .as_str()
+        .unwrap_or_else(|| panic!("line {line}: {answer}"));
+    assert_eq!(answer["line"], line, "{answer}");
+    assert!(
+        message.starts_with(&format!("line {line}: {what}")),
+        "{message}"
+    );
+    assert!(message.len() < 200, "{message:.300}");
+}
+
 #[test]
-fn bad_lines_are_reported_and_skipped() {
+fn bad_lines_are_answered_and_reported() {
     let input = format!(
         "{HOME}\nnot json\n{}\n{}\n{MOVING}\n",
         HOME.replace(r#""q_a":[0,"#, r#""q_a":["#),
@@ -185,14 +210,14 @@ fn bad_lines_are_reported_and_skipped() {
     );
     let out = inspect(&[MODEL], &input);
     assert_eq!(out.status.code(), Some(2));
-    let stdout = String::from_utf8(out.stdout).unwrap();
-    assert_eq!(
-        stdout.lines().count(),
-        2,
-        "the good lines 1 and 5 are answered"
-    );
+    let got = answers(&out);
+    assert_eq!(got.len(), 5, "one answer per line");
+    assert!(got[0].get("M").is_some() && got[4].get("M").is_some());
+    assert_error(&got[1], 2, "not valid JSON at column 2");
+    assert_error(&got[2], 3, "`q_a` has length 2, expected 3");
+    assert_error(&got[3], 4, "`quat_b` has norm 2");
     let stderr = String::from_utf8(out.stderr).unwrap();
-    assert!(stderr.contains("line 2: bad JSON"), "{stderr}");
+    assert!(stderr.contains("line 2: not valid JSON"), "{stderr}");
     assert!(
         stderr.contains("line 3: `q_a` has length 2, expected 3"),
         "{stderr}"
@@ -204,15 +229,58 @@ fn bad_lines_are_reported_and_skipped() {
     );
 }
 
+/// Blank, non-UTF-8 and over-long lines (1 MiB is the cap) are answered
+/// like any bad line, and the lines after them still are evaluated; the
+/// last line needs no `\n`.
+#[test]
+fn every_line_gets_exactly_one_answer() {
+    let mut input = Vec::new();
+    for line in [
+        HOME.as_bytes(),
+        b"",
+        b"  \t\r",
+        b"{\"p_b\": [\xff]}",
+        &vec![b'['; 3 << 20],
+        MOVING.as_bytes(),
+    ] {
+        input.extend_from_slice(line);
+        input.push(b'\n');
+    }
+    input.extend_from_slice(HOME.as_bytes());
+    let out = inspect_bytes(&[MODEL], input);
+    assert_eq!(out.status.code(), Some(2));
+    let got = answers(&out);
+    assert_eq!(got.len(), 7, "{got:#?}");
+    assert_error(&got[1], 2, "blank line");
+    assert_error(&got[2], 3, "blank line");
+    assert_error(&got[3], 4, "not UTF-8 (bad byte at offset 9)");
+    assert_error(&got[4], 5, "line longer than 1048576 bytes");
+    for k in [0, 5, 6] {
+        assert!(got[k].get("M").is_some(), "line {}: {}", k + 1, got[k]);
+    }
+    assert_eq!(got[0], got[6], "the same state, the same answer");
+    assert_ne!(got[0], got[5]);
+}
+
 #[test]
 fn missing_and_unknown_fields_are_errors() {
     let out = inspect(
         &[MODEL],
-        &format!("{}\n", HOME.replace(r#""v_b""#, r#""v_world""#)),
+        &format!(
+            "{}\n{}\n",
+            HOME.replace(r#""v_b""#, r#""v_world""#),
+            HOME.replace(r#""v_b":[0,0,0],"#, "")
+        ),
     );
     assert_eq!(out.status.code(), Some(2));
-    assert!(out.stdout.is_empty());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("line 1"));
+    let got = answers(&out);
+    assert_eq!(got.len(), 2);
+    assert_error(
+        &got[0],
+        1,
+        "unknown field `v_world`, expected `p_b`, `quat_b`, `q_a`, `v_b`, `omega_b`, `dq_a`",
+    );
+    assert_error(&got[1], 2, "missing field `v_b`");
 }
 
 #[test]

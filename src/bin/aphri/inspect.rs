@@ -1,15 +1,16 @@
 //! `aphri inspect MODEL.toml [--describe]`: evaluate the dynamics of a model
 //! at states read as JSON lines on stdin, or describe what the loader understood.
 //!
-//! Input, one state per line (blank lines are skipped):
+//! Input, one state per line:
 //! `{"p_b":[3], "quat_b":[w,x,y,z], "q_a":[n_a], "v_b":[3], "omega_b":[3], "dq_a":[n_a]}`.
-//! Output, one JSON object per good input line, in input order:
-//! `M`, `c`, `g`, `J`, `Jdot_nu`, `G` (matrices as arrays of rows) and
-//! `ee` (`p`, `R` as rows). A bad line (bad JSON, unknown or missing field,
-//! wrong length, non-finite number, quaternion not of unit norm within 1e-6)
-//! is reported on stderr with its line number and skipped; the remaining
-//! lines are still processed and the exit code is then 2. A model that cannot
-//! be loaded gives exit code 1.
+//! Output, exactly one JSON object per input line, in input order: for a
+//! good line `M`, `c`, `g`, `J`, `Jdot_nu`, `G` (matrices as arrays of rows)
+//! and `ee` (`p`, `R` as rows); for a bad one (blank, not UTF-8, longer than
+//! [`MAX_LINE_BYTES`](crate::lines::MAX_LINE_BYTES), bad JSON, unknown or missing field, wrong length,
+//! non-finite number, quaternion not of unit norm within 1e-6)
+//! `{"error": "line N: what", "line": N}`, also written to stderr. The
+//! remaining lines are still processed and the exit code is then 2. A model
+//! that cannot be loaded gives exit code 1.
 
 use std::io::{BufRead, Write};
 use std::path::{Component, Path, PathBuf};
@@ -20,8 +21,10 @@ use aphri::model::{
     Configuration, Dynamics, Model, QUATERNION_TOLERANCE, RigidBodyDynamics, Terms,
 };
 use nalgebra::{DMatrix, DVector, Quaternion, UnitQuaternion, Vector3};
-use serde::Deserialize;
 use serde_json::{Value, json};
+
+use crate::fields;
+use crate::lines::{LineReader, error_answer};
 
 /// Arguments of `aphri inspect`.
 #[derive(Debug, clap::Args)]
@@ -33,17 +36,9 @@ pub struct InspectArgs {
     pub describe: bool,
 }
 
-/// One input line (also the `state` of `aphri control --stdio`).
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StateLine {
-    pub p_b: Vec<f64>,
-    pub quat_b: Vec<f64>,
-    pub q_a: Vec<f64>,
-    pub v_b: Vec<f64>,
-    pub omega_b: Vec<f64>,
-    pub dq_a: Vec<f64>,
-}
+/// The fields of a state (an input line here, the `state` of `aphri
+/// control --stdio`).
+const STATE_FIELDS: [&str; 6] = ["p_b", "quat_b", "q_a", "v_b", "omega_b", "dq_a"];
 
 /// Runs the subcommand.
 pub fn run(args: InspectArgs) -> ExitCode {
@@ -111,7 +106,7 @@ fn relative_to_cwd(path: &Path) -> PathBuf {
     rel
 }
 
-/// Evaluates every line; returns how many lines were bad.
+/// Answers every line; returns how many lines were bad.
 fn evaluate_lines(
     model: Model,
     input: impl BufRead,
@@ -120,70 +115,59 @@ fn evaluate_lines(
     let n_a = model.n_a();
     let mut dynamics = RigidBodyDynamics::new(Arc::new(model));
     let mut terms = Terms::new(dynamics.dims());
+    let mut reader = LineReader::new(input);
     let mut bad = 0;
-    for (k, line) in input.lines().enumerate() {
-        let number = k + 1;
-        let line = line?;
-        if line.trim().is_empty() {
-            continue;
-        }
-        match parse_state(&line, n_a).and_then(|(q, nu)| {
-            dynamics
-                .terms(&q, &nu, &mut terms)
-                .map_err(|e| e.to_string())
-        }) {
-            Ok(()) => {
-                writeln!(out, "{}", terms_json(&terms))?;
-                out.flush()?;
-            }
-            Err(message) => {
+    while let Some((number, line)) = reader.next_line()? {
+        let answer = line
+            .map_err(|e| e.to_string())
+            .and_then(|text| {
+                let (q, nu) = state_from(&fields::parse(text)?, "", n_a)?;
+                dynamics
+                    .terms(&q, &nu, &mut terms)
+                    .map_err(|e| e.to_string())
+            })
+            .map(|()| terms_json(&terms))
+            .unwrap_or_else(|message| {
                 bad += 1;
                 eprintln!("aphri inspect: line {number}: {message}");
-            }
-        }
+                error_answer(number, &message)
+            });
+        writeln!(out, "{answer}")?;
+        out.flush()?;
     }
     Ok(bad)
 }
 
-fn parse_state(line: &str, n_a: usize) -> Result<(Configuration, DVector<f64>), String> {
-    let s: StateLine = serde_json::from_str(line).map_err(|e| format!("bad JSON: {e}"))?;
-    state_from(s, n_a)
-}
-
-/// The configuration and velocity of a [`StateLine`], checked: lengths,
+/// The configuration and velocity of the state object `value` (at `path`
+/// in its line, "" for the whole line), checked: fields, lengths,
 /// finiteness, unit quaternion within [`QUATERNION_TOLERANCE`].
-pub fn state_from(s: StateLine, n_a: usize) -> Result<(Configuration, DVector<f64>), String> {
-    let len = |name: &str, v: &[f64], n: usize| -> Result<(), String> {
-        if v.len() != n {
-            return Err(format!("`{name}` has length {}, expected {n}", v.len()));
-        }
-        if v.iter().any(|x| !x.is_finite()) {
-            return Err(format!("`{name}` is not finite"));
-        }
-        Ok(())
-    };
-    len("p_b", &s.p_b, 3)?;
-    len("quat_b", &s.quat_b, 4)?;
-    len("q_a", &s.q_a, n_a)?;
-    len("v_b", &s.v_b, 3)?;
-    len("omega_b", &s.omega_b, 3)?;
-    len("dq_a", &s.dq_a, n_a)?;
-    let quat = Quaternion::new(s.quat_b[0], s.quat_b[1], s.quat_b[2], s.quat_b[3]);
+pub fn state_from(
+    value: &Value,
+    path: &str,
+    n_a: usize,
+) -> Result<(Configuration, DVector<f64>), String> {
+    let s = fields::object(value, path, &STATE_FIELDS)?;
+    let vector = |name: &str, n: usize| fields::numbers(s, path, name, n);
+    let p_b = vector("p_b", 3)?;
+    let quat_b = vector("quat_b", 4)?;
+    let q_a = vector("q_a", n_a)?;
+    let v_b = vector("v_b", 3)?;
+    let omega_b = vector("omega_b", 3)?;
+    let dq_a = vector("dq_a", n_a)?;
+    let quat = Quaternion::new(quat_b[0], quat_b[1], quat_b[2], quat_b[3]);
     let norm = quat.norm();
     if (norm - 1.0).abs() > QUATERNION_TOLERANCE {
         return Err(format!(
-            "`quat_b` has norm {norm}, expected 1 (order w, x, y, z)"
+            "`{}` has norm {norm}, expected 1 (order w, x, y, z)",
+            fields::join(path, "quat_b")
         ));
     }
     let q = Configuration {
-        p_b: Vector3::from_column_slice(&s.p_b),
+        p_b: Vector3::from_column_slice(&p_b),
         quat_b: UnitQuaternion::new_normalize(quat),
-        q_a: DVector::from_vec(s.q_a),
+        q_a: DVector::from_vec(q_a),
     };
-    let nu = DVector::from_iterator(
-        6 + n_a,
-        s.v_b.iter().chain(&s.omega_b).chain(&s.dq_a).copied(),
-    );
+    let nu = DVector::from_iterator(6 + n_a, v_b.into_iter().chain(omega_b).chain(dq_a));
     Ok((q, nu))
 }
 

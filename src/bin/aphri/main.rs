@@ -5,7 +5,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod control;
+mod fields;
 mod inspect;
+mod lines;
 mod qp;
 mod simulate;
 
