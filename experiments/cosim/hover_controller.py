@@ -29,14 +29,15 @@ def hold_input(aphri, model, state):
 def main():
     aphri, model = sys.argv[1], sys.argv[2]
     u = None
-    for line in sys.stdin:
-        if not line.strip():
-            continue
+    # Bytes, so that a line that is not UTF-8 is answered like any bad one:
+    # every line gets exactly one answer, as from the bridge.
+    for number, raw in enumerate(sys.stdin.buffer, start=1):
         try:
-            msg = json.loads(line)
+            msg = json.loads(raw.decode("utf-8"))
             state, t = msg["state"], msg["t"]
-        except (ValueError, KeyError) as e:
-            print(json.dumps({"error": f"malformed line: {e}"}), flush=True)
+        except (ValueError, KeyError, TypeError) as e:
+            print(json.dumps({"error": f"line {number}: malformed line: {e}", "line": number}),
+                  flush=True)
             continue
         if u is None:
             u = hold_input(aphri, model, state)
