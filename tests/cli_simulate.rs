@@ -1,8 +1,10 @@
 //! `aphri simulate`: the files it writes (log.csv with units, summary.json,
 //! the resolved scenario.toml), the refusal of a non-empty output directory
-//! without `--force`, a bad scenario's exit code and message, an unstable
-//! run as a result, nothing on stderr through a pipe, and the default
-//! figures in `DIR/plots/`.
+//! without `--force` and the replacement of every file it owns with it, a
+//! bad scenario's exit code and message (also a run too long or of no step,
+//! a meaningless bound), an unstable run as a result, the same bytes from
+//! two runs, nothing on stderr through a pipe, and the default figures in
+//! `DIR/plots/`.
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use std::path::{Path, PathBuf};
@@ -80,15 +82,11 @@ fn writes_the_log_the_summary_and_the_resolved_scenario() {
             .unwrap_or_else(|| panic!("column {name:?} has no [unit]"));
         assert!(!base.is_empty() && !unit.is_empty(), "{name}");
     }
-    for column in [
-        "t[s]",
-        "ee_x[m]",
-        "sq_error[1]",
-        "qp_status[code]",
-        "solve_time[ns]",
-    ] {
+    for column in ["t[s]", "ee_x[m]", "sq_error[1]", "qp_status[code]"] {
         assert!(header.contains(&column), "{column} in {header:?}");
     }
+    // Wall times stay out of the log unless asked for.
+    assert!(!header.contains(&"solve_time[ns]"), "{header:?}");
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
         .collect();
@@ -121,6 +119,12 @@ fn writes_the_log_the_summary_and_the_resolved_scenario() {
     assert!((s["duration_s"].as_f64().unwrap() - 0.5).abs() < 1e-12);
     assert_eq!(s["steps"], 500);
     assert!(s["realtime_factor"].as_f64().unwrap() > 0.0);
+    // Both real-time factors are printed: the stepping loop's and the whole command's.
+    let line = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        line.contains("x real time simulating") && line.contains("x end to end"),
+        "{line}"
+    );
     // Hover at an equilibrium: the error stays tiny.
     assert!(s["max_sq_error"].as_f64().unwrap() < 1e-12, "{s}");
 
@@ -306,4 +310,125 @@ fn writes_the_default_plots_each_a_parsable_svg() {
     for f in ["log.csv", "summary.json", "scenario.toml"] {
         assert!(out.join(f).is_file(), "{f}");
     }
+}
+
+/// A scenario that must be refused before anything runs: exit code 1, the
+/// key on stderr, no panic, no output directory.
+fn assert_refused(name: &str, rest: &str, key: &str, words: &str) {
+    let dir = temp_dir(name);
+    let file = scenario(&dir, rest);
+    let out = dir.join("out");
+    let o = run(&file, &out, false);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{name}: {e}");
+    assert!(e.contains(&format!("`{key}`")), "{name}: {e}");
+    assert!(e.contains(words), "{name}: {e}");
+    assert!(!e.contains("panicked"), "{name}: {e}");
+    assert!(!out.exists(), "{name}: {} was created", out.display());
+}
+
+#[test]
+fn refuses_a_run_too_long_for_the_limits_before_it_starts() {
+    // Before: an abort, "memory allocation of 960000000000000960 bytes failed".
+    assert_refused(
+        "long",
+        "duration = 1e12\n",
+        "duration",
+        "over the limit of 1e8",
+    );
+    assert_refused(
+        "rate",
+        "[rates]\ncontrol = 1e12\nphysics = 2e12\n",
+        "rates.control",
+        "must be at most 1000000 Hz, got 1000000000000",
+    );
+    // 2e7 control steps are allowed, but not a log of 2e7 rows.
+    assert_refused(
+        "output",
+        "duration = 20000.0\n",
+        "record.every",
+        "over the limit of 1e9",
+    );
+}
+
+#[test]
+fn refuses_a_run_of_no_control_step() {
+    // Before: "completed after 0.000 s", exit code 0.
+    assert_refused("zero", "duration = 0.0004\n", "duration", "no control step");
+}
+
+#[test]
+fn refuses_a_tilt_bound_no_tilt_reaches() {
+    assert_refused(
+        "tilt",
+        "[stop]\nmax_tilt_deg = 400.0\n",
+        "stop.max_tilt_deg",
+        "must be at most 180 deg, got 400",
+    );
+}
+
+#[test]
+fn force_replaces_every_file_it_owns_and_leaves_the_others() {
+    let dir = temp_dir("replace");
+    let out = dir.join("out");
+    let o = run(&scenario(&dir, SHORT), &out, false);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("plots/thrusts.svg").is_file());
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    // A run that records nothing writes no figures: the old ones go.
+    // (`scenario` writes one file: each run writes its scenario anew.)
+    let quiet = || scenario(&dir, "duration = 0.01\n[record]\nenabled = false\n");
+    let o = run(&quiet(), &out, true);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!out.join("plots").exists(), "the old run's plots/ is left");
+    let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
+    assert_eq!(log.lines().count(), 1, "header only: {log}");
+    assert_eq!(summary(&out)["steps"], 10);
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    // A file of the user's inside plots/ stays, and so does plots/.
+    let o = run(&scenario(&dir, SHORT), &out, true);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(out.join("plots/mine.svg"), "<svg/>").unwrap();
+    let o = run(&quiet(), &out, true);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let left: Vec<_> = std::fs::read_dir(out.join("plots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["mine.svg"]);
+}
+
+#[test]
+fn two_runs_of_one_scenario_give_the_same_log_byte_for_byte() {
+    let dir = temp_dir("same");
+    let noisy = "duration = 0.3\nseed = 5\n[plant.noise]\nposition = 0.001\nforce = 0.5\n\
+        [plant.rotors]\nlag = true\n[human]\nkind = \"pulse-train\"\namplitude = 5.0\n\
+        direction = [1.0, 0.0, 0.0]\nstart = 0.1\nwidth = 0.1\ngap = 0.0\ncount = 1\n";
+    let file = scenario(&dir, noisy);
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    for out in [&a, &b] {
+        let o = run(&file, out, false);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let log = |out: &Path| std::fs::read(out.join("log.csv")).unwrap();
+    assert_eq!(log(&a).iter().filter(|&&c| c == b'\n').count(), 1 + 300);
+    assert!(
+        log(&a) == log(&b),
+        "two runs of one scenario, different log.csv"
+    );
+    // The wall times, asked for, come as the last column.
+    let timed = scenario(&dir, &format!("{noisy}[record]\nsolve_times = true\n"));
+    let c = dir.join("c");
+    let o = run(&timed, &c, false);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(log(&c)).unwrap();
+    assert!(
+        text.lines()
+            .next()
+            .unwrap()
+            .ends_with(",fallback[1],solve_time[ns]")
+    );
 }

@@ -8,6 +8,7 @@
 
 pub mod desired;
 pub mod error;
+pub mod histogram;
 pub mod human;
 pub mod integrator;
 pub mod joint_stops;
@@ -30,7 +31,7 @@ pub use human::{
 };
 pub use integrator::{Integrator, IntegratorChoice, IntegratorKind, Rk4, SemiImplicitEuler};
 pub use plant::{Plant, PlantSettings, PlantState};
-pub use record::{RecordSettings, Recording};
+pub use record::{CsvLog, RecordSettings, Recording};
 pub use scenario::{Desired, Scenario, ScenarioSpec};
 pub use simulation::{RunResult, RunSettings, RunStatus, Simulation, StopReason, StopSettings};
 pub use summary::{Stats, Summary};

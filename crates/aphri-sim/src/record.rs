@@ -1,9 +1,10 @@
 //! Recording of a run, one row per recorded control step: in memory
-//! (allocated once, for experiments) and as CSV with a header naming every
-//! column with its unit, `name[unit]`.
+//! ([`Recording`], allocated once and bounded whatever the duration) and
+//! streamed as CSV ([`CsvLog`]) with a header naming every column with its
+//! unit, `name[unit]`.
 
-use std::io::Write;
-use std::path::Path;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -17,6 +18,10 @@ pub struct RecordSettings {
     pub enabled: bool,
     /// Record every `every`-th control step (the first always). Default 1.
     pub every: usize,
+    /// Add the column `solve_time[ns]`, the inner loop's wall time, which
+    /// differs from run to run. Default `false`: the same scenario gives
+    /// the same rows, byte for byte.
+    pub solve_times: bool,
 }
 
 impl Default for RecordSettings {
@@ -24,6 +29,7 @@ impl Default for RecordSettings {
         Self {
             enabled: true,
             every: 1,
+            solve_times: false,
         }
     }
 }
@@ -61,8 +67,9 @@ pub fn status_code(status: aphri_qp::Status) -> f64 {
     }
 }
 
-/// The columns of a model with `n_a` joints, `n_p` rotors: their names with units.
-pub fn columns(n_a: usize, n_p: usize) -> Vec<String> {
+/// The columns of a model with `n_a` joints, `n_p` rotors, their names with
+/// units; `solve_time[ns]` last when `solve_times`.
+pub fn columns(n_a: usize, n_p: usize, solve_times: bool) -> Vec<String> {
     let mut c = Vec::new();
     let mut push = |name: String| c.push(name);
     push("t[s]".into());
@@ -138,25 +145,37 @@ pub fn columns(n_a: usize, n_p: usize) -> Vec<String> {
     push("iterations[1]".into());
     push("shortcut[1]".into());
     push("fallback[1]".into());
-    push("solve_time[ns]".into());
+    if solve_times {
+        push("solve_time[ns]".into());
+    }
     c
 }
 
-/// Rows of `f64`, allocated once for the whole run.
+/// Rows of `f64` in memory, allocated once: every row offered up to the
+/// capacity; past it (a run longer than the capacity), every other row is
+/// dropped and only every second row offered from then on is kept, so that
+/// the rows span the whole run at a uniform stride with bounded memory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
     names: Vec<String>,
     data: Vec<f64>,
     capacity: usize,
+    /// Rows offered per row kept (1 until the capacity is first reached).
+    stride: usize,
+    /// Rows offered so far.
+    offered: usize,
 }
 
 impl Recording {
-    /// Room for `rows` rows of the given columns.
+    /// Room for `rows` rows of the given columns (at least 2).
     pub fn new(names: Vec<String>, rows: usize) -> Self {
+        let rows = rows.max(2);
         Self {
             data: Vec::with_capacity(rows * names.len()),
             names,
             capacity: rows,
+            stride: 1,
+            offered: 0,
         }
     }
 
@@ -165,28 +184,59 @@ impl Recording {
         &self.names
     }
 
-    /// Number of rows recorded.
+    /// Number of rows kept.
     pub fn len(&self) -> usize {
         self.data.len() / self.names.len().max(1)
     }
 
-    /// Whether no row was recorded.
+    /// Whether no row was kept.
     pub fn is_empty(&self) -> bool {
         self.data.is_empty()
     }
 
-    /// Appends a row filled by `fill` (which must write every entry of the
-    /// slice it gets). Returns false, recording nothing, when the rows
-    /// allocated at construction are used up (never in a run sized for its
-    /// duration).
-    pub fn push_with(&mut self, fill: impl FnOnce(&mut [f64])) -> bool {
-        if self.len() >= self.capacity {
+    /// The most rows it keeps.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// Rows offered per row kept: 1 while every row fits, then 2, 4, ...
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// Offers a row (as wide as [`Recording::names`]); returns whether it
+    /// was kept. Allocates nothing.
+    pub fn push(&mut self, row: &[f64]) -> bool {
+        let k = self.offered;
+        self.offered += 1;
+        if !k.is_multiple_of(self.stride) {
             return false;
         }
-        let start = self.data.len();
-        self.data.resize(start + self.names.len(), f64::NAN);
-        fill(&mut self.data[start..]);
+        if self.len() == self.capacity {
+            self.halve();
+            if !k.is_multiple_of(self.stride) {
+                return false;
+            }
+        }
+        let w = self.names.len();
+        self.data.extend(
+            row.iter()
+                .copied()
+                .chain(std::iter::repeat(f64::NAN))
+                .take(w),
+        );
         true
+    }
+
+    /// Keeps rows 0, 2, 4, ... and doubles the stride.
+    fn halve(&mut self) {
+        let w = self.names.len();
+        let rows = self.len();
+        for i in (0..rows).step_by(2) {
+            self.data.copy_within(i * w..(i + 1) * w, (i / 2) * w);
+        }
+        self.data.truncate(rows.div_ceil(2) * w);
+        self.stride *= 2;
     }
 
     /// Row `i`.
@@ -207,33 +257,121 @@ impl Recording {
         Some(self.data.iter().skip(c).step_by(w).copied())
     }
 
-    /// Writes CSV: the header, then every row (shortest round-trip
-    /// representation of each number).
+    /// Writes CSV: the header, then every row kept (as [`CsvLog`] does).
     pub fn write_csv(&self, mut out: impl Write) -> std::io::Result<()> {
         writeln!(out, "{}", self.names.join(","))?;
-        let mut line = String::new();
         for i in 0..self.len() {
-            line.clear();
-            for (k, v) in self.row(i).iter().enumerate() {
-                if k > 0 {
-                    line.push(',');
-                }
-                line.push_str(&format!("{v:?}"));
-            }
-            writeln!(out, "{line}")?;
+            write_row(&mut out, self.row(i), self.names.len())?;
         }
-        Ok(())
+        out.flush()
+    }
+}
+
+/// Writes one CSV line of `width` numbers (`row`'s; missing ones left
+/// empty), each in its shortest round-trip form. Allocates nothing.
+fn write_row(out: &mut impl Write, row: &[f64], width: usize) -> std::io::Result<()> {
+    for k in 0..width {
+        if k > 0 {
+            out.write_all(b",")?;
+        }
+        if let Some(v) = row.get(k) {
+            write!(out, "{v:?}")?;
+        }
+    }
+    out.write_all(b"\n")
+}
+
+/// Size of the buffer between a [`CsvLog`] and its file, bytes.
+pub const CSV_BUFFER: usize = 1 << 16;
+
+/// A CSV log written row by row as the run goes, through a buffer of
+/// [`CSV_BUFFER`] bytes: bounded memory whatever the run's length. Each
+/// number is written in its shortest round-trip form; writing a row
+/// allocates nothing. The first write error is kept (and nothing more is
+/// written) until [`CsvLog::finish`] returns it.
+pub struct CsvLog {
+    out: BufWriter<Box<dyn Write + Send>>,
+    path: PathBuf,
+    width: usize,
+    rows: usize,
+    error: Option<std::io::Error>,
+}
+
+impl std::fmt::Debug for CsvLog {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CsvLog")
+            .field("path", &self.path)
+            .field("rows", &self.rows)
+            .field("error", &self.error)
+            .finish_non_exhaustive()
+    }
+}
+
+impl CsvLog {
+    /// A log into `out` (named `path` in messages) with the header `names`.
+    pub fn new(
+        out: Box<dyn Write + Send>,
+        path: PathBuf,
+        names: &[String],
+    ) -> Result<Self, SimError> {
+        let mut log = Self {
+            out: BufWriter::with_capacity(CSV_BUFFER, out),
+            path,
+            width: names.len(),
+            rows: 0,
+            error: None,
+        };
+        let header = writeln!(log.out, "{}", names.join(","));
+        header.map_err(|e| log.io(e))?;
+        Ok(log)
     }
 
-    /// Writes CSV to a file.
-    pub fn write_csv_file(&self, path: &Path) -> Result<(), SimError> {
-        let io = |e: std::io::Error| SimError::Io {
+    /// A log into the file `path` (created, or truncated).
+    pub fn create(path: &Path, names: &[String]) -> Result<Self, SimError> {
+        let file = std::fs::File::create(path).map_err(|e| SimError::Io {
             path: path.to_path_buf(),
             reason: e.to_string(),
-        };
-        let file = std::fs::File::create(path).map_err(io)?;
-        let mut w = std::io::BufWriter::new(file);
-        self.write_csv(&mut w).map_err(io)?;
-        w.flush().map_err(io)
+        })?;
+        Self::new(Box::new(file), path.to_path_buf(), names)
+    }
+
+    fn io(&self, e: std::io::Error) -> SimError {
+        SimError::Io {
+            path: self.path.clone(),
+            reason: e.to_string(),
+        }
+    }
+
+    /// Appends a row (as wide as the header; missing entries are left
+    /// empty). Allocates nothing.
+    pub fn write_row(&mut self, row: &[f64]) {
+        if self.error.is_some() {
+            return;
+        }
+        match write_row(&mut self.out, row, self.width) {
+            Ok(()) => self.rows += 1,
+            Err(e) => self.error = Some(e),
+        }
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// The first write error, if any.
+    pub fn error(&self) -> Option<SimError> {
+        self.error
+            .as_ref()
+            .map(|e| self.io(std::io::Error::new(e.kind(), e.to_string())))
+    }
+
+    /// Flushes the log; returns the rows written, or the first write error.
+    pub fn finish(mut self) -> Result<usize, SimError> {
+        if let Some(e) = self.error.take() {
+            return Err(self.io(e));
+        }
+        self.out.flush().map_err(|e| self.io(e))?;
+        Ok(self.rows)
     }
 }

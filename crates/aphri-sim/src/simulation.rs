@@ -8,6 +8,8 @@
 //! `physics_rate / control_rate` physics steps that follow, the human wrench
 //! being evaluated again at the start of each physics step and held over it.
 
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use aphri_control::{Controller, TrajectorySample};
@@ -22,14 +24,33 @@ use crate::human::{EeState, HumanInput};
 use crate::integrator::{Integrator, IntegratorChoice, IntegratorKind};
 use crate::noise::Noise;
 use crate::plant::{Plant, PlantSettings, PlantState};
-use crate::record::{RecordSettings, Recording, columns, status_code};
+use crate::record::{CsvLog, RecordSettings, Recording, columns, status_code};
 use crate::summary::{Stats, Summary};
+
+/// Most control steps of a run, `round(duration × rates.control)` (27.8 h
+/// at 1 kHz).
+pub const MAX_CONTROL_STEPS: u64 = 100_000_000;
+/// Most physics steps of a run, `duration × rates.physics`.
+pub const MAX_PHYSICS_STEPS: u64 = 1_000_000_000;
+/// Highest control rate, Hz.
+pub const MAX_CONTROL_RATE: f64 = 1e6;
+/// Highest physics rate, Hz.
+pub const MAX_PHYSICS_RATE: f64 = 1e7;
+/// Most numbers a run records, rows × columns (`log.csv` spends at most 24
+/// bytes on one, about 20 on average: 20 GB). One hour at 1 kHz on the
+/// bundled robot is 0.42e9.
+pub const MAX_RECORDED_VALUES: u64 = 1_000_000_000;
+/// Rows a run keeps in memory ([`Simulation::recording`]) unless
+/// [`Simulation::keep_rows`] says otherwise: 65 s at 1 kHz row by row, a
+/// longer run at a stride of 2, 4, ... (68 MB on the bundled robot).
+pub const MEMORY_ROWS: usize = 1 << 16;
 
 /// `[stop]`: when a run is declared unstable.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StopSettings {
-    /// Largest base tilt (angle between `z_B` and `z_W`), deg. Default 60.
+    /// Largest base tilt (angle between `z_B` and `z_W`), deg, in `(0, 180]`
+    /// (180: never). Default 60.
     pub max_tilt_deg: f64,
     /// Largest distance between the desired and the actual EE position, m. Default 2.
     pub max_ee_distance: f64,
@@ -87,8 +108,11 @@ impl RunSettings {
     pub fn validate(&self) -> Result<usize, SimError> {
         positive("duration", self.duration)?;
         positive("rates.control", self.control_rate)?;
+        at_most("rates.control", self.control_rate, MAX_CONTROL_RATE, "Hz")?;
         positive("rates.physics", self.physics_rate)?;
+        at_most("rates.physics", self.physics_rate, MAX_PHYSICS_RATE, "Hz")?;
         positive("stop.max_tilt_deg", self.stop.max_tilt_deg)?;
+        at_most("stop.max_tilt_deg", self.stop.max_tilt_deg, 180.0, "deg")?;
         positive("stop.max_ee_distance", self.stop.max_ee_distance)?;
         self.record
             .validate()
@@ -104,12 +128,67 @@ impl RunSettings {
                 ),
             ));
         }
+        let steps = (self.duration * self.control_rate).round();
+        if steps < 1.0 {
+            return Err(SimError::invalid(
+                "duration",
+                format!(
+                    "{} s at rates.control = {} Hz is no control step (a run has \
+                     round(duration × rates.control)); at least {} s is one",
+                    self.duration,
+                    self.control_rate,
+                    0.5 / self.control_rate
+                ),
+            ));
+        }
+        if steps > MAX_CONTROL_STEPS as f64 {
+            return Err(SimError::invalid(
+                "duration",
+                format!(
+                    "{} s at rates.control = {} Hz is {steps:.3e} control steps, over the \
+                     limit of {MAX_CONTROL_STEPS:.0e} per run",
+                    self.duration, self.control_rate
+                ),
+            ));
+        }
+        let physics = self.duration * self.physics_rate;
+        if physics > MAX_PHYSICS_STEPS as f64 {
+            return Err(SimError::invalid(
+                "duration",
+                format!(
+                    "{} s at rates.physics = {} Hz is {physics:.3e} physics steps, over the \
+                     limit of {MAX_PHYSICS_STEPS:.0e} per run",
+                    self.duration, self.physics_rate
+                ),
+            ));
+        }
         Ok(n as usize)
+    }
+
+    /// Rows a completed run records (0 when recording is off).
+    pub fn recorded_rows(&self) -> usize {
+        if self.record.enabled {
+            self.control_steps().div_ceil(self.record.every)
+        } else {
+            0
+        }
     }
 
     /// Number of control steps of the run.
     pub fn control_steps(&self) -> usize {
         (self.duration * self.control_rate).round() as usize
+    }
+}
+
+/// Checks that `value` (at `key`) is at most `max` (in `unit`).
+fn at_most(key: &str, value: f64, max: f64, unit: &str) -> Result<(), SimError> {
+    if value <= max {
+        Ok(())
+    } else {
+        Err(SimError::invalid(
+            key,
+            format!("must be at most {max} {unit}, got {value}"),
+        ))
     }
 }
 
@@ -182,7 +261,11 @@ pub struct Simulation<H: HumanInput, T: DesiredTrajectory, S: InputSolver = Solv
     measured: State,
     sample: TrajectorySample,
     applied: DVector<f64>,
+    /// The row of the step being recorded (as wide as the columns).
+    row: Vec<f64>,
     recording: Recording,
+    /// Where rows are streamed as CSV, if anywhere.
+    log: Option<CsvLog>,
     stats: Stats,
     step: usize,
     result: Option<RunResult>,
@@ -218,12 +301,25 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
             rotor_speed: DVector::zeros(nominal.n_p()),
         };
         let integrator = IntegratorChoice::new(settings.integrator, &x);
-        let rows = if settings.record.enabled {
-            settings.control_steps() / settings.record.every + 1
-        } else {
-            0
-        };
-        let recording = Recording::new(columns(nominal.n_a(), nominal.n_p()), rows);
+        let names = columns(nominal.n_a(), nominal.n_p(), settings.record.solve_times);
+        let rows = settings.recorded_rows();
+        let values = rows as f64 * names.len() as f64;
+        if values > MAX_RECORDED_VALUES as f64 {
+            let every = (settings.control_steps() as f64 * names.len() as f64
+                / MAX_RECORDED_VALUES as f64)
+                .ceil();
+            return Err(SimError::invalid(
+                "record.every",
+                format!(
+                    "the run would record {rows} rows of {} columns, {values:.3e} numbers, \
+                     over the limit of {MAX_RECORDED_VALUES:.0e}: record every {every}th step \
+                     or fewer, or shorten duration",
+                    names.len()
+                ),
+            ));
+        }
+        let row = vec![f64::NAN; names.len()];
+        let recording = Recording::new(names, rows.min(MEMORY_ROWS));
         let mut sample = TrajectorySample::at_rest(Vector3::zeros(), Rotation3::identity());
         desired.sample(0.0, &mut sample);
         Ok(Self {
@@ -233,13 +329,15 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
             human,
             desired,
             noise: Noise::new(plant.noise, settings.seed),
-            stats: Stats::new(settings.control_steps() + 1),
+            stats: Stats::new(),
             substeps,
             measured: initial,
             x,
             sample,
             applied: DVector::zeros(nominal.n_p() + nominal.n_a()),
+            row,
             recording,
+            log: None,
             settings,
             step: 0,
             result: None,
@@ -268,9 +366,44 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
         &self.controller
     }
 
-    /// What was recorded so far.
+    /// What was recorded so far and kept in memory: every recorded row up
+    /// to [`MEMORY_ROWS`] (or [`Simulation::keep_rows`]), past it a uniform
+    /// subset ([`Recording::stride`]).
     pub fn recording(&self) -> &Recording {
         &self.recording
+    }
+
+    /// Keeps at most `rows` rows in memory (at least 2): reallocates the
+    /// recording, so call it before the first step.
+    pub fn keep_rows(&mut self, rows: usize) {
+        let names = self.recording.names().to_vec();
+        self.recording = Recording::new(names, rows.min(self.settings.recorded_rows()));
+    }
+
+    /// Streams every row recorded from now on (call it before the first
+    /// step) as CSV into `out`, `path` naming it in messages; replaces a log
+    /// set before. The header goes out at once.
+    pub fn log_to(&mut self, out: Box<dyn Write + Send>, path: PathBuf) -> Result<(), SimError> {
+        self.log = Some(CsvLog::new(out, path, self.recording.names())?);
+        Ok(())
+    }
+
+    /// [`Simulation::log_to`] the file `path` (created, or truncated).
+    pub fn log_to_file(&mut self, path: &Path) -> Result<(), SimError> {
+        self.log = Some(CsvLog::create(path, self.recording.names())?);
+        Ok(())
+    }
+
+    /// The first error writing the log, if any (the run goes on; the log
+    /// stops).
+    pub fn log_error(&self) -> Option<SimError> {
+        self.log.as_ref().and_then(CsvLog::error)
+    }
+
+    /// Flushes and closes the log: the rows written, none without a log,
+    /// or the first write error.
+    pub fn finish_log(&mut self) -> Result<Option<usize>, SimError> {
+        self.log.take().map(CsvLog::finish).transpose()
     }
 
     /// The result, once the run has ended.
@@ -334,6 +467,7 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
         self.desired.sample(t, &mut self.sample);
         // Divergence checks on the state at t.
         let tilt = tilt_deg(&self.x.rigid.q.quat_b);
+        self.stats.observe_tilt(tilt);
         if tilt > self.settings.stop.max_tilt_deg {
             return Some(self.stop(StopReason::Tilt { deg: tilt }));
         }
@@ -386,14 +520,17 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
         // Statistics and the row of this step.
         let limits = self.controller.limits();
         let sat = saturated(&report.u, limits);
-        self.stats.add(report, tilt, sat != 0);
+        self.stats.add(report, sat != 0);
         if self.settings.record.enabled && self.step.is_multiple_of(self.settings.record.every) {
             let x = &self.x;
             let sample = &self.sample;
             let applied = &self.applied;
             let last_quaternions = &mut self.last_quaternions;
-            self.recording.push_with(|row| {
-                let mut w = RowWriter { row, i: 0 };
+            {
+                let mut w = RowWriter {
+                    row: &mut self.row,
+                    i: 0,
+                };
                 w.push(t);
                 write_state(&mut w, &x.rigid);
                 let ee_twist = [ee.linear_velocity, ee.angular_velocity];
@@ -423,9 +560,15 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
                 } else {
                     0.0
                 });
-                w.push(report.solve_time_ns as f64);
+                if self.settings.record.solve_times {
+                    w.push(report.solve_time_ns as f64);
+                }
                 debug_assert_eq!(w.i, w.row.len(), "row width");
-            });
+            }
+            self.recording.push(&self.row);
+            if let Some(log) = &mut self.log {
+                log.write_row(&self.row);
+            }
         }
 
         // Physics steps with the input held.

@@ -1,9 +1,10 @@
-//! Run statistics, gathered step by step without allocating, and the
-//! summary written to `summary.json`.
+//! Run statistics, gathered step by step without allocating and in bounded
+//! memory, and the summary written to `summary.json`.
 
 use aphri_control::StepReport;
 use serde::{Deserialize, Serialize};
 
+use crate::histogram::DurationHistogram;
 use crate::simulation::{RunResult, RunStatus};
 
 /// The figures of one run (`summary.json`).
@@ -26,9 +27,11 @@ pub struct Summary {
     pub rms_orientation_error_rad: f64,
     /// Fraction of control steps with at least one input saturated.
     pub saturation_fraction: f64,
-    /// Largest base tilt, deg.
+    /// Largest base tilt, deg, over every state the divergence checks saw
+    /// (the one that stopped an unstable run included).
     pub peak_tilt_deg: f64,
-    /// Median wall time of the inner loop per control step, ns.
+    /// Median wall time of the inner loop per control step, ns (to 0.8 %,
+    /// [`DurationHistogram`]).
     pub solve_time_median_ns: f64,
     /// 99th percentile of the same, ns.
     pub solve_time_p99_ns: f64,
@@ -48,13 +51,12 @@ pub struct Stats {
     saturated_steps: usize,
     fallback_steps: usize,
     peak_tilt: f64,
-    solve_times: Vec<u64>,
+    solve_times: DurationHistogram,
     wall_time: f64,
 }
 
-impl Stats {
-    /// Room for `steps` solve times.
-    pub fn new(steps: usize) -> Self {
+impl Default for Stats {
+    fn default() -> Self {
         Self {
             steps: 0,
             max_sq_error: 0.0,
@@ -63,13 +65,25 @@ impl Stats {
             saturated_steps: 0,
             fallback_steps: 0,
             peak_tilt: 0.0,
-            solve_times: Vec::with_capacity(steps),
+            solve_times: DurationHistogram::default(),
             wall_time: 0.0,
         }
     }
+}
+
+impl Stats {
+    /// No step yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Counts the base tilt of a state the divergence checks saw, deg.
+    pub fn observe_tilt(&mut self, tilt_deg: f64) {
+        self.peak_tilt = self.peak_tilt.max(tilt_deg);
+    }
 
     /// Adds one control step.
-    pub fn add(&mut self, report: &StepReport, tilt_deg: f64, saturated: bool) {
+    pub fn add(&mut self, report: &StepReport, saturated: bool) {
         let e = &report.pose_error;
         let sq_p = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
         let sq_r = e[3] * e[3] + e[4] * e[4] + e[5] * e[5];
@@ -79,10 +93,7 @@ impl Stats {
         self.sum_sq_orientation += sq_r;
         self.saturated_steps += usize::from(saturated);
         self.fallback_steps += usize::from(report.inner.fallback.is_some());
-        self.peak_tilt = self.peak_tilt.max(tilt_deg);
-        if self.solve_times.len() < self.solve_times.capacity() {
-            self.solve_times.push(report.solve_time_ns);
-        }
+        self.solve_times.add(report.solve_time_ns);
     }
 
     /// Records the run's wall time, s.
@@ -103,15 +114,6 @@ impl Stats {
     /// The summary of a run that ended with `result`.
     pub fn summary(&self, result: &RunResult) -> Summary {
         let n = self.steps.max(1) as f64;
-        let mut times = self.solve_times.clone();
-        times.sort_unstable();
-        let quantile = |p: f64| -> f64 {
-            if times.is_empty() {
-                return 0.0;
-            }
-            let i = ((times.len() - 1) as f64 * p).round() as usize;
-            times[i] as f64
-        };
         Summary {
             status: result.status,
             reason: result
@@ -126,8 +128,8 @@ impl Stats {
             rms_orientation_error_rad: (self.sum_sq_orientation / n).sqrt(),
             saturation_fraction: self.saturated_steps as f64 / n,
             peak_tilt_deg: self.peak_tilt,
-            solve_time_median_ns: quantile(0.5),
-            solve_time_p99_ns: quantile(0.99),
+            solve_time_median_ns: self.solve_times.quantile(0.5),
+            solve_time_p99_ns: self.solve_times.quantile(0.99),
             realtime_factor: if self.wall_time > 0.0 {
                 result.time / self.wall_time
             } else {

@@ -195,20 +195,8 @@ fn noisy_csv(seed: u64) -> Vec<u8> {
     let r = sim.run();
     assert_eq!(r.status, RunStatus::Completed);
     let mut out = Vec::new();
-    // Solve times are wall-clock: blank them for the comparison.
-    let rec = sim.recording().clone();
-    rec.write_csv(&mut out).unwrap();
-    let text = String::from_utf8(out).unwrap();
-    let col = rec.column_index("solve_time[ns]").unwrap();
-    text.lines()
-        .map(|l| {
-            let mut f: Vec<&str> = l.split(',').collect();
-            f[col] = "";
-            f.join(",")
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
-        .into_bytes()
+    sim.recording().write_csv(&mut out).unwrap();
+    out
 }
 
 #[test]
@@ -218,6 +206,72 @@ fn the_same_seed_gives_the_same_csv_another_seed_another_run() {
     let c = noisy_csv(12);
     assert!(a == b, "same seed, different CSV");
     assert!(a != c, "different seeds, same CSV");
+}
+
+/// A run longer than the rows kept in memory: the streamed log has every
+/// row, the memory a uniform subset of them, never more than it was given.
+#[test]
+fn a_run_longer_than_the_memory_streams_every_row_and_keeps_a_bounded_subset() {
+    let settings = RunSettings {
+        duration: 0.5,
+        ..RunSettings::default()
+    };
+    let push = Push {
+        force: 3.0,
+        start: 0.1,
+        end: 0.2,
+    };
+    let mut sim = simulation(push, PlantSettings::default(), settings);
+    sim.keep_rows(64);
+    let path = std::env::temp_dir().join(format!("aphri-sim-stream-{}.csv", std::process::id()));
+    sim.log_to_file(&path).unwrap();
+    let r = sim.run();
+    assert_eq!(r.status, RunStatus::Completed);
+    assert_eq!(sim.finish_log().unwrap(), Some(500));
+    let rec = sim.recording();
+    assert_eq!(rec.capacity(), 64);
+    assert_eq!(rec.stride(), 8);
+    assert_eq!(rec.len(), 500_usize.div_ceil(8));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    let lines: Vec<&str> = text.lines().skip(1).collect();
+    assert_eq!(lines.len(), 500);
+    for i in 0..rec.len() {
+        let streamed: Vec<f64> = lines[i * 8]
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        assert_eq!(
+            streamed,
+            rec.row(i),
+            "kept row {i} is streamed row {}",
+            i * 8
+        );
+    }
+    // The summary counts every step, not only the rows kept.
+    assert_eq!(sim.summary().steps, 500);
+}
+
+/// The tilt that stops a run is the summary's peak: both see the same
+/// states.
+#[test]
+fn the_peak_tilt_is_the_tilt_that_stopped_the_run() {
+    let push = Push {
+        force: 400.0,
+        start: 0.5,
+        end: 3.0,
+    };
+    let settings = RunSettings {
+        duration: 5.0,
+        ..RunSettings::default()
+    };
+    let mut sim = simulation(push, PlantSettings::default(), settings);
+    let r = sim.run();
+    let Some(StopReason::Tilt { deg }) = r.reason else {
+        panic!("expected a tilt stop, got {:?}", r.reason);
+    };
+    assert!(deg > 60.0);
+    assert_eq!(sim.summary().peak_tilt_deg, deg);
 }
 
 #[test]
@@ -235,6 +289,10 @@ fn a_step_allocates_nothing() {
         ..RunSettings::default()
     };
     let mut sim = simulation(push, plant, settings);
+    // Streaming the log included; past the rows kept in memory included.
+    sim.log_to(Box::new(std::io::sink()), "sink".into())
+        .unwrap();
+    sim.keep_rows(16);
     for _ in 0..10 {
         sim.step();
     }

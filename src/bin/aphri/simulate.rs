@@ -1,10 +1,11 @@
 //! `aphri simulate SCENARIO.toml --out DIR [--force]`: runs a scenario and
 //! writes `DIR/log.csv` (one row per recorded control step, columns
-//! `name[unit]`), `DIR/summary.json`, `DIR/scenario.toml` (the scenario
-//! with every default written out) and the default figures in `DIR/plots/`
-//! ([`plots::FILES`]). An unstable run is a result (exit code 0,
-//! `"status": "unstable"` with its reason); a scenario that cannot be run
-//! or whose files cannot be written gives exit code 1.
+//! `name[unit]`, streamed as the run goes), `DIR/summary.json`,
+//! `DIR/scenario.toml` (the scenario with its defaults written out) and the
+//! default figures in `DIR/plots/` ([`plots::FILES`], from the rows kept in
+//! memory: bounded, whatever the duration). An unstable run is a result
+//! (exit code 0, `"status": "unstable"` with its reason); a scenario that
+//! cannot be run or whose files cannot be written gives exit code 1.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -68,6 +69,9 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> SimError + '_ {
     }
 }
 
+/// The files `aphri simulate` writes into `DIR` besides `plots/`.
+const FILES: [&str; 3] = ["log.csv", "summary.json", "scenario.toml"];
+
 fn prepare_out(dir: &Path, force: bool) -> Result<(), SimError> {
     if dir.exists() {
         let non_empty = std::fs::read_dir(dir).map_err(io(dir))?.next().is_some();
@@ -77,16 +81,46 @@ fn prepare_out(dir: &Path, force: bool) -> Result<(), SimError> {
                 reason: "the output directory is not empty (use --force to write into it)".into(),
             });
         }
+        remove_owned(dir)?;
     } else {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
     }
     Ok(())
 }
 
+/// Removes what an earlier run wrote into `dir` (its files, its figures,
+/// `plots/` once empty), so that nothing of it outlives a run that writes
+/// less; any other file stays.
+fn remove_owned(dir: &Path) -> Result<(), SimError> {
+    let remove = |path: &Path| match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io(path)(e)),
+        _ => Ok(()),
+    };
+    for file in FILES {
+        remove(&dir.join(file))?;
+    }
+    let plots = dir.join("plots");
+    if plots.is_dir() {
+        for file in plots::FILES {
+            remove(&plots.join(file))?;
+        }
+        if std::fs::read_dir(&plots)
+            .map_err(io(&plots))?
+            .next()
+            .is_none()
+        {
+            std::fs::remove_dir(&plots).map_err(io(&plots))?;
+        }
+    }
+    Ok(())
+}
+
 fn simulate(args: &SimulateArgs) -> Result<(), SimulateError> {
+    let begin = std::time::Instant::now();
     let scenario = Scenario::from_file(&args.scenario)?;
     let mut sim = scenario.build()?;
     prepare_out(&args.out, args.force)?;
+    sim.log_to_file(&args.out.join("log.csv"))?;
     let steps = sim.settings().control_steps() as u64;
     // indicatif draws only on a terminal: nothing on a pipe.
     let bar = ProgressBar::new(steps);
@@ -101,15 +135,18 @@ fn simulate(args: &SimulateArgs) -> Result<(), SimulateError> {
         }
         if sim.stats().steps() % 100 == 0 {
             bar.set_position(sim.stats().steps() as u64);
+            if let Some(e) = sim.log_error() {
+                bar.finish_and_clear();
+                return Err(e.into());
+            }
         }
     };
+    sim.finish_log()?;
     bar.finish_and_clear();
     let mut stats = sim.stats().clone();
     stats.set_wall_time(start.elapsed().as_secs_f64());
     let summary = stats.summary(&result);
 
-    let log = args.out.join("log.csv");
-    sim.recording().write_csv_file(&log)?;
     let path = args.out.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).map_err(|e| SimError::Io {
         path: path.clone(),
@@ -125,8 +162,10 @@ fn simulate(args: &SimulateArgs) -> Result<(), SimulateError> {
         &bounds,
         &plots::phases(&scenario),
     )?;
+    let end_to_end = summary.duration_s / begin.elapsed().as_secs_f64();
     println!(
-        "{}: {} after {:.3} s{}; max e'e {:.3e}, peak tilt {:.2} deg, {:.0}x real time",
+        "{}: {} after {:.3} s{}; max e'e {:.3e}, peak tilt {:.2} deg; {:.0}x real time \
+         simulating (the log included), {:.0}x end to end (the figures included)",
         args.scenario.display(),
         serde_json::to_value(summary.status)
             .ok()
@@ -141,6 +180,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), SimulateError> {
         summary.max_sq_error,
         summary.peak_tilt_deg,
         summary.realtime_factor,
+        end_to_end,
     );
     Ok(())
 }
