@@ -300,6 +300,55 @@ fn non_positive_stop_constants_and_bounds() {
     );
 }
 
+/// Values without meaning, and runs beyond the documented limits, are
+/// refused when the file is read, before anything runs.
+#[test]
+fn meaningless_ranges_and_runs_beyond_the_limits() {
+    rejects(
+        "[stop]\nmax_tilt_deg = 400.0\n",
+        "stop.max_tilt_deg",
+        Some(4),
+        &["must be at most 180 deg, got 400"],
+    );
+    rejects(
+        "[rates]\ncontrol = 1e12\nphysics = 2e12\n",
+        "rates.control",
+        Some(4),
+        &["must be at most 1000000 Hz, got 1000000000000"],
+    );
+    rejects(
+        "[rates]\ncontrol = 1000.0\nphysics = 1e9\n",
+        "rates.physics",
+        Some(5),
+        &["must be at most 10000000 Hz"],
+    );
+    for (duration, words) in [
+        ("0.0004", "0.0004 s at rates.control = 1000 Hz is no control step"),
+        ("1e12", "1.000e15 control steps, over the limit of 1e8"),
+        ("1e6", "1.000e9 control steps, over the limit of 1e8"),
+    ] {
+        let e = parse(&format!(
+            "model = {}\nduration = {duration}\n",
+            quoted(&model())
+        ))
+        .unwrap_err();
+        check(e, "bad.toml", "duration", Some(2), &[words]);
+    }
+    // 2e5 control steps at 1e4 physics steps each.
+    let e = parse(&format!(
+        "model = {}\nduration = 200.0\n[rates]\ncontrol = 1000.0\nphysics = 1e7\n",
+        quoted(&model())
+    ))
+    .unwrap_err();
+    check(
+        e,
+        "bad.toml",
+        "duration",
+        Some(2),
+        &["2.000e9 physics steps", "limit of 1e9"],
+    );
+}
+
 /// The rotor time constants are the manifest's: a model whose constant is
 /// zero is refused when it is loaded, naming the manifest's key.
 #[test]
