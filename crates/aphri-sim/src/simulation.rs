@@ -38,11 +38,11 @@ pub const MAX_CONTROL_RATE: f64 = 1e6;
 pub const MAX_PHYSICS_RATE: f64 = 1e7;
 /// Most numbers a run records, rows × columns (`log.csv` spends at most 24
 /// bytes on one, about 20 on average: 20 GB). One hour at 1 kHz on the
-/// bundled robot is 0.42e9.
+/// bundled robot (119 columns) is 0.43e9.
 pub const MAX_RECORDED_VALUES: u64 = 1_000_000_000;
 /// Rows a run keeps in memory ([`Simulation::recording`]) unless
 /// [`Simulation::keep_rows`] says otherwise: 65 s at 1 kHz row by row, a
-/// longer run at a stride of 2, 4, ... (68 MB on the bundled robot).
+/// longer run at a stride of 2, 4, ... (62 MB on the bundled robot).
 pub const MEMORY_ROWS: usize = 1 << 16;
 
 /// `[stop]`: when a run is declared unstable.
@@ -312,8 +312,8 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
                 "record.every",
                 format!(
                     "the run would record {rows} rows of {} columns, {values:.3e} numbers, \
-                     over the limit of {MAX_RECORDED_VALUES:.0e}: record every {every}th step \
-                     or fewer, or shorten duration",
+                     over the limit of {MAX_RECORDED_VALUES:.0e}: set record.every to {every} or \
+                     more, or shorten duration",
                     names.len()
                 ),
             ));

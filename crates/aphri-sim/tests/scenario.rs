@@ -323,7 +323,10 @@ fn meaningless_ranges_and_runs_beyond_the_limits() {
         &["must be at most 10000000 Hz"],
     );
     for (duration, words) in [
-        ("0.0004", "0.0004 s at rates.control = 1000 Hz is no control step"),
+        (
+            "0.0004",
+            "0.0004 s at rates.control = 1000 Hz is no control step",
+        ),
         ("1e12", "1.000e15 control steps, over the limit of 1e8"),
         ("1e6", "1.000e9 control steps, over the limit of 1e8"),
     ] {
