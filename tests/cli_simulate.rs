@@ -347,7 +347,7 @@ fn refuses_a_run_too_long_for_the_limits_before_it_starts() {
         "output",
         "duration = 20000.0\n",
         "record.every",
-        "over the limit of 1e9",
+        "over the limit of 1e9: set record.every to 3 or more",
     );
 }
 

@@ -305,9 +305,15 @@ impl<H: HumanInput, T: DesiredTrajectory, S: InputSolver> Simulation<H, T, S> {
         let rows = settings.recorded_rows();
         let values = rows as f64 * names.len() as f64;
         if values > MAX_RECORDED_VALUES as f64 {
-            let every = (settings.control_steps() as f64 * names.len() as f64
-                / MAX_RECORDED_VALUES as f64)
-                .ceil();
+            // The smallest `every` that fits.
+            let fits = |every: usize| {
+                settings.control_steps().div_ceil(every) as f64 * names.len() as f64
+                    <= MAX_RECORDED_VALUES as f64
+            };
+            let mut every = settings.record.every;
+            while !fits(every) {
+                every += 1;
+            }
             return Err(SimError::invalid(
                 "record.every",
                 format!(
