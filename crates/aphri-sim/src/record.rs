@@ -375,3 +375,54 @@ impl CsvLog {
         Ok(self.rows)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A writer that takes `room` bytes, then fails.
+    struct Full {
+        room: usize,
+    }
+
+    impl Write for Full {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if self.room == 0 {
+                return Err(std::io::Error::other("no space left"));
+            }
+            let n = buf.len().min(self.room);
+            self.room -= n;
+            Ok(n)
+        }
+
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_log_keeps_its_first_write_error_and_names_its_file() {
+        let names = vec!["t[s]".to_owned(), "x[m]".to_owned()];
+        let mut log = CsvLog::new(Box::new(Full { room: 100 }), "log.csv".into(), &names).unwrap();
+        // More than the buffer: the writer fails while the rows go out.
+        for k in 0..CSV_BUFFER {
+            log.write_row(&[k as f64, 0.5]);
+        }
+        let e = log.error().expect("the error is kept").to_string();
+        assert!(e.starts_with("log.csv: no space left"), "{e}");
+        assert!(log.rows() < CSV_BUFFER);
+        let e = log.finish().unwrap_err().to_string();
+        assert!(e.contains("log.csv") && e.contains("no space left"), "{e}");
+    }
+
+    #[test]
+    fn a_recording_past_its_capacity_keeps_a_uniform_subset() {
+        let mut rec = Recording::new(vec!["k[1]".to_owned()], 4);
+        for k in 0..13 {
+            rec.push(&[k as f64]);
+        }
+        let kept: Vec<f64> = rec.column("k[1]").unwrap().collect();
+        assert_eq!(kept, [0.0, 4.0, 8.0, 12.0]);
+        assert_eq!((rec.stride(), rec.capacity()), (4, 4));
+    }
+}
