@@ -321,7 +321,9 @@ fn assert_refused(name: &str, rest: &str, key: &str, words: &str) {
     let o = run(&file, &out, false);
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{name}: {e}");
-    assert!(e.contains(&format!("`{key}`")), "{name}: {e}");
+    // The key as `file: `key`: what` or `file:line: key: what`.
+    let named = e.contains(&format!("`{key}`")) || e.contains(&format!(" {key}: "));
+    assert!(named, "{name}: {e}");
     assert!(e.contains(words), "{name}: {e}");
     assert!(!e.contains("panicked"), "{name}: {e}");
     assert!(!out.exists(), "{name}: {} was created", out.display());
