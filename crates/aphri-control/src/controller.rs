@@ -67,6 +67,42 @@ pub struct StepReport {
     /// is built, `B` and `h` (unless the weighting needed them earlier), the
     /// formulation and its solves.
     pub solve_time_ns: u64,
+    /// The run-time failures the step absorbed (see [`Controller::step`]).
+    pub faults: StepFaults,
+}
+
+/// The run-time failures a step absorbed instead of returning `Err`: each
+/// names the error and the field's doc says what the step did instead. All
+/// `None` at a step that went as designed.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StepFaults {
+    /// The supervisor (its region or stiffness law) or the admittance filter
+    /// failed: the reference was held where it was (the filter did not
+    /// advance), and [`StepReport::supervisor`] keeps the last evaluation
+    /// that succeeded (when only the filter failed, this step's).
+    pub reference: Option<ControlError>,
+    /// An objective's value or gradient was not finite: the step used
+    /// `a_z = -K_n nu` (eq. 16 without the objectives) and reports
+    /// [`StepReport::objective`] as zero.
+    pub null_space: Option<ControlError>,
+    /// The redundancy resolution failed with the configured weighting (a
+    /// user weighting's `Err`, or a `W^-1` that made `a_q` non-finite): the
+    /// step resolved eq. (14) with `W = I`.
+    pub weighting: Option<ControlError>,
+    /// The inner loop's solve returned an error (a solver's `Err`, a QP
+    /// built from non-finite data): [`InnerStats::fallback`] says which
+    /// input replaced the answer, with [`FallbackReason::Error`](crate::FallbackReason::Error).
+    pub inner: Option<ControlError>,
+}
+
+impl StepFaults {
+    /// Whether any part failed.
+    pub fn any(&self) -> bool {
+        self.reference.is_some()
+            || self.null_space.is_some()
+            || self.weighting.is_some()
+            || self.inner.is_some()
+    }
 }
 
 /// The whole controller on a dynamics model `D` with solvers of type `S`.
@@ -285,6 +321,24 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
     /// One control step: from the measured state, the measured human wrench
     /// `w_h` (force, torque at the EE, world frame) and the planner's desired
     /// sample, to the inputs `u` (in the returned report). Allocation-free.
+    ///
+    /// `Err` only for what the caller passed wrong: a non-finite wrench,
+    /// desired sample or state, a desired rotation that is not one, a bad
+    /// `dt`, a state of the wrong size, or a state the model refuses (the
+    /// dynamics terms, the factor of `M` and the solve with `G` are the
+    /// model's, given at construction). A part that fails at run time does
+    /// not end the step: the step returns `Ok` with an input that is finite
+    /// and inside the input bounds and names the error in
+    /// [`StepReport::faults`]:
+    /// - the supervisor (a region or stiffness law returning NaN) or the
+    ///   admittance filter (an invalid spring, a diverged state): the
+    ///   reference is held;
+    /// - an objective whose value or gradient is not finite: `a_z = -K_n nu`;
+    /// - a weighting that fails: eq. (14) with `W = I`;
+    /// - the formulation or its solver returning `Err` (a user solver's, a QP
+    ///   built from NaN, a back end's): the fallback input, as for a failed
+    ///   status ([`FallbackReason::Error`](crate::FallbackReason::Error); for
+    ///   `prioritized`, an error of stage 2 keeps stage 1's input).
     pub fn step(
         &mut self,
         state: &State,
@@ -331,17 +385,27 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
         // Supervisor and admittance (eqs. 17-18).
         // The supervisor evaluates the filter's current reference (see the
         // chapter "Interaction-region supervisor").
+        // A failed part holds the reference (the filter keeps its state).
         if !self.started {
             self.admittance.reset(desired);
             self.started = true;
         }
+        let mut faults = StepFaults::default();
         let current = self.admittance.reference();
         let supervisor = self.supervisor.evaluate(
             &current.position,
             &current.linear_velocity,
             &desired.position,
-        )?;
-        let reference = self.admittance.step(desired, w_h, &supervisor.spring, dt)?;
+        );
+        match &supervisor {
+            Ok(out) => {
+                if let Err(e) = self.admittance.step(desired, w_h, &out.spring, dt) {
+                    faults.reference = Some(e.into());
+                }
+            }
+            Err(e) => faults.reference = Some((*e).into()),
+        }
+        let reference = self.admittance.reference();
 
         // Outer loop (eqs. 11-13).
         let outer = self.outer.evaluate(
@@ -363,19 +427,39 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
             dt,
         };
         self.null_space.update(&objective_ctx);
-        let objective = self
+        let mut objective = self
             .null_space
             .acceleration(&objective_ctx, &mut self.report.a_z);
+        if !(objective.is_finite() && self.report.a_z.iter().all(|v| v.is_finite())) {
+            faults.null_space = Some(ControlError::Diverged {
+                what: "null-space objective (value or gradient)",
+            });
+            self.null_space
+                .damping_acceleration(&state.nu, &mut self.report.a_z);
+            objective = 0.0;
+        }
         let weighting_ctx = WeightingContext {
             terms: &self.terms,
             prediction: &self.prediction,
         };
-        let redundancy = self.redundancy.resolve(
+        let redundancy = match self.redundancy.resolve(
             &weighting_ctx,
             &outer.a_e,
             &self.report.a_z,
             &mut self.report.a_q,
-        )?;
+        ) {
+            Ok(report) => report,
+            Err(e) => {
+                faults.weighting = Some(e);
+                // With W = I only the model's terms can fail it.
+                self.redundancy.resolve_unweighted(
+                    &weighting_ctx,
+                    &outer.a_e,
+                    &self.report.a_z,
+                    &mut self.report.a_q,
+                )?
+            }
+        };
 
         // Inner loop: the feedback-linearizing input if it is the
         // formulation's optimum and feasible, else the QP.
@@ -432,15 +516,29 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
             };
             // The fallback is the controller's to report: a formulation
             // only adds its own (a later stage that failed).
-            self.inner.stats.fallback = None;
-            self.formulation
-                .get()
-                .solve(&input, &mut self.solvers, &mut self.inner)?;
-            self.inner.stats.shortcut = false;
+            self.inner.stats = InnerStats::default();
+            self.inner.error = None;
+            let failed =
+                match self
+                    .formulation
+                    .get()
+                    .solve(&input, &mut self.solvers, &mut self.inner)
+                {
+                    Ok(()) => None,
+                    Err(e) => {
+                        self.inner.error = Some(e);
+                        // The stage that failed: the first one without a status.
+                        let last = self.formulation.get_ref().stages() - 1;
+                        let statuses = &self.inner.stats.stage_status;
+                        let unsolved = statuses.iter().position(|s| *s == Status::Unsolved);
+                        Some(unsolved.map_or(last, |i| i.min(last)))
+                    }
+                };
             // Whatever the formulation returned, the applied input is inside
             // the bounds: its own, or the fallback's.
             self.safeguard.enforce(
                 &mut self.inner,
+                failed,
                 FallbackContext {
                     dynamics: &mut self.dynamics,
                     feedback: &mut self.feedback,
@@ -455,6 +553,7 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
                 // A failed solve leaves no warm start worth keeping.
                 self.solvers_stale = true;
             }
+            faults.inner = self.inner.error.take();
         }
         self.safeguard.applied(&self.inner.u);
         self.formulation.get().applied(&self.inner.u);
@@ -469,11 +568,14 @@ impl<D: Dynamics, S: InputSolver> Controller<D, S> {
         r.ee_rotation = self.terms.ee_rotation;
         r.pose_error = outer.pose_error;
         r.twist_error = outer.twist_error;
-        r.supervisor = supervisor;
+        if let Ok(supervisor) = supervisor {
+            r.supervisor = supervisor;
+        }
         r.redundancy = redundancy;
         r.objective = objective;
         r.inner = self.inner.stats;
         r.solve_time_ns = solve_time_ns;
+        r.faults = faults;
         Ok(&self.report)
     }
 }
@@ -505,5 +607,6 @@ fn empty_report(dims: Dims) -> StepReport {
         objective: 0.0,
         inner: InnerStats::default(),
         solve_time_ns: 0,
+        faults: StepFaults::default(),
     }
 }

@@ -19,7 +19,7 @@ pub mod testing;
 pub mod trajectory;
 
 pub use config::{ControllerConfig, SolverConfig};
-pub use controller::{Controller, StepReport};
+pub use controller::{Controller, StepFaults, StepReport};
 pub use error::{ConfigError, ControlError};
 pub use inner::{
     Fallback, FallbackInput, FallbackPolicy, FallbackReason, FallbackSettings, Formulation,

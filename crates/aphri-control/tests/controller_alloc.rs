@@ -17,6 +17,27 @@ use aphri_qp::{SolverKind, SolverSettings};
 use aphri_testkit::plant::{Plant, ee_sample, hover_state, model};
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
 
+/// Allocations in one step, which must return `Ok` with no fault absorbed
+/// (a step that failed would allocate nothing and read as a pass).
+fn counted_step(
+    controller: &mut Controller<RigidBodyDynamics, aphri_qp::Solver>,
+    state: &aphri_model::State,
+    push: &Vector6<f64>,
+    desired: &aphri_control::TrajectorySample,
+    what: &str,
+) -> usize {
+    let mut outcome = Ok(());
+    let n = allocations_in(|| {
+        outcome = controller.step(state, push, desired, 1e-3).map(|_| ());
+    });
+    if let Err(e) = outcome {
+        panic!("{what}: step returned Err: {e}");
+    }
+    let faults = &controller.report().faults;
+    assert!(!faults.any(), "{what}: {faults:?}");
+    n
+}
+
 #[test]
 fn controller_step_does_not_allocate() {
     let guard = TiltGuardSettings {
@@ -62,10 +83,9 @@ fn controller_step_does_not_allocate() {
                 let mut guard_used = false;
                 let mut shortcut_used = false;
                 let push = Vector6::new(8.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+                let what = format!("{formulation:?} / {kind}");
                 for k in 0..200 {
-                    let n = allocations_in(|| {
-                        controller.step(&state, &push, &desired, 1e-3).map(|_| ())
-                    });
+                    let n = counted_step(&mut controller, &state, &push, &desired, &what);
                     // The first step may start lazily built parts.
                     if k > 0 {
                         total += n;
@@ -81,11 +101,8 @@ fn controller_step_does_not_allocate() {
                 let mut state = hover_state(&m);
                 let desired = ee_sample(&mut plant.dynamics, &state);
                 for _ in 0..100 {
-                    total += allocations_in(|| {
-                        controller
-                            .step(&state, &Vector6::zeros(), &desired, 1e-3)
-                            .map(|_| ())
-                    });
+                    total +=
+                        counted_step(&mut controller, &state, &Vector6::zeros(), &desired, &what);
                     let report = controller.report();
                     shortcut_used |= report.inner.shortcut;
                     let u = report.u.clone();
@@ -139,7 +156,7 @@ fn controller_step_allocations_with_clarabel_and_osqp() {
         let push = Vector6::new(8.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         let mut per_step = Vec::new();
         for k in 0..100 {
-            let n = allocations_in(|| controller.step(&state, &push, &desired, 1e-3).map(|_| ()));
+            let n = counted_step(&mut controller, &state, &push, &desired, &format!("{kind}"));
             if k > 0 {
                 per_step.push(n);
             }

@@ -1,7 +1,7 @@
 //! The inner loop's failure path: whatever the solver returns (an iteration
-//! limit, an infeasibility verdict, NaN, an answer outside the box), the
-//! controller commands an input inside the bounds, says in the report which
-//! input it applied and why, and allocates nothing doing so.
+//! limit, an infeasibility verdict, NaN, an answer outside the box, an
+//! `Err`), the step returns `Ok` with an input inside the bounds, says in the
+//! report which input it applied and why, and allocates nothing doing so.
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use aphri_testkit::{CountingAllocator, allocations_in};
@@ -69,11 +69,15 @@ fn run(
     let limits = controller.limits().clone();
     let (mut fallbacks, mut allocations) = (0, 0);
     for k in 0..steps {
+        let mut outcome = Ok(());
         let n = allocations_in(|| {
-            controller
+            outcome = controller
                 .step(&state, &Vector6::zeros(), &desired, 1e-3)
-                .map(|_| ())
+                .map(|_| ());
         });
+        if let Err(e) = outcome {
+            panic!("step {k} returned Err: {e}");
+        }
         if k > 0 {
             allocations += n;
         }
@@ -161,6 +165,8 @@ enum Fault {
     /// Status `IterationLimit` with the iterate scaled out of the box, as a
     /// cycling dual active set leaves it.
     Cycle,
+    /// Status `IterationLimit` with a NaN in the iterate.
+    NanCycle,
 }
 
 /// A user's solver that solves correctly, then breaks its answer.
@@ -190,6 +196,10 @@ impl InputSolver for Faulty {
                 solution.status = Status::IterationLimit;
                 solution.u *= 3.0;
             }
+            Fault::NanCycle => {
+                solution.status = Status::IterationLimit;
+                solution.u[0] = f64::NAN;
+            }
         }
         Ok(())
     }
@@ -209,7 +219,13 @@ fn faulty(fault: Fault) -> Solver {
 #[test]
 fn a_faulty_solver_never_reaches_the_plant() {
     let m = model();
-    for fault in [Fault::Nan, Fault::Outside, Fault::Infeasible, Fault::Cycle] {
+    for fault in [
+        Fault::Nan,
+        Fault::Outside,
+        Fault::Infeasible,
+        Fault::Cycle,
+        Fault::NanCycle,
+    ] {
         for policy in [
             FallbackPolicy::Psfl,
             FallbackPolicy::Project,
@@ -238,7 +254,7 @@ fn a_faulty_solver_never_reaches_the_plant() {
                         },
                     ) => {}
                     (
-                        Fault::Cycle,
+                        Fault::Cycle | Fault::NanCycle,
                         FallbackReason::Status {
                             stage: 0,
                             status: Status::IterationLimit,
@@ -246,10 +262,17 @@ fn a_faulty_solver_never_reaches_the_plant() {
                     ) => {}
                     other => panic!("{fault:?}: unexpected {other:?}"),
                 }
-                // A NaN iterate is never projected.
-                if fault == Fault::Nan && policy == FallbackPolicy::Project {
+                // A NaN iterate is never projected (clamping would turn the
+                // NaN into a bound), whatever the status said.
+                if matches!(fault, Fault::Nan | Fault::NanCycle)
+                    && policy == FallbackPolicy::Project
+                {
                     assert_eq!(fb.input, FallbackInput::ClippedFeedbackLinearization);
                 }
+                if fault == Fault::Cycle && policy == FallbackPolicy::Project {
+                    assert_eq!(fb.input, FallbackInput::ProjectedIterate);
+                }
+                assert!(!r.faults.any(), "{:?}", r.faults);
                 if policy == FallbackPolicy::Hold && steps > 0 {
                     assert_eq!(fb.input, FallbackInput::Previous);
                 }
@@ -470,5 +493,269 @@ fn a_fallback_is_reported_for_its_own_step_only() {
             step += 1;
         });
         assert_eq!(fallbacks, 10);
+    }
+}
+
+/// When [`Erring`] returns `Err`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ErrWhen {
+    Always,
+    /// Every third call (the third, the sixth, ...).
+    EveryThird,
+    /// Every call after five good ones.
+    AfterFive,
+}
+
+impl ErrWhen {
+    fn fails(self, call: usize) -> bool {
+        match self {
+            Self::Always => true,
+            Self::EveryThird => call.is_multiple_of(3),
+            Self::AfterFive => call > 5,
+        }
+    }
+}
+
+/// A user's solver that returns `Err` (after scribbling NaN over its
+/// solution, as a solve abandoned half way may leave it) on the calls
+/// `when` says, and solves correctly on the others.
+struct Erring {
+    inner: ActiveSet,
+    when: ErrWhen,
+    calls: usize,
+}
+
+/// The error [`Erring`] returns (one that allocates nothing to build).
+fn erring_error(call: usize) -> QpError {
+    QpError::NotFinite {
+        what: "erring solver",
+        index: call,
+        // Not NaN, so that the report's copy compares equal.
+        value: f64::INFINITY,
+    }
+}
+
+impl InputSolver for Erring {
+    fn name(&self) -> &str {
+        "erring"
+    }
+
+    fn setup(&mut self, n: usize, row_capacity: usize) -> Result<(), QpError> {
+        self.inner.setup(n, row_capacity)
+    }
+
+    fn solve(&mut self, qp: &InputQp, solution: &mut Solution) -> Result<(), QpError> {
+        self.calls += 1;
+        if self.when.fails(self.calls) {
+            solution.u.fill(f64::NAN);
+            return Err(erring_error(self.calls));
+        }
+        self.inner.solve(qp, solution)
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+}
+
+fn erring(when: ErrWhen) -> Solver {
+    Solver::custom(Box::new(Erring {
+        inner: ActiveSet::new(ActiveSetSettings::default()),
+        when,
+        calls: 0,
+    }))
+}
+
+#[test]
+fn a_solver_err_falls_back_under_every_policy() {
+    let m = model();
+    for when in [ErrWhen::Always, ErrWhen::EveryThird, ErrWhen::AfterFive] {
+        for policy in [
+            FallbackPolicy::Psfl,
+            FallbackPolicy::Project,
+            FallbackPolicy::Hold,
+        ] {
+            let cfg = config(FormulationConfig::default(), policy);
+            let mut controller = Controller::with_solvers(
+                RigidBodyDynamics::new(m.clone()),
+                &cfg,
+                vec![erring(when)],
+            )
+            .unwrap();
+            // One solve per step (the default tilt guard is off), so step k
+            // is call k + 1.
+            let mut step = 0;
+            let mut applied_before = false;
+            let (fallbacks, allocations) = run(&mut controller, 100, |r| {
+                let call = step + 1;
+                if when.fails(call) {
+                    let fb = r.inner.fallback.expect("an Err falls back");
+                    assert_eq!(fb.reason, FallbackReason::Error { stage: 0 }, "{when:?}");
+                    assert_eq!(
+                        r.faults.inner,
+                        Some(ControlError::Qp(erring_error(call))),
+                        "{when:?} / {policy:?}: the report names the error"
+                    );
+                    // An Err leaves no iterate: project acts as psfl.
+                    let expected = match policy {
+                        FallbackPolicy::Hold if applied_before => FallbackInput::Previous,
+                        _ => FallbackInput::ClippedFeedbackLinearization,
+                    };
+                    assert_eq!(fb.input, expected, "{when:?} / {policy:?} step {step}");
+                } else {
+                    assert_eq!(r.inner.fallback, None, "{when:?} step {step}");
+                    assert_eq!(r.faults.inner, None);
+                }
+                assert!(r.faults.reference.is_none() && r.faults.weighting.is_none());
+                applied_before = true;
+                step += 1;
+            });
+            let expected = (1..=100).filter(|&c| when.fails(c)).count();
+            assert_eq!(fallbacks, expected, "{when:?} / {policy:?}");
+            assert_eq!(allocations, 0, "{when:?} / {policy:?}: allocations");
+        }
+    }
+}
+
+#[test]
+fn a_solver_err_in_either_stage_of_prioritized_falls_back() {
+    let m = model();
+    let prioritized = FormulationConfig::builtins(&TiltGuardSettings::default())[3].clone();
+    assert!(matches!(prioritized, FormulationConfig::Prioritized { .. }));
+    for policy in [
+        FallbackPolicy::Psfl,
+        FallbackPolicy::Project,
+        FallbackPolicy::Hold,
+    ] {
+        let good = || Solver::ActiveSet(ActiveSet::new(ActiveSetSettings::default()));
+        // Stage 2 fails: stage 1's input, as for a failed stage-2 status.
+        let cfg = config(prioritized.clone(), policy);
+        let solvers = vec![good(), erring(ErrWhen::EveryThird)];
+        let mut controller =
+            Controller::with_solvers(RigidBodyDynamics::new(m.clone()), &cfg, solvers).unwrap();
+        let mut step = 0;
+        let (fallbacks, allocations) = run(&mut controller, 60, |r| {
+            if ErrWhen::EveryThird.fails(step + 1) {
+                assert_eq!(
+                    r.inner.fallback,
+                    Some(Fallback {
+                        input: FallbackInput::FirstStage,
+                        reason: FallbackReason::Error { stage: 1 },
+                    })
+                );
+                assert_eq!(r.inner.stage_status[0], Status::Optimal);
+                assert_eq!(
+                    r.faults.inner,
+                    Some(ControlError::Qp(erring_error(step + 1)))
+                );
+            } else {
+                assert_eq!(r.inner.fallback, None, "step {step}");
+                assert_eq!(r.faults.inner, None);
+            }
+            step += 1;
+        });
+        assert_eq!(fallbacks, 20, "{policy:?}");
+        assert_eq!(allocations, 0, "{policy:?}");
+
+        // Stage 1 fails: the policy's input, and stage 2 is not solved.
+        let solvers = vec![erring(ErrWhen::Always), good()];
+        let mut controller =
+            Controller::with_solvers(RigidBodyDynamics::new(m.clone()), &cfg, solvers).unwrap();
+        let mut step = 0;
+        let (fallbacks, _) = run(&mut controller, 20, |r| {
+            let fb = r.inner.fallback.expect("stage 1 always fails");
+            assert_eq!(fb.reason, FallbackReason::Error { stage: 0 });
+            assert_ne!(fb.input, FallbackInput::FirstStage);
+            assert_eq!(r.inner.stage_status, [Status::Unsolved; 2]);
+            assert_eq!(
+                r.faults.inner,
+                Some(ControlError::Qp(erring_error(step + 1)))
+            );
+            step += 1;
+        });
+        assert_eq!(fallbacks, 20);
+    }
+}
+
+/// A user's formulation that returns `Err` itself at every other step (a
+/// plug-in's failure, not a solver's).
+struct FailingFormulation {
+    step: usize,
+}
+
+impl Formulation<Solver> for FailingFormulation {
+    fn name(&self) -> &str {
+        "failing"
+    }
+
+    fn stages(&self) -> usize {
+        1
+    }
+
+    fn row_capacity(&self, _stage: usize) -> usize {
+        0
+    }
+
+    fn solve(
+        &mut self,
+        input: &FormulationInput<'_>,
+        _solvers: &mut [Solver],
+        out: &mut InnerSolution,
+    ) -> Result<(), ControlError> {
+        self.step += 1;
+        if self.step.is_multiple_of(2) {
+            out.u.fill(f64::NAN);
+            return Err(ControlError::Diverged {
+                what: "failing formulation",
+            });
+        }
+        // Otherwise the middle of the box, which is a valid answer.
+        for i in 0..out.u.len() {
+            out.u[i] = 0.5 * (input.limits.input_lower[i] + input.limits.input_upper[i]);
+        }
+        out.stats.status = Status::Optimal;
+        Ok(())
+    }
+}
+
+#[test]
+fn a_formulation_err_falls_back_under_every_policy() {
+    let m = model();
+    for policy in [
+        FallbackPolicy::Psfl,
+        FallbackPolicy::Project,
+        FallbackPolicy::Hold,
+    ] {
+        let cfg = config(FormulationConfig::default(), policy);
+        let controller = Controller::new(RigidBodyDynamics::new(m.clone()), &cfg).unwrap();
+        let solvers = vec![Solver::ActiveSet(ActiveSet::new(
+            ActiveSetSettings::default(),
+        ))];
+        let mut controller = controller
+            .with_formulation(Box::new(FailingFormulation { step: 0 }), solvers)
+            .unwrap();
+        let mut step = 0;
+        let (fallbacks, _) = run(&mut controller, 20, |r| {
+            if step % 2 == 1 {
+                assert_eq!(
+                    r.inner.fallback.map(|f| f.reason),
+                    Some(FallbackReason::Error { stage: 0 })
+                );
+                assert_eq!(
+                    r.faults.inner,
+                    Some(ControlError::Diverged {
+                        what: "failing formulation"
+                    })
+                );
+                if policy == FallbackPolicy::Hold {
+                    assert_eq!(r.inner.fallback.unwrap().input, FallbackInput::Previous);
+                }
+            } else {
+                assert_eq!(r.inner.fallback, None);
+                assert!(!r.faults.any());
+            }
+            step += 1;
+        });
+        assert_eq!(fallbacks, 10, "{policy:?}");
     }
 }

@@ -1,13 +1,16 @@
 //! The inner loop's failure path: what the controller applies when the
 //! formulation's answer cannot be used.
 //!
-//! The controller applies a formulation's input only when its status is
-//! `Optimal` or `Clipped` and every entry is finite and inside the input
-//! bounds up to [`FallbackSettings::bound_tolerance`] (then it is moved onto
-//! the bounds exactly). Otherwise it applies the input of
-//! [`FallbackSettings::policy`]; either way the step's input lies inside the
-//! bounds, and [`InnerStats::fallback`](super::InnerStats::fallback) says
-//! which input was applied and why.
+//! The controller applies a formulation's input only when the formulation
+//! returned `Ok`, its status is `Optimal` or `Clipped` and every entry is
+//! finite and inside the input bounds up to
+//! [`FallbackSettings::bound_tolerance`] (then it is moved onto the bounds
+//! exactly). Otherwise it applies the input of [`FallbackSettings::policy`],
+//! checked in turn: a replacement that is not finite and inside the bounds
+//! is itself replaced (by `u_fl` clipped, then the previous input, then the
+//! middle of the box). Either way the step's input lies inside the bounds,
+//! and [`InnerStats::fallback`](super::InnerStats::fallback) says which input
+//! was applied and why.
 
 use aphri_model::{Configuration, Dynamics, Limits, Terms};
 use aphri_qp::Status;
@@ -27,8 +30,9 @@ pub enum FallbackPolicy {
     /// clipped to the bounds, i.e. what PSFL would apply.
     #[default]
     Psfl,
-    /// `project`: the solver's last iterate moved onto the bounds (when it is
-    /// finite; else as `psfl`).
+    /// `project`: the solver's last iterate moved onto the bounds (when every
+    /// entry is finite; else, and when the solve returned an error and so
+    /// left no iterate, as `psfl`).
     Project,
     /// `hold`: the input applied at the previous step (at the first step, as
     /// `psfl`).
@@ -90,6 +94,15 @@ pub enum FallbackInput {
 /// Why the formulation's answer was not applied.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FallbackReason {
+    /// The formulation's solve of `stage` (0-based) returned an error: a
+    /// solver's `Err`, a QP built from non-finite data (`QpError::NotFinite`),
+    /// a solver back end's build error. The error itself is in the step
+    /// report ([`StepFaults::inner`](crate::StepFaults::inner)).
+    Error {
+        /// The stage: the first whose status the formulation had not
+        /// written when it returned (0 for a single-stage formulation).
+        stage: usize,
+    },
     /// The solve of `stage` (0-based) ended with this status.
     Status {
         /// The stage.
@@ -182,15 +195,21 @@ impl Safeguard {
 
     /// Makes `out.u` an input inside the bounds: the formulation's own when
     /// it can be used (moved onto the bounds if it lies within the tolerance
-    /// outside them), else the fallback input. Writes
+    /// outside them), else the fallback input. `failed` is the stage whose
+    /// solve returned an error, if the formulation did. Writes
     /// `out.stats.fallback` (a fallback replaces whatever the formulation
     /// reported) and `out.stats.bound_correction`.
     pub(crate) fn enforce<D: Dynamics>(
         &mut self,
         out: &mut InnerSolution,
+        failed: Option<usize>,
         ctx: FallbackContext<'_, D>,
     ) -> Result<(), ControlError> {
-        match self.check(out, ctx.limits) {
+        let checked = match failed {
+            Some(stage) => Err(FallbackReason::Error { stage }),
+            None => self.check(out, ctx.limits),
+        };
+        match checked {
             Ok(correction) => {
                 out.stats.bound_correction = correction;
                 Ok(())
@@ -222,14 +241,7 @@ impl Safeguard {
         }
         let u = out.u.as_mut_slice();
         let (lower, upper) = (limits.input_lower.as_slice(), limits.input_upper.as_slice());
-        // The usual case: finite and inside (NaN fails both comparisons).
-        let n = u.len().min(lower.len()).min(upper.len());
-        let mut inside = true;
-        for i in 0..n {
-            let v = u[i];
-            inside &= (lower[i] <= v) & (v <= upper[i]) & (v.abs() < f64::INFINITY);
-        }
-        if inside {
+        if inside(u, lower, upper) {
             return Ok(0.0);
         }
         if let Some(index) = u.iter().position(|v| !v.is_finite()) {
@@ -257,7 +269,9 @@ impl Safeguard {
         Ok(worst_excess)
     }
 
-    /// Writes the fallback input of the policy into `u`.
+    /// Writes the fallback input of the policy into `u`. Each candidate is
+    /// checked (finite, inside the bounds) before it is taken; the next one
+    /// is tried when it fails.
     fn replace<D: Dynamics>(
         &self,
         u: &mut DVector<f64>,
@@ -269,13 +283,22 @@ impl Safeguard {
             ctx.limits.input_upper.as_slice(),
         );
         match self.settings.policy {
-            FallbackPolicy::Project if !matches!(reason, FallbackReason::NotFinite { .. }) => {
+            // An error leaves no iterate of this step, and a non-finite one
+            // has no projection (`f64::max` drops a NaN for the bound).
+            FallbackPolicy::Project
+                if !matches!(reason, FallbackReason::Error { .. })
+                    && u.iter().all(|v| v.is_finite()) =>
+            {
                 clamp(u.as_mut_slice(), lower, upper);
-                return Ok(FallbackInput::ProjectedIterate);
+                if inside(u.as_slice(), lower, upper) {
+                    return Ok(FallbackInput::ProjectedIterate);
+                }
             }
             FallbackPolicy::Hold if self.has_previous => {
                 copy_into(u, &self.previous);
-                return Ok(FallbackInput::Previous);
+                if inside(u.as_slice(), lower, upper) {
+                    return Ok(FallbackInput::Previous);
+                }
             }
             _ => {}
         }
@@ -291,17 +314,34 @@ impl Safeguard {
         if feedback.compute(dynamics, q, terms, w_h, a_q)? {
             copy_into(u, feedback.input());
             clamp(u.as_mut_slice(), lower, upper);
-            Ok(FallbackInput::ClippedFeedbackLinearization)
-        } else if self.has_previous {
-            copy_into(u, &self.previous);
-            Ok(FallbackInput::Previous)
-        } else {
-            for (i, v) in u.as_mut_slice().iter_mut().enumerate() {
-                *v = midpoint(lower[i], upper[i]);
+            if inside(u.as_slice(), lower, upper) {
+                return Ok(FallbackInput::ClippedFeedbackLinearization);
             }
-            Ok(FallbackInput::BoxMidpoint)
         }
+        if self.has_previous {
+            copy_into(u, &self.previous);
+            if inside(u.as_slice(), lower, upper) {
+                return Ok(FallbackInput::Previous);
+            }
+        }
+        for (i, v) in u.as_mut_slice().iter_mut().enumerate() {
+            *v = midpoint(lower[i], upper[i]);
+        }
+        Ok(FallbackInput::BoxMidpoint)
     }
+}
+
+/// Every entry finite and inside `[lower, upper]` (NaN fails both
+/// comparisons); one branch-free pass, the usual case of every step.
+#[inline]
+fn inside(u: &[f64], lower: &[f64], upper: &[f64]) -> bool {
+    let n = u.len().min(lower.len()).min(upper.len());
+    let mut inside = true;
+    for i in 0..n {
+        let v = u[i];
+        inside &= (lower[i] <= v) & (v <= upper[i]) & (v.abs() < f64::INFINITY);
+    }
+    inside
 }
 
 /// The middle of `[lo, hi]`, or the finite end (zero when both are infinite).
@@ -318,5 +358,107 @@ fn midpoint(lo: f64, hi: f64) -> f64 {
 fn clamp(u: &mut [f64], lower: &[f64], upper: &[f64]) {
     for (v, (&lo, &hi)) in u.iter_mut().zip(lower.iter().zip(upper)) {
         *v = v.max(lo).min(hi);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use aphri_model::RigidBodyDynamics;
+    use aphri_testkit::plant::{hover_state, model};
+
+    use super::*;
+
+    /// A candidate that is not an input inside the bounds is not applied:
+    /// `hold` with a previous input that is NaN (which the controller never
+    /// records: this is the re-check itself) falls through to `u_fl`
+    /// clipped, and with no `u_fl` (a non-finite `a_q`) to the box midpoint.
+    #[test]
+    fn a_replacement_that_is_not_inside_the_bounds_is_replaced_in_turn() {
+        let m = model();
+        let mut dynamics = RigidBodyDynamics::new(m.clone());
+        let limits = dynamics.limits().clone();
+        let state = hover_state(&m);
+        let mut terms = dynamics.new_terms();
+        dynamics.terms(&state.q, &state.nu, &mut terms).unwrap();
+        let (nv, n_u) = (m.nv(), limits.input_lower.len());
+        let mut feedback = FeedbackLinearization::new(nv, n_u);
+        let settings = FallbackSettings {
+            policy: FallbackPolicy::Hold,
+            ..Default::default()
+        };
+        let mut guard = Safeguard::new(&settings, &limits, nv).unwrap();
+        guard.applied(&DVector::from_element(n_u, f64::NAN));
+        for (a_q, expected) in [
+            (
+                DVector::zeros(nv),
+                FallbackInput::ClippedFeedbackLinearization,
+            ),
+            (
+                DVector::from_element(nv, f64::NAN),
+                FallbackInput::BoxMidpoint,
+            ),
+        ] {
+            let mut out = InnerSolution::new(n_u);
+            out.stats.status = Status::NumericalFailure;
+            let ctx = FallbackContext {
+                dynamics: &mut dynamics,
+                feedback: &mut feedback,
+                q: &state.q,
+                terms: &terms,
+                w_h: &Vector6::zeros(),
+                a_q: &a_q,
+                limits: &limits,
+            };
+            guard.enforce(&mut out, None, ctx).unwrap();
+            assert_eq!(out.stats.fallback.unwrap().input, expected);
+            assert!(inside(
+                out.u.as_slice(),
+                limits.input_lower.as_slice(),
+                limits.input_upper.as_slice()
+            ));
+        }
+    }
+
+    /// `project` never clamps a NaN onto a bound: with an infinite bound the
+    /// clamp would give an infinite input, with a finite one a bound the
+    /// solver never chose.
+    #[test]
+    fn project_does_not_clamp_a_nan_iterate() {
+        let m = model();
+        let mut dynamics = RigidBodyDynamics::new(m.clone());
+        let mut limits = dynamics.limits().clone();
+        let n_u = limits.input_lower.len();
+        // One input unbounded below: f64::max(NaN, -inf) is -inf.
+        limits.input_lower[n_u - 1] = f64::NEG_INFINITY;
+        let state = hover_state(&m);
+        let mut terms = dynamics.new_terms();
+        dynamics.terms(&state.q, &state.nu, &mut terms).unwrap();
+        let nv = m.nv();
+        let mut feedback = FeedbackLinearization::new(nv, n_u);
+        let settings = FallbackSettings {
+            policy: FallbackPolicy::Project,
+            ..Default::default()
+        };
+        let mut guard = Safeguard::new(&settings, &limits, nv).unwrap();
+        let mut out = InnerSolution::new(n_u);
+        out.u.fill(f64::NAN);
+        out.stats.status = Status::IterationLimit;
+        let a_q = DVector::zeros(nv);
+        let ctx = FallbackContext {
+            dynamics: &mut dynamics,
+            feedback: &mut feedback,
+            q: &state.q,
+            terms: &terms,
+            w_h: &Vector6::zeros(),
+            a_q: &a_q,
+            limits: &limits,
+        };
+        guard.enforce(&mut out, None, ctx).unwrap();
+        assert_eq!(
+            out.stats.fallback.unwrap().input,
+            FallbackInput::ClippedFeedbackLinearization
+        );
+        assert!(out.u.iter().all(|v| v.is_finite()));
     }
 }

@@ -76,8 +76,9 @@ pub struct InnerStats {
     /// The tilt-guard rows made a stage infeasible and were dropped for it.
     pub guard_dropped: bool,
     /// The input applied is not the formulation's solution: which input
-    /// replaced it and why (a failed or unconverged solve, a non-finite
-    /// answer, an answer outside the input bounds; see [`FallbackSettings`]).
+    /// replaced it and why (a solve that returned an error, a failed or
+    /// unconverged solve, a non-finite answer, an answer outside the input
+    /// bounds; see [`FallbackSettings`]).
     /// `None` when the solution was applied.
     pub fallback: Option<Fallback>,
     /// Largest distance by which the returned input was moved onto the
@@ -113,6 +114,13 @@ pub struct InnerSolution {
     pub u: DVector<f64>,
     /// How the solves went.
     pub stats: InnerStats,
+    /// The error of a stage's solve: one a formulation recovered from (the
+    /// `prioritized` formulation's second stage, whose failure keeps the
+    /// first stage's input), or the one [`Formulation::solve`] returned (put
+    /// here by the controller). The controller clears it before each solve
+    /// and moves it into the step report
+    /// ([`StepFaults::inner`](crate::StepFaults::inner)).
+    pub error: Option<ControlError>,
 }
 
 impl InnerSolution {
@@ -121,6 +129,7 @@ impl InnerSolution {
         Self {
             u: DVector::zeros(n_u),
             stats: InnerStats::default(),
+            error: None,
         }
     }
 }
@@ -141,12 +150,16 @@ pub trait Formulation<S: InputSolver>: Send {
 
     /// Builds and solves the QPs of one step into `out`: the inputs and the
     /// statuses. Must not allocate. Whatever it writes, the controller
-    /// applies `out.u` only if `out.stats.status` is `Optimal` or `Clipped`
-    /// and `out.u` is finite and inside the input bounds; otherwise it
-    /// applies its fallback input (see [`FallbackSettings`]). The
-    /// controller clears `out.stats.fallback` before the call; a formulation
-    /// sets it only to report a fallback of its own (a later stage that
-    /// failed).
+    /// applies `out.u` only if the call returned `Ok`, `out.stats.status` is
+    /// `Optimal` or `Clipped` and `out.u` is finite and inside the input
+    /// bounds; otherwise it applies its fallback input (see
+    /// [`FallbackSettings`]): an `Err` here (a solver's, a QP's
+    /// construction's) is a fallback reason
+    /// ([`FallbackReason::Error`]), never an error of the step. The
+    /// controller resets `out.stats` and `out.error` before the call; a
+    /// formulation sets `out.stats.fallback` only to report a fallback of
+    /// its own (a later stage that failed, whose error, if it returned one,
+    /// goes to `out.error`).
     fn solve(
         &mut self,
         input: &FormulationInput<'_>,

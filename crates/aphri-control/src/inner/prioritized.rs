@@ -90,24 +90,32 @@ impl Prioritized {
         } else {
             c2.write_guard_rows(input, m)
         };
-        let (status2, dropped2) = c2.solve_stage(&mut solver2[0], m + guard2, guard2)?;
-        out.stats.stage_status[1] = status2;
-        out.stats.iterations += c2.solution.iterations;
-        out.stats.guard_dropped |= dropped2;
-        if succeeded(status2) {
-            out.stats.status = status2;
-            c2.finish(out);
-        } else {
-            // Stage 2 failed (it should not: u_1 is feasible); out keeps
-            // stage 1's input, which stage 1 solved.
-            out.stats.fallback = Some(Fallback {
-                input: FallbackInput::FirstStage,
-                reason: FallbackReason::Status {
+        // Stage 2 should not fail (u_1 is feasible); if it does, with a
+        // status or an error, out keeps stage 1's input, which stage 1 solved.
+        let reason = match c2.solve_stage(&mut solver2[0], m + guard2, guard2) {
+            Ok((status2, dropped2)) => {
+                out.stats.stage_status[1] = status2;
+                out.stats.iterations += c2.solution.iterations;
+                out.stats.guard_dropped |= dropped2;
+                if succeeded(status2) {
+                    out.stats.status = status2;
+                    c2.finish(out);
+                    return Ok(());
+                }
+                FallbackReason::Status {
                     stage: 1,
                     status: status2,
-                },
-            });
-        }
+                }
+            }
+            Err(e) => {
+                out.error = Some(e);
+                FallbackReason::Error { stage: 1 }
+            }
+        };
+        out.stats.fallback = Some(Fallback {
+            input: FallbackInput::FirstStage,
+            reason,
+        });
         Ok(())
     }
 }

@@ -687,11 +687,23 @@ impl NullSpace {
         for o in &self.objectives {
             value += o.add_gradient(ctx, -self.scale, a_z);
         }
-        let (damping, nu) = (self.damping.as_slice(), ctx.nu.as_slice());
+        self.subtract_damping(ctx.nu, a_z);
+        value
+    }
+
+    /// `a_z = -K_n nu`: eq. (16) without the objectives, which the
+    /// controller uses for a step at which an objective's gradient or value
+    /// was not finite.
+    pub fn damping_acceleration(&self, nu: &DVector<f64>, a_z: &mut DVector<f64>) {
+        a_z.as_mut_slice().fill(0.0);
+        self.subtract_damping(nu, a_z);
+    }
+
+    fn subtract_damping(&self, nu: &DVector<f64>, a_z: &mut DVector<f64>) {
+        let (damping, nu) = (self.damping.as_slice(), nu.as_slice());
         for ((a, k), v) in a_z.as_mut_slice().iter_mut().zip(damping).zip(nu) {
             *a -= k * v;
         }
-        value
     }
 }
 

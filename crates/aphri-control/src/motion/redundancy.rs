@@ -169,9 +169,34 @@ impl Redundancy {
         a_z: &DVector<f64>,
         a_q: &mut DVector<f64>,
     ) -> Result<RedundancyReport, ControlError> {
-        let j = &ctx.terms.jacobian;
-        j.transpose_to(&mut self.wjt);
+        ctx.terms.jacobian.transpose_to(&mut self.wjt);
         self.weighting.apply_inverse(ctx, &mut self.wjt)?;
+        self.solve(ctx, a_e, a_z, a_q)
+    }
+
+    /// As [`Self::resolve`] with `W = I` whatever the weighting: the
+    /// minimum-norm acceleration, which the controller uses for a step at
+    /// which the weighting failed (an `Err` or a non-finite `a_q`).
+    pub fn resolve_unweighted(
+        &mut self,
+        ctx: &WeightingContext<'_>,
+        a_e: &Vector6<f64>,
+        a_z: &DVector<f64>,
+        a_q: &mut DVector<f64>,
+    ) -> Result<RedundancyReport, ControlError> {
+        ctx.terms.jacobian.transpose_to(&mut self.wjt);
+        self.solve(ctx, a_e, a_z, a_q)
+    }
+
+    /// Eq. (14) with `self.wjt = W^-1 J'` written.
+    fn solve(
+        &mut self,
+        ctx: &WeightingContext<'_>,
+        a_e: &Vector6<f64>,
+        a_z: &DVector<f64>,
+        a_q: &mut DVector<f64>,
+    ) -> Result<RedundancyReport, ControlError> {
+        let j = &ctx.terms.jacobian;
         matmul_into(j, &self.wjt, &mut self.a)?;
         let mut report = RedundancyReport::default();
         // Exact symmetry (a user weighting may round asymmetrically).
