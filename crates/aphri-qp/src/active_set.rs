@@ -83,6 +83,12 @@ pub struct ActiveSetSettings {
     /// this fraction of the whole (squared norms; default 1e-10), measured in
     /// the `P^{-1}` metric and, if that says dependent, also in the Euclidean
     /// one (an ill-conditioned `P` distorts the first).
+    ///
+    /// Limitation: two equality rows nearly parallel over the free inputs,
+    /// closer than this, count as dependent, and a feasible problem that
+    /// needs both is reported `Infeasible` (a recorded case, whose rows
+    /// differ by between 3.1e-11 and 1e-10 in this measure, is solved at
+    /// `3e-11` and below; `tests/qp_conformance.rs`).
     pub dependency_tol: f64,
     /// Start each solve from the previous working set (default true).
     pub warm_start: bool,

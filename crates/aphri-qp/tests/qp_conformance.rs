@@ -524,16 +524,27 @@ fn osqp_barely_infeasible_problem() -> InputQp {
     random_qp(&mut Rng(9536513804417833249), shape)
 }
 
+/// A named limitation of the active set (documented at
+/// `ActiveSetSettings::dependency_tol` and in the book's inner-loop
+/// chapter): at the default `dependency_tol` (1e-10) the two nearly
+/// parallel equality rows of this feasible problem count as dependent (the
+/// part of the entering normal outside the other's span measures between
+/// 3.1e-11 and 1e-10 of the whole), and the problem is reported
+/// `Infeasible`. The next test shows it solved at 3e-11 and below. When
+/// the active set tells such rows apart at the default, this test fails and
+/// the limitation's documentation goes.
 #[test]
-#[ignore = "seed 13337838428490407655: the default dependency_tol (1e-10) counts two nearly parallel equality rows as dependent and the feasible problem is reported Infeasible"]
-fn active_set_solves_barely_feasible_parallel_rows() {
+fn limitation_barely_feasible_parallel_rows_are_infeasible_at_the_default_dependency_tol() {
     let qp = barely_feasible_parallel_rows();
+    assert_eq!(ActiveSet::default().settings().dependency_tol, 1e-10);
     let sol = solve_cold(ActiveSet::default(), &qp);
-    assert_kkt("active-set", &qp, &sol, KKT_TOL);
+    assert_eq!(sol.status, Status::Infeasible);
 }
 
-/// The same problem is feasible (Clarabel solves it), and with a tighter
-/// `dependency_tol` the active set finds Clarabel's optimum.
+/// The same problem is feasible (Clarabel solves it), and with
+/// `dependency_tol` at 3e-11 or below (a scan by half-decades found
+/// 3.16e-11 enough and 1e-10 too coarse) the active set finds Clarabel's
+/// optimum.
 #[test]
 fn barely_feasible_parallel_rows_are_solved_with_a_tighter_dependency_tol() {
     let qp = barely_feasible_parallel_rows();
@@ -543,18 +554,21 @@ fn barely_feasible_parallel_rows_are_solved_with_a_tighter_dependency_tol() {
     assert_eq!(fixed, 6, "the recorded case fixes six of the eight inputs");
     let clarabel = solve_cold(Clarabel::default(), &qp);
     assert_kkt("clarabel", &qp, &clarabel, KKT_TOL);
-    let settings = aphri_qp::ActiveSetSettings {
-        dependency_tol: 1e-12,
-        ..Default::default()
-    };
-    let tight = solve_cold(ActiveSet::new(settings), &qp);
-    assert_kkt("active-set, dependency_tol 1e-12", &qp, &tight, KKT_TOL);
-    assert!(
-        rel_diff(tight.objective, clarabel.objective) <= 1e-6,
-        "{} vs clarabel {}",
-        tight.objective,
-        clarabel.objective
-    );
+    for dependency_tol in [3e-11, 1e-11, 1e-12] {
+        let settings = aphri_qp::ActiveSetSettings {
+            dependency_tol,
+            ..Default::default()
+        };
+        let tight = solve_cold(ActiveSet::new(settings), &qp);
+        let name = format!("active-set, dependency_tol {dependency_tol:e}");
+        assert_kkt(&name, &qp, &tight, KKT_TOL);
+        assert!(
+            rel_diff(tight.objective, clarabel.objective) <= 1e-6,
+            "{name}: {} vs clarabel {}",
+            tight.objective,
+            clarabel.objective
+        );
+    }
 }
 
 /// Both used to end at the iteration cap, cycling, under either FMA policy;
