@@ -79,7 +79,8 @@ pub struct StepFaults {
     /// The supervisor (its region or stiffness law) or the admittance filter
     /// failed: the reference was held where it was (the filter did not
     /// advance), and [`StepReport::supervisor`] keeps the last evaluation
-    /// that succeeded (when only the filter failed, this step's).
+    /// that succeeded (when only the filter failed, this step's; before any,
+    /// a zero spring).
     pub reference: Option<ControlError>,
     /// An objective's value or gradient was not finite: the step used
     /// `a_z = -K_n nu` (eq. 16 without the objectives) and reports
