@@ -87,7 +87,8 @@ pub enum FallbackInput {
     Previous,
     /// The middle of the input box: `u_fl` did not exist (singular or
     /// non-square `G`, or not finite) and no previous input was kept (it is
-    /// kept for policy `hold` and when `G` is not square).
+    /// kept for policy `hold` and when `G` is not square), or neither was
+    /// finite and inside the bounds.
     BoxMidpoint,
 }
 
