@@ -349,6 +349,10 @@ fn every_line_gets_exactly_one_answer() {
                 assert!(answer.get("error").is_none(), "line {}: {answer}", k + 1);
                 assert_eq!(answer["u"].as_array().unwrap().len(), 9, "{answer}");
                 assert_eq!(answer["status"], "optimal", "{answer}");
+                // A step that went as designed: no fallback, no absorbed fault.
+                assert!(answer["fallback"].is_null(), "{answer}");
+                assert!(answer["fallback_input"].is_null(), "{answer}");
+                assert_eq!(answer["faults"], json!({}), "{answer}");
             }
             Some(what) => {
                 let message = answer["error"].as_str().unwrap();

@@ -108,17 +108,35 @@ fn writes_the_log_the_summary_and_the_resolved_scenario() {
         "rms_orientation_error_rad",
         "saturation_fraction",
         "peak_tilt_deg",
+        "fallback_steps",
+        "fault_steps",
+        "first_fault",
+    ] {
+        assert!(s.get(key).is_some(), "summary.json lacks {key}: {s}");
+    }
+    // The wall times are in timing.json, not in the deterministic summary.
+    let timing: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("timing.json")).unwrap()).unwrap();
+    for key in [
         "solve_time_median_ns",
         "solve_time_p99_ns",
         "realtime_factor",
     ] {
-        assert!(s.get(key).is_some(), "summary.json lacks {key}: {s}");
+        assert!(
+            s.get(key).is_none(),
+            "summary.json holds the wall time {key}: {s}"
+        );
+        assert!(
+            timing[key].as_f64().unwrap() > 0.0,
+            "timing.json: {key}: {timing}"
+        );
     }
+    assert_eq!(s["fault_steps"], 0);
+    assert_eq!(s["first_fault"], "");
     assert_eq!(s["status"], "completed");
     assert_eq!(s["reason"], "");
     assert!((s["duration_s"].as_f64().unwrap() - 0.5).abs() < 1e-12);
     assert_eq!(s["steps"], 500);
-    assert!(s["realtime_factor"].as_f64().unwrap() > 0.0);
     // Both real-time factors are printed: the stepping loop's and the whole command's.
     let line = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -404,7 +422,7 @@ fn force_replaces_every_file_it_owns_and_leaves_the_others() {
 }
 
 #[test]
-fn two_runs_of_one_scenario_give_the_same_log_byte_for_byte() {
+fn two_runs_of_one_scenario_give_the_same_outputs_byte_for_byte() {
     let dir = temp_dir("same");
     let noisy = "duration = 0.3\nseed = 5\n[plant.noise]\nposition = 0.001\nforce = 0.5\n\
         [plant.rotors]\nlag = true\n[human]\nkind = \"pulse-train\"\namplitude = 5.0\n\
@@ -421,6 +439,14 @@ fn two_runs_of_one_scenario_give_the_same_log_byte_for_byte() {
         log(&a) == log(&b),
         "two runs of one scenario, different log.csv"
     );
+    // So are the summary and the resolved scenario: only timing.json differs.
+    for file in ["summary.json", "scenario.toml"] {
+        let read = |out: &Path| std::fs::read(out.join(file)).unwrap();
+        assert!(
+            read(&a) == read(&b),
+            "two runs of one scenario, different {file}"
+        );
+    }
     // The wall times, asked for, come as the last column.
     let timed = scenario(&dir, &format!("{noisy}[record]\nsolve_times = true\n"));
     let c = dir.join("c");

@@ -7,7 +7,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::kkt::{KktWorkspace, kkt_residual_with};
-use crate::{InputQp, InputSolver, QpError, Solution, Status};
+use crate::{InputQp, InputSolver, QpError, Solution};
 
 /// What `aphri qp replay` prints (one JSON object).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -76,9 +76,7 @@ pub fn replay_repeated(
         let r = kkt_residual_with(qp, &sol, &mut ws).max();
         max_kkt = max_kkt.max(if r.is_nan() { f64::INFINITY } else { r });
         iterations += sol.iterations;
-        *statuses
-            .entry(status_name(sol.status).to_string())
-            .or_insert(0) += 1;
+        *statuses.entry(sol.status.as_str().to_string()).or_insert(0) += 1;
     }
     let mut best_pass = f64::INFINITY;
     for _ in 0..passes {
@@ -117,15 +115,4 @@ pub fn replay_repeated(
         },
         statuses,
     })
-}
-
-fn status_name(s: Status) -> &'static str {
-    match s {
-        Status::Unsolved => "unsolved",
-        Status::Optimal => "optimal",
-        Status::Clipped => "clipped",
-        Status::IterationLimit => "iteration-limit",
-        Status::Infeasible => "infeasible",
-        Status::NumericalFailure => "numerical-failure",
-    }
 }

@@ -21,6 +21,27 @@ pub enum Status {
     NumericalFailure,
 }
 
+impl Status {
+    /// The status's name as the command line and the studies print it
+    /// (`optimal`, `iteration-limit`, ...).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Unsolved => "unsolved",
+            Status::Optimal => "optimal",
+            Status::Clipped => "clipped",
+            Status::IterationLimit => "iteration-limit",
+            Status::Infeasible => "infeasible",
+            Status::NumericalFailure => "numerical-failure",
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// Which side of a bound or row is active.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Active {

@@ -34,5 +34,5 @@ pub use plant::{Plant, PlantSettings, PlantState};
 pub use record::{CsvLog, RecordSettings, Recording};
 pub use scenario::{Desired, Scenario, ScenarioSpec};
 pub use simulation::{RunResult, RunSettings, RunStatus, Simulation, StopReason, StopSettings};
-pub use summary::{Stats, Summary};
+pub use summary::{Stats, Summary, Timing};
 pub use waypoints::{Waypoint, WaypointSettings, Waypoints};

@@ -30,6 +30,25 @@ pub struct Summary {
     /// Largest base tilt, deg, over every state the divergence checks saw
     /// (the one that stopped an unstable run included).
     pub peak_tilt_deg: f64,
+    /// Control steps on which a fallback input replaced the solver's answer.
+    pub fallback_steps: usize,
+    /// Control steps on which the controller absorbed a failure of one of
+    /// its parts instead of refusing the step (`StepReport::faults`: a
+    /// supervisor or filter that failed, a non-finite objective, a failing
+    /// weighting, an inner solve's `Err`).
+    pub fault_steps: usize,
+    /// The first such failure, as text (empty when none).
+    pub first_fault: String,
+    /// The measured wall times: not part of `summary.json`, whose bytes
+    /// depend only on the scenario (`aphri simulate` writes them to
+    /// `timing.json`).
+    #[serde(skip)]
+    pub timing: Timing,
+}
+
+/// The wall times of one run (`timing.json`): they differ from run to run.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Timing {
     /// Median wall time of the inner loop per control step, ns (to 0.8 %,
     /// [`DurationHistogram`]).
     pub solve_time_median_ns: f64,
@@ -37,8 +56,6 @@ pub struct Summary {
     pub solve_time_p99_ns: f64,
     /// Simulated time over wall time (0 when not timed).
     pub realtime_factor: f64,
-    /// Control steps on which a fallback input replaced the solver's answer.
-    pub fallback_steps: usize,
 }
 
 /// Running statistics of a run.
@@ -50,6 +67,8 @@ pub struct Stats {
     sum_sq_orientation: f64,
     saturated_steps: usize,
     fallback_steps: usize,
+    fault_steps: usize,
+    first_fault: Option<String>,
     peak_tilt: f64,
     solve_times: DurationHistogram,
     wall_time: f64,
@@ -64,6 +83,8 @@ impl Default for Stats {
             sum_sq_orientation: 0.0,
             saturated_steps: 0,
             fallback_steps: 0,
+            fault_steps: 0,
+            first_fault: None,
             peak_tilt: 0.0,
             solve_times: DurationHistogram::default(),
             wall_time: 0.0,
@@ -93,6 +114,12 @@ impl Stats {
         self.sum_sq_orientation += sq_r;
         self.saturated_steps += usize::from(saturated);
         self.fallback_steps += usize::from(report.inner.fallback.is_some());
+        if report.faults.any() {
+            self.fault_steps += 1;
+            if self.first_fault.is_none() {
+                self.first_fault = Some(first_fault_text(report));
+            }
+        }
         self.solve_times.add(report.solve_time_ns);
     }
 
@@ -128,14 +155,34 @@ impl Stats {
             rms_orientation_error_rad: (self.sum_sq_orientation / n).sqrt(),
             saturation_fraction: self.saturated_steps as f64 / n,
             peak_tilt_deg: self.peak_tilt,
-            solve_time_median_ns: self.solve_times.quantile(0.5),
-            solve_time_p99_ns: self.solve_times.quantile(0.99),
-            realtime_factor: if self.wall_time > 0.0 {
-                result.time / self.wall_time
-            } else {
-                0.0
-            },
             fallback_steps: self.fallback_steps,
+            fault_steps: self.fault_steps,
+            first_fault: self.first_fault.clone().unwrap_or_default(),
+            timing: Timing {
+                solve_time_median_ns: self.solve_times.quantile(0.5),
+                solve_time_p99_ns: self.solve_times.quantile(0.99),
+                realtime_factor: if self.wall_time > 0.0 {
+                    result.time / self.wall_time
+                } else {
+                    0.0
+                },
+            },
         }
     }
+}
+
+/// The first absorbed failure of a step, named by its part (allocates: only
+/// at the first faulty step of a run).
+fn first_fault_text(report: &StepReport) -> String {
+    let f = &report.faults;
+    let parts = [
+        ("reference", &f.reference),
+        ("null space", &f.null_space),
+        ("weighting", &f.weighting),
+        ("inner loop", &f.inner),
+    ];
+    parts
+        .iter()
+        .find_map(|(name, e)| e.as_ref().map(|e| format!("{name}: {e}")))
+        .unwrap_or_default()
 }

@@ -91,8 +91,10 @@ fn serve(args: &ControlArgs, input: impl BufRead, out: &mut impl Write) -> Resul
             Ok(json!({
                 "t": t,
                 "u": r.u.as_slice(),
-                "status": status_name(r.inner.status),
-                "fallback": r.inner.fallback.map(|f| format!("{:?}", f.reason)),
+                "status": r.inner.status.as_str(),
+                "fallback": r.inner.fallback.map(|f| f.reason.to_string()),
+                "fallback_input": r.inner.fallback.map(|f| f.input.to_string()),
+                "faults": faults(&r.faults),
                 "iterations": r.inner.iterations,
                 "shortcut": r.inner.shortcut,
                 "sq_error": r.pose_error.norm_squared(),
@@ -143,14 +145,20 @@ fn parse(line: &str, n_a: usize) -> Result<(f64, State, Vector6<f64>), String> {
     Ok((t, State { q, nu }, Vector6::from_column_slice(&w_h)))
 }
 
-fn status_name(s: aphri::qp::Status) -> &'static str {
-    use aphri::qp::Status::*;
-    match s {
-        Unsolved => "unsolved",
-        Optimal => "optimal",
-        Clipped => "clipped",
-        IterationLimit => "iteration-limit",
-        Infeasible => "infeasible",
-        NumericalFailure => "numerical-failure",
+/// The failures the step absorbed (see `StepFaults`), each part's error as
+/// text; an empty object at a step that went as designed.
+fn faults(f: &aphri::control::StepFaults) -> serde_json::Value {
+    let parts = [
+        ("reference", &f.reference),
+        ("null_space", &f.null_space),
+        ("weighting", &f.weighting),
+        ("inner", &f.inner),
+    ];
+    let mut map = serde_json::Map::new();
+    for (name, e) in parts {
+        if let Some(e) = e {
+            map.insert(name.into(), e.to_string().into());
+        }
     }
+    map.into()
 }

@@ -1,6 +1,8 @@
 //! `aphri simulate SCENARIO.toml --out DIR [--force]`: runs a scenario and
 //! writes `DIR/log.csv` (one row per recorded control step, columns
-//! `name[unit]`, streamed as the run goes), `DIR/summary.json`,
+//! `name[unit]`, streamed as the run goes), `DIR/summary.json` (the
+//! run's figures: the same bytes for the same scenario), `DIR/timing.json`
+//! (the measured wall times, which differ from run to run),
 //! `DIR/scenario.toml` (the scenario with its defaults written out) and the
 //! default figures in `DIR/plots/` ([`plots::FILES`], from the rows kept in
 //! memory: bounded, whatever the duration). An unstable run is a result
@@ -70,7 +72,7 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> SimError + '_ {
 }
 
 /// The files `aphri simulate` writes into `DIR` besides `plots/`.
-const FILES: [&str; 3] = ["log.csv", "summary.json", "scenario.toml"];
+const FILES: [&str; 4] = ["log.csv", "summary.json", "timing.json", "scenario.toml"];
 
 fn prepare_out(dir: &Path, force: bool) -> Result<(), SimError> {
     if dir.exists() {
@@ -153,6 +155,12 @@ fn simulate(args: &SimulateArgs) -> Result<(), SimulateError> {
         reason: e.to_string(),
     })?;
     std::fs::write(&path, json + "\n").map_err(io(&path))?;
+    let path = args.out.join("timing.json");
+    let json = serde_json::to_string_pretty(&summary.timing).map_err(|e| SimError::Io {
+        path: path.clone(),
+        reason: e.to_string(),
+    })?;
+    std::fs::write(&path, json + "\n").map_err(io(&path))?;
     let path = args.out.join("scenario.toml");
     std::fs::write(&path, scenario.resolved_toml()?).map_err(io(&path))?;
     let bounds = plots::Bounds::of(sim.controller());
@@ -179,7 +187,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), SimulateError> {
         },
         summary.max_sq_error,
         summary.peak_tilt_deg,
-        summary.realtime_factor,
+        summary.timing.realtime_factor,
         end_to_end,
     );
     Ok(())

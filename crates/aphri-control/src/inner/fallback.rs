@@ -125,6 +125,31 @@ pub enum FallbackReason {
     },
 }
 
+impl std::fmt::Display for FallbackInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            FallbackInput::ClippedFeedbackLinearization => "clipped feedback linearization",
+            FallbackInput::FirstStage => "first stage",
+            FallbackInput::ProjectedIterate => "projected iterate",
+            FallbackInput::Previous => "previous input",
+            FallbackInput::BoxMidpoint => "box midpoint",
+        })
+    }
+}
+
+impl std::fmt::Display for FallbackReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FallbackReason::Error { stage } => write!(f, "stage {stage}: error"),
+            FallbackReason::Status { stage, status } => write!(f, "stage {stage}: {status}"),
+            FallbackReason::NotFinite { index } => write!(f, "u[{index}] not finite"),
+            FallbackReason::OutsideBounds { index, excess } => {
+                write!(f, "u[{index}] {excess:e} outside its bound")
+            }
+        }
+    }
+}
+
 /// Which input was applied and why.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Fallback {

@@ -249,9 +249,9 @@ pub fn run(
         summary.rms_orientation_error_rad,
         summary.saturation_fraction,
         summary.peak_tilt_deg,
-        summary.solve_time_median_ns,
-        summary.solve_time_p99_ns,
-        summary.realtime_factor,
+        summary.timing.solve_time_median_ns,
+        summary.timing.solve_time_p99_ns,
+        summary.timing.realtime_factor,
     ]
     .iter()
     .all(|v| v.is_finite());

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use aphri_control::SolverConfig;
-use aphri_qp::{InputQp, InputSolver, KktWorkspace, Solution, Solver, Status, kkt_residual_with};
+use aphri_qp::{InputQp, InputSolver, KktWorkspace, Solution, Solver, kkt_residual_with};
 use aphri_sim::{RunStatus, Scenario};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -99,17 +99,6 @@ pub struct Solvers {
     /// Indices of the solvers this build has.
     available: Vec<usize>,
     notes: Vec<String>,
-}
-
-fn status_name(s: Status) -> &'static str {
-    match s {
-        Status::Unsolved => "unsolved",
-        Status::Optimal => "optimal",
-        Status::Clipped => "clipped",
-        Status::IterationLimit => "iteration-limit",
-        Status::Infeasible => "infeasible",
-        Status::NumericalFailure => "numerical-failure",
-    }
 }
 
 /// The median of `v` (sorted copy; none when empty or with a NaN).
@@ -328,9 +317,7 @@ impl Study for Solvers {
                     kkt.push(r.max());
                     primal.push(r.primal);
                     iterations += sol.iterations;
-                    *statuses
-                        .entry(status_name(sol.status).to_owned())
-                        .or_insert(0) += 1;
+                    *statuses.entry(sol.status.as_str().to_owned()).or_insert(0) += 1;
                 }
             }
         }
