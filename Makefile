@@ -2,7 +2,10 @@
 # a C compiler and Python with pip: everything else is provisioned here, under target/tools.
 #
 #   make reproduce   the main job
-#   make test        the whole test suite (portable build, OSQP included)
+#   make test        the whole test suite (portable build, OSQP included);
+#                    the real-Slurm test is ignored there: make test-slurm
+#   make test-slurm  start a single-node Slurm, run the sweep's test on it, stop it
+#   make slurm-start / slurm-stop   that cluster alone (root or sudo)
 #   make bench       the criterion benches in the native build (BENCH=name for one)
 #   make bench-table the book's benchmark table from the results of make bench
 
@@ -65,6 +68,27 @@ test: tools
 	cargo test --workspace --features osqp
 
 bench: tools
+# A real single-node Slurm on this machine (experiments/slurm/cluster:
+# apt-get install slurmctld slurmd munge if missing, the node's name and CPU
+# count detected at start, the daemons without systemd; state in
+# target/slurm). test-slurm runs the test that make test ignores:
+# sweep.sbatch through sbatch (array, then the merge held with afterok)
+# against an unsharded run. It stops the cluster whatever the outcome, and
+# fails when the cluster cannot be started.
+SLURM_STATE := $(CURDIR)/target/slurm
+SLURM_CLUSTER := SLURM_STATE=$(SLURM_STATE) experiments/slurm/cluster
+.PHONY: slurm-start slurm-stop test-slurm
+
+slurm-start:
+	$(SLURM_CLUSTER) start
+
+slurm-stop:
+	$(SLURM_CLUSTER) stop
+
+test-slurm: $(CMAKE) slurm-start
+	SLURM_CONF=$(SLURM_STATE)/slurm.conf cargo test --workspace --features osqp --test slurm -- --ignored; \
+		rc=$$?; $(SLURM_CLUSTER) stop; exit $$rc
+
 	$(NATIVE) cargo bench --features osqp,fma $(if $(BENCH),--bench $(BENCH),)
 
 # The release binary of the native build, for timing runs (target/native/release/aphri).

@@ -6,11 +6,18 @@
 # Submit from the workspace root, after `cargo build --release -p
 # aphri-experiments` on a node of the cluster's architecture: the array,
 # then the merge held until every task of the array has succeeded (afterok:
-# a failed slice leaves the merge pending, never a short table):
+# a failed slice leaves the merge pending, never a short table), its log
+# named slurm-aphri-sweep-merge-<job id>.out:
 #
 #   export STUDY=mismatch SHARDS=64
 #   jid=$(sbatch --parsable --array=1-$SHARDS experiments/slurm/sweep.sbatch)
-#   sbatch --dependency=afterok:$jid --export=ALL,MERGE=1 experiments/slurm/sweep.sbatch
+#   sbatch --dependency=afterok:$jid --export=ALL,MERGE=1 \
+#       --output=slurm-%x-merge-%j.out experiments/slurm/sweep.sbatch
+#
+# Each task asks for one CPU, which fits any node. For more, add
+# --cpus-per-task=C to the array's sbatch (at most the CPUs of one node, as
+# `sinfo -o "%n %c"` lists them: a request no node can meet stays pending,
+# Reason=PartitionConfig, without an error); a node runs CPUs/C tasks at once.
 #
 # Without Slurm, the same script runs a slice by hand:
 #   STUDY=envelope SHARDS=3 SLURM_ARRAY_TASK_ID=2 experiments/slurm/sweep.sbatch
@@ -23,10 +30,10 @@
 #   FLAGS    extra flags for every task and the merge, e.g. --quick
 #   BIN      the study's executable (default target/release/$STUDY)
 #
-# Each task uses the cores Slurm gives it (RAYON_NUM_THREADS follows
+# Each task uses the CPUs Slurm gives it (RAYON_NUM_THREADS follows
 # --cpus-per-task); the results do not depend on the thread count.
 #SBATCH --job-name=aphri-sweep
-#SBATCH --cpus-per-task=4
+#SBATCH --cpus-per-task=1
 #SBATCH --time=01:00:00
 #SBATCH --output=slurm-%x-%A_%a.out
 
