@@ -14,7 +14,7 @@
 
 use std::hint::black_box;
 use std::path::Path;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use aphri::sim::{
     Desired, Human, Integrator, Plant, PlantSettings, PlantState, Rk4, RunStatus, Scenario,
@@ -49,20 +49,31 @@ fn bench(c: &mut Criterion) {
         });
     }
     {
+        // Steps of one run, timed in stretches; when the run ends, the next
+        // one is built outside the timing.
         let mut sim = simulation(false);
-        let mut last = sim.summary();
         for _ in 0..2000 {
             sim.step();
         }
-        last.realtime_factor = 0.0;
         g.bench_function("control-period", |b| {
-            b.iter(|| {
-                if sim.step().is_some() {
-                    sim = simulation(false);
+            b.iter_custom(|iters| {
+                let mut timed = Duration::ZERO;
+                let mut left = iters;
+                while left > 0 {
+                    let start = Instant::now();
+                    let mut ended = false;
+                    while left > 0 && !ended {
+                        ended = sim.step().is_some();
+                        left -= 1;
+                    }
+                    timed += start.elapsed();
+                    if ended {
+                        sim = simulation(false);
+                    }
                 }
+                timed
             })
         });
-        black_box(last);
     }
     let m = model();
     let mut plant = Plant::new(&m, &PlantSettings::default()).unwrap();

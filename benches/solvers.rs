@@ -13,7 +13,7 @@ use aphri::linalg::cholesky;
 use aphri::qp::{
     InputQp, InputSolver, Solution, Solver, SolverKind, SolverSettings, read_sequence,
 };
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 fn load(name: &str) -> Vec<InputQp> {
@@ -85,8 +85,13 @@ fn kernels(c: &mut Criterion) {
     });
     let pd: DMatrix<f64> = p.clone();
     let fd: DVector<f64> = f.clone();
+    // `cholesky` consumes its matrix: the copy is made outside the timing.
     g.bench_function("nalgebra-dynamic-9x9", |b| {
-        b.iter(|| black_box(black_box(&pd).clone().cholesky().unwrap().solve(&fd)))
+        b.iter_batched(
+            || pd.clone(),
+            |p| black_box(p.cholesky().unwrap().solve(&fd)),
+            BatchSize::SmallInput,
+        )
     });
     g.finish();
 }

@@ -45,7 +45,7 @@ BENCHES = [
         ("rows6/*", "one solve, pf plus six general rows"),
         ("kernels/own-9x9", "9 x 9 Cholesky factor and solve, aphri's size-fixed kernel"),
         ("kernels/nalgebra-fixed-9x9", "the same, nalgebra SMatrix<9, 9>"),
-        ("kernels/nalgebra-dynamic-9x9", "the same, nalgebra DMatrix (clone included)"),
+        ("kernels/nalgebra-dynamic-9x9", "the same, nalgebra DMatrix (its copy made outside the timing)"),
     ]),
     ("controller", [
         ("step-qp", "Controller::step, QP at every step (goal 3 µs)"),
