@@ -46,9 +46,10 @@ $(MDBOOK):
 # The main job: what the loader understood of the bundled model, its
 # dynamics at the home state, every inner-loop solver on the QP sequence
 # recorded from a closed loop of the controller, the shipped scenarios
-# through the simulator (into out/simulate/), then every experiment (today
-# Table I, settings in experiments/table1.toml) into out/table1/ and the
-# report out/REPORT.md. REPRODUCE_FLAGS=--quick for the shortened campaign.
+# through the simulator (into out/simulate/), then every study (Table I,
+# scenario1, weightings, envelope, stiffness_laws, solvers, mismatch; the
+# settings in experiments/<study>.toml) into out/<study>/ and the report
+# out/REPORT.md. REPRODUCE_FLAGS=--quick for the shortened campaign.
 REPRODUCE_FLAGS ?=
 HOME_STATE := {"p_b":[0,0,1.5],"quat_b":[1,0,0,0],"q_a":[0,-0.7853981633974483,-0.7853981633974483],"v_b":[0,0,0],"omega_b":[0,0,0],"dq_a":[0,0,0]}
 
@@ -67,7 +68,6 @@ reproduce: tools
 test: tools
 	cargo test --workspace --features osqp
 
-bench: tools
 # A real single-node Slurm on this machine (experiments/slurm/cluster:
 # apt-get install slurmctld slurmd munge if missing, the node's name and CPU
 # count detected at start, the daemons without systemd; state in
@@ -89,6 +89,7 @@ test-slurm: $(CMAKE) slurm-start
 	SLURM_CONF=$(SLURM_STATE)/slurm.conf cargo test --workspace --features osqp --test slurm -- --ignored; \
 		rc=$$?; $(SLURM_CLUSTER) stop; exit $$rc
 
+bench: tools
 	$(NATIVE) cargo bench --features osqp,fma $(if $(BENCH),--bench $(BENCH),)
 
 # The release binary of the native build, for timing runs (target/native/release/aphri).

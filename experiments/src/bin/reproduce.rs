@@ -1,4 +1,6 @@
-//! `reproduce`: every experiment (today: table1) and `out/REPORT.md`.
+//! `reproduce`: every study (table1, scenario1, weightings, envelope,
+//! stiffness_laws, solvers, mismatch), each into `out/<study>/`, and
+//! `out/REPORT.md`.
 
 use clap::Parser;
 
