@@ -2,9 +2,9 @@
 # a C compiler and Python with pip: everything else is provisioned here, under target/tools.
 #
 #   make reproduce   the main job
-#   make test        the whole test suite (portable build, OSQP included);
-#                    the real-Slurm test is ignored there: make test-slurm
-#   make test-slurm  start a single-node Slurm, run the sweep's test on it, stop it
+#   make test        the whole test suite (portable build, OSQP included),
+#                    the sweep's tests on a real single-node Slurm last
+#   make test-slurm  those alone: start a single-node Slurm, run them, stop it
 #   make slurm-start / slurm-stop   that cluster alone (root or sudo)
 #   make bench       the criterion benches in the native build (BENCH=name for one)
 #   make bench-table the book's benchmark table from the results of make bench
@@ -67,6 +67,7 @@ reproduce: tools
 
 test: tools
 	cargo test --workspace --features osqp
+	$(MAKE) test-slurm
 
 # A real single-node Slurm on this machine (experiments/slurm/cluster:
 # apt-get install slurmctld slurmd munge if missing, the node's name and CPU
