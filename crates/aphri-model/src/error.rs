@@ -2,6 +2,8 @@
 
 use thiserror::Error;
 
+use crate::place::located;
+
 /// Everything that can go wrong when loading a model or calling its dynamics.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ModelError {
@@ -38,24 +40,45 @@ pub enum ModelError {
         message: String,
     },
     /// The URDF is not well-formed XML or not a URDF document.
-    #[error("URDF {path}: {message}")]
+    #[error("{}", located(path, *line, "", message))]
     UrdfSyntax {
         /// The file (or `<string>`).
         path: String,
+        /// 1-based line, when known.
+        line: Option<usize>,
         /// What the parser said.
         message: String,
     },
+    /// An error of the URDF's contents, with the file and the line of the
+    /// `<link>` or `<joint>` it names (when it names one).
+    #[error("{}", located(path, *line, "", &error.to_string()))]
+    Urdf {
+        /// The URDF file.
+        path: String,
+        /// 1-based line of the element, when known.
+        line: Option<usize>,
+        /// What is wrong (a variant that names the link or joint).
+        error: Box<ModelError>,
+    },
     /// The manifest is not valid TOML, misses a key or has a bad value.
-    #[error("manifest {path}: key `{key}`{}: {message}", line.map(|l| format!(" (line {l})")).unwrap_or_default())]
+    #[error("{}", located(path, *line, key, message))]
     Manifest {
         /// The manifest file.
         path: String,
-        /// Key path, e.g. `rotors.thrust_coefficient`.
+        /// Key path, e.g. `rotors.thrust_coefficient`; empty for a syntax error.
         key: String,
         /// Line of the offending value, when known.
         line: Option<usize>,
         /// What is wrong.
         message: String,
+    },
+    /// The file given as a manifest is XML (a URDF, most likely), not TOML.
+    #[error("{}", located(path, None, "", &format!("this is {kind}, not a TOML model manifest (the manifest names the URDF in its `urdf` key)")))]
+    NotToml {
+        /// The file.
+        path: String,
+        /// What it is (`a URDF (XML)`, `XML`).
+        kind: &'static str,
     },
     /// A link that must carry mass has no `<inertial>` element.
     #[error(

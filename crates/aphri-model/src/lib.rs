@@ -23,6 +23,7 @@ mod joint_placement;
 mod kinematics;
 mod manifest;
 mod model;
+pub mod place;
 mod rigid_body;
 mod rnea;
 pub mod spatial;

@@ -27,6 +27,7 @@ use toml::Spanned;
 
 use crate::error::ModelError;
 use crate::model::{RotorParams, Spin};
+use crate::place::{line_of, parse_toml, xml_kind};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -81,14 +82,6 @@ pub struct Manifest {
     pub(crate) home_line: Option<usize>,
 }
 
-fn line_of(text: &str, offset: usize) -> usize {
-    text.as_bytes()[..offset.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
-}
-
 impl Manifest {
     /// Reads and checks a manifest file.
     pub fn from_file(path: &Path) -> Result<Self, ModelError> {
@@ -108,12 +101,14 @@ impl Manifest {
             line,
             message,
         };
-        let raw: RawManifest = toml::from_str(text).map_err(|e| {
-            let line = e.span().map(|s| line_of(text, s.start));
-            let msg = e.message().to_owned();
-            let key = msg.split('`').nth(1).unwrap_or("").to_owned();
-            err(&key, line, msg)
-        })?;
+        let raw: RawManifest =
+            parse_toml(text, "model manifest").map_err(|e| match xml_kind(text) {
+                Some(kind) => ModelError::NotToml {
+                    path: path_s.clone(),
+                    kind,
+                },
+                None => err(&e.key, e.line, e.what),
+            })?;
         let line = |span: std::ops::Range<usize>| Some(line_of(text, span.start));
         let nonempty = |key: &str, v: &Spanned<String>| -> Result<String, ModelError> {
             if v.get_ref().trim().is_empty() {

@@ -34,11 +34,96 @@ struct RawJoint {
     child: String,
 }
 
-fn syntax(path: &str, message: impl Into<String>) -> ModelError {
+fn syntax(path: &str, line: Option<usize>, message: impl Into<String>) -> ModelError {
     ModelError::UrdfSyntax {
         path: path.to_owned(),
+        line,
         message: message.into(),
     }
+}
+
+/// The lines of the `<link>` and `<joint>` start tags: (tag, name, line).
+#[derive(Default)]
+struct Lines(Vec<(String, Option<String>, usize)>);
+
+impl Lines {
+    /// The line of the `<tag name="name">` (the last one of that name).
+    fn of(&self, tag: &str, name: Option<&str>) -> Option<usize> {
+        self.0
+            .iter()
+            .rev()
+            .find(|(t, n, _)| t == tag && n.as_deref() == name)
+            .map(|(_, _, l)| *l)
+    }
+
+    /// The line of the link or joint that `error` names.
+    fn of_error(&self, error: &ModelError) -> Option<usize> {
+        use ModelError as E;
+        let named = |element: &str| {
+            let (tag, name) = element.split_once(' ')?;
+            self.of(tag, Some(name.trim_matches('`')))
+        };
+        match error {
+            E::MissingInertial { link }
+            | E::IncompleteInertial { link, .. }
+            | E::NonPositiveMass { link, .. }
+            | E::InvalidInertia { link, .. }
+            | E::RotorNotOnBase { link } => self.of("link", Some(link)),
+            E::UnsupportedJoint { joint, .. }
+            | E::MissingLimit { joint, .. }
+            | E::InvalidLimit { joint, .. }
+            | E::InvalidAxis { joint }
+            | E::UnknownLink { joint, .. } => self.of("joint", Some(joint)),
+            E::DuplicateName { kind, name } => {
+                self.of(if *kind == "joint" { "joint" } else { "link" }, Some(name))
+            }
+            E::NonFiniteValue { element, .. } | E::NotARotation { element, .. } => named(element),
+            _ => None,
+        }
+    }
+}
+
+/// Parses the XML of a URDF, noting the line of every `<link>` and `<joint>`.
+fn read_xml(text: &str, path: &str) -> Result<(xml::Element, Lines), ModelError> {
+    let mut parser = xml::Parser::new();
+    let mut builder = xml::ElementBuilder::new();
+    let mut lines = Lines::default();
+    let mut line = 0;
+    for chunk in text.split_inclusive('\n') {
+        line += 1;
+        parser.feed_str(chunk);
+        for event in parser.by_ref() {
+            if let Ok(xml::Event::ElementStart(tag)) = &event
+                && (tag.name == "link" || tag.name == "joint")
+            {
+                let name = tag.attributes.get(&("name".to_owned(), None)).cloned();
+                lines.0.push((tag.name.clone(), name, line));
+            }
+            match builder.handle_event(event) {
+                None => {}
+                Some(Ok(root)) => return Ok((root, lines)),
+                Some(Err(xml::BuilderError::Parser(e))) => {
+                    return Err(syntax(
+                        path,
+                        Some(e.line as usize),
+                        format!("not well-formed XML: {}", e.msg),
+                    ));
+                }
+                Some(Err(e)) => {
+                    return Err(syntax(
+                        path,
+                        Some(line),
+                        format!("not well-formed XML: {e}"),
+                    ));
+                }
+            }
+        }
+    }
+    Err(syntax(
+        path,
+        None,
+        "not well-formed XML: no complete root element",
+    ))
 }
 
 /// What the raw pass found: link names in order, whether each link has an
@@ -50,13 +135,11 @@ struct RawRobot {
 }
 
 /// The raw pass: names, joint types, parent/child, presence of elements.
-fn raw_pass(text: &str, path: &str) -> Result<RawRobot, ModelError> {
-    let root: xml::Element = text
-        .parse()
-        .map_err(|e: xml::BuilderError| syntax(path, format!("not well-formed XML: {e}")))?;
+fn raw_pass(root: &xml::Element, lines: &Lines, path: &str) -> Result<RawRobot, ModelError> {
     if root.name != "robot" {
         return Err(syntax(
             path,
+            None,
             format!("root element is <{}>, not <robot>", root.name),
         ));
     }
@@ -65,7 +148,7 @@ fn raw_pass(text: &str, path: &str) -> Result<RawRobot, ModelError> {
     for link in root.get_children("link", None) {
         let name = link
             .get_attribute("name", None)
-            .ok_or_else(|| syntax(path, "a <link> has no name"))?
+            .ok_or_else(|| syntax(path, lines.of("link", None), "a <link> has no name"))?
             .to_owned();
         if has_inertial.contains_key(&name) {
             return Err(ModelError::DuplicateName { kind: "link", name });
@@ -103,7 +186,7 @@ fn raw_pass(text: &str, path: &str) -> Result<RawRobot, ModelError> {
     for joint in root.get_children("joint", None) {
         let name = joint
             .get_attribute("name", None)
-            .ok_or_else(|| syntax(path, "a <joint> has no name"))?
+            .ok_or_else(|| syntax(path, lines.of("joint", None), "a <joint> has no name"))?
             .to_owned();
         if joints.iter().any(|j| j.name == name) {
             return Err(ModelError::DuplicateName {
@@ -113,7 +196,13 @@ fn raw_pass(text: &str, path: &str) -> Result<RawRobot, ModelError> {
         }
         let kind = joint
             .get_attribute("type", None)
-            .ok_or_else(|| syntax(path, format!("joint `{name}` has no type")))?
+            .ok_or_else(|| {
+                syntax(
+                    path,
+                    lines.of("joint", Some(&name)),
+                    format!("joint `{name}` has no type"),
+                )
+            })?
             .to_owned();
         match kind.as_str() {
             "revolute" | "continuous" | "prismatic" | "fixed" => {}
@@ -124,7 +213,13 @@ fn raw_pass(text: &str, path: &str) -> Result<RawRobot, ModelError> {
                 .get_child(tag, None)
                 .and_then(|e| e.get_attribute("link", None))
                 .map(str::to_owned)
-                .ok_or_else(|| syntax(path, format!("joint `{name}` has no <{tag} link>")))
+                .ok_or_else(|| {
+                    syntax(
+                        path,
+                        lines.of("joint", Some(&name)),
+                        format!("joint `{name}` has no <{tag} link>"),
+                    )
+                })
         };
         let parent = link_of("parent")?;
         let child = link_of("child")?;
@@ -219,14 +314,40 @@ impl Model {
     }
 
     /// Builds a model from URDF text and a parsed manifest (the manifest's
-    /// `urdf` path is recorded but not read).
+    /// `urdf` path is recorded but not read). Every error names the URDF
+    /// file, and the line of the link or joint it is about when it names
+    /// one; an error of the manifest's `arm.home` names the manifest.
     pub fn from_urdf_str(text: &str, manifest: &Manifest) -> Result<Model, ModelError> {
+        let path = manifest.urdf.display().to_string();
+        let (root, lines) = read_xml(text, &path)?;
+        Self::from_urdf_xml(text, &root, &lines, manifest).map_err(|e| match e {
+            ModelError::UrdfSyntax { .. } | ModelError::Manifest { .. } => e,
+            ModelError::HomeOutsideLimits { .. } => ModelError::Manifest {
+                path: manifest.path.display().to_string(),
+                key: "arm.home".into(),
+                line: manifest.home_line,
+                message: e.to_string(),
+            },
+            other => ModelError::Urdf {
+                path: path.clone(),
+                line: lines.of_error(&other),
+                error: Box::new(other),
+            },
+        })
+    }
+
+    fn from_urdf_xml(
+        text: &str,
+        root: &xml::Element,
+        lines: &Lines,
+        manifest: &Manifest,
+    ) -> Result<Model, ModelError> {
         let path = manifest.urdf.display().to_string();
         let RawRobot {
             links,
             has_inertial,
             joints: raw_joints,
-        } = raw_pass(text, &path)?;
+        } = raw_pass(root, lines, &path)?;
         // Graph: every joint names known links, every link has at most one parent.
         let mut parent_joint: HashMap<&str, usize> = HashMap::new();
         for (k, j) in raw_joints.iter().enumerate() {
@@ -298,14 +419,15 @@ impl Model {
                 });
             }
         }
-        let robot = urdf_rs::read_from_string(text).map_err(|e| syntax(&path, e.to_string()))?;
+        let robot =
+            urdf_rs::read_from_string(text).map_err(|e| syntax(&path, None, e.to_string()))?;
         let link_by_name: HashMap<&str, &urdf_rs::Link> =
             robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
         let joint_by_name: HashMap<&str, &urdf_rs::Joint> =
             robot.joints.iter().map(|j| (j.name.as_str(), j)).collect();
         let base = link_by_name
             .get(root.as_str())
-            .ok_or_else(|| syntax(&path, format!("link `{root}` not parsed")))?;
+            .ok_or_else(|| syntax(&path, None, format!("link `{root}` not parsed")))?;
         let mut builder = ModelBuilder::new(&robot.name, root, link_inertia(base)?);
         builder.urdf_path(manifest.urdf.clone());
         // Depth-first from the root, children in declaration order, so that
@@ -327,12 +449,12 @@ impl Model {
             let mut next = Vec::with_capacity(kids.len());
             for &k in kids {
                 let raw = &raw_joints[k];
-                let joint = joint_by_name
-                    .get(raw.name.as_str())
-                    .ok_or_else(|| syntax(&path, format!("joint `{}` not parsed", raw.name)))?;
-                let child = link_by_name
-                    .get(raw.child.as_str())
-                    .ok_or_else(|| syntax(&path, format!("link `{}` not parsed", raw.child)))?;
+                let joint = joint_by_name.get(raw.name.as_str()).ok_or_else(|| {
+                    syntax(&path, None, format!("joint `{}` not parsed", raw.name))
+                })?;
+                let child = link_by_name.get(raw.child.as_str()).ok_or_else(|| {
+                    syntax(&path, None, format!("link `{}` not parsed", raw.child))
+                })?;
                 let el = format!("joint `{}`", raw.name);
                 check_finite(&el, "origin xyz", &joint.origin.xyz.0)?;
                 check_finite(&el, "origin rpy", &joint.origin.rpy.0)?;

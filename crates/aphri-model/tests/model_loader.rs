@@ -110,9 +110,28 @@ fn urdf() -> String {
     URDF.replace("ROTORS", &rotors(0.35))
 }
 
+/// Loads `urdf` with `manifest`; an error of the URDF's contents must name
+/// the URDF file, and the error it wraps is returned.
 fn load(urdf: &str, manifest: &str) -> Result<Model, ModelError> {
+    load_located(urdf, manifest).map_err(|e| match e {
+        ModelError::Urdf { path, error, .. } => {
+            assert_eq!(path, "dir/test_bot.urdf", "{error}");
+            *error
+        }
+        other => other,
+    })
+}
+
+/// Loads `urdf` with `manifest`, its errors as they are.
+fn load_located(urdf: &str, manifest: &str) -> Result<Model, ModelError> {
     let m = Manifest::parse(manifest, Path::new("dir/test_bot.toml"))?;
     Model::from_urdf_str(urdf, &m)
+}
+
+/// The 1-based line of the first `needle` in `text`.
+fn line_in(text: &str, needle: &str) -> usize {
+    let at = text.find(needle).expect("test bug: needle not in the text");
+    text[..at].matches('\n').count() + 1
 }
 
 fn load_urdf(urdf: &str) -> Result<Model, ModelError> {
@@ -606,15 +625,16 @@ fn bad_manifest_values_name_key_and_line() {
     let (key, _, msg) = manifest_error(&edit_manifest(r#", "cw"]"#, "]"));
     assert_eq!(key, "rotors.spin", "{msg}");
     // Missing and unknown keys: the TOML layer names them, with the line.
-    let (key, _, msg) = manifest_error(&edit_manifest(r#"urdf = "test_bot.urdf""#, ""));
-    assert_eq!(key, "urdf", "{msg}");
+    let (key, line, msg) = manifest_error(&edit_manifest(r#"urdf = "test_bot.urdf""#, ""));
+    assert_eq!((key.as_str(), line), ("urdf", None), "{msg}");
     let (key, line, msg) = manifest_error(&edit_manifest(
         "speed_max = 110.0",
         "speed_max = 110.0\nspeed_mx = 1.0",
     ));
-    assert_eq!((key.as_str(), line), ("speed_mx", Some(12)), "{msg}");
-    let (_, line, _) = manifest_error(&edit_manifest("speed_max = 110.0", "speed_max = = 110.0"));
-    assert_eq!(line, Some(11));
+    assert_eq!((key.as_str(), line), ("rotors.speed_mx", Some(12)), "{msg}");
+    // A syntax error has a line but no key.
+    let (key, line, _) = manifest_error(&edit_manifest("speed_max = 110.0", "speed_max = = 110.0"));
+    assert_eq!((key.as_str(), line), ("", Some(11)));
     // Wrong home length is reported against the URDF's joint count.
     let m = format!("{MANIFEST}\n[arm]\nhome = [0.0]\n");
     let e = load(&urdf(), &m).unwrap_err();
@@ -625,14 +645,97 @@ fn bad_manifest_values_name_key_and_line() {
 }
 
 #[test]
+fn manifest_errors_read_file_line_key_what() {
+    let text = edit_manifest("speed_min = 16.0", "speed_min = 200.0");
+    let e = Manifest::parse(&text, Path::new("m.toml")).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "m.toml:10: rotors.speed_min: speed_min 200 must be smaller than speed_max 110"
+    );
+    let e =
+        Manifest::parse(&edit_manifest(r#"ee_link = "ee""#, ""), Path::new("m.toml")).unwrap_err();
+    assert_eq!(e.to_string(), "m.toml: ee_link: required, but missing");
+    let text = edit_manifest("speed_max = 110.0", "speed_max = = 110.0");
+    let e = Manifest::parse(&text, Path::new("m.toml")).unwrap_err();
+    assert!(e.to_string().starts_with("m.toml:11: "), "{e}");
+    // A home outside the joint limits is the manifest's `arm.home`.
+    let m = format!("{MANIFEST}\n[arm]\nhome = [3.0, 0.0]\n");
+    let e = load_located(&urdf(), &m).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("dir/test_bot.toml:16: arm.home: home configuration: joint `j1` at 3"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_urdf_given_as_the_manifest_is_named_as_such() {
+    let e = Manifest::parse(&urdf(), Path::new("robot.urdf")).unwrap_err();
+    assert_eq!(
+        e,
+        ModelError::NotToml {
+            path: "robot.urdf".into(),
+            kind: "a URDF (XML)"
+        }
+    );
+    assert_eq!(
+        e.to_string(),
+        "robot.urdf: this is a URDF (XML), not a TOML model manifest (the manifest names the URDF in its `urdf` key)"
+    );
+}
+
+#[test]
+fn urdf_errors_name_the_file_and_the_line_of_the_element() {
+    let u = edit(
+        r#"<joint name="j2" type="prismatic">"#,
+        r#"<joint name="j2" type="floating">"#,
+    );
+    let line = line_in(&u, r#"<joint name="j2""#);
+    let e = load_located(&u, MANIFEST).unwrap_err();
+    assert!(
+        matches!(&e, ModelError::Urdf { path, line: Some(l), .. } if path == "dir/test_bot.urdf" && *l == line),
+        "{e:?}"
+    );
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "dir/test_bot.urdf:{line}: joint `j2`: unsupported type `floating` (use revolute, continuous, prismatic or fixed)"
+        )
+    );
+    let u = edit(r#"<mass value="0.4"/>"#, r#"<mass value="-0.4"/>"#);
+    let line = line_in(&u, r#"<link name="l1">"#);
+    assert_eq!(
+        load_located(&u, MANIFEST).unwrap_err().to_string(),
+        format!("dir/test_bot.urdf:{line}: link `l1`: mass -0.4 is not positive")
+    );
+    // An error that names no element still names the file.
+    let u = URDF.replace("ROTORS", &rotors(0.0));
+    assert_eq!(
+        load_located(&u, MANIFEST).unwrap_err().to_string(),
+        "dir/test_bot.urdf: allocation matrix G_w has rank 4 < 6: the rotor geometry is not fully actuated"
+    );
+    // XML errors: the parser's line.
+    let e = load_located("<robot>\n<link name=\"base\">\n</robot>\n", MANIFEST).unwrap_err();
+    assert!(
+        matches!(&e, ModelError::UrdfSyntax { path, line: Some(3), .. } if path == "dir/test_bot.urdf"),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string()
+            .starts_with("dir/test_bot.urdf:3: not well-formed XML"),
+        "{e}"
+    );
+}
+
+#[test]
 fn not_well_formed_xml_and_missing_files() {
     assert!(matches!(
         load_urdf("<robot><link name=\"base\"></robot>").unwrap_err(),
-        ModelError::UrdfSyntax { .. }
+        ModelError::UrdfSyntax { path, line: Some(1), .. } if path == "dir/test_bot.urdf"
     ));
     assert!(matches!(
         load_urdf("<model/>").unwrap_err(),
-        ModelError::UrdfSyntax { .. }
+        ModelError::UrdfSyntax { path, line: None, .. } if path == "dir/test_bot.urdf"
     ));
     assert!(matches!(
         Model::from_manifest("/nonexistent/x.toml").unwrap_err(),
