@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use aphri_control::{ConfigError, ControlError};
 use aphri_model::ModelError;
+use aphri_model::place::located;
 
 /// Errors of the simulator crate. A run that diverges is not an error (it is
 /// a [`crate::RunStatus::Unstable`] result); these are the faults that stop a
@@ -11,12 +12,15 @@ use aphri_model::ModelError;
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
     /// A scenario value is invalid: `key` is its path in the file
-    /// (`plant.rotors.time_constant_up`), `reason` says what was expected.
-    #[error("{file}: `{key}`: {reason}")]
+    /// (`plant.rotors.time_constant_up`), `reason` says what was expected;
+    /// shown as `file:line: key: reason`.
+    #[error("{}", located(file, *line, key, reason))]
     Scenario {
         /// The scenario file (or `<scenario>` when built in code).
         file: String,
-        /// Key path of the offending value.
+        /// 1-based line of the value (or of its closest enclosing key), when known.
+        line: Option<usize>,
+        /// Key path of the offending value; empty for a syntax error.
         key: String,
         /// What is wrong and what was expected.
         reason: String,
@@ -39,8 +43,9 @@ pub enum SimError {
         /// What is wrong.
         reason: String,
     },
-    /// The model could not be loaded or evaluated.
-    #[error("model: {0}")]
+    /// The model could not be loaded or evaluated (a loading error names
+    /// its file).
+    #[error(transparent)]
     Model(#[from] ModelError),
     /// The controller configuration is invalid.
     #[error("controller: {0}")]
@@ -55,6 +60,7 @@ impl SimError {
     pub fn invalid(key: impl Into<String>, reason: impl Into<String>) -> Self {
         SimError::Scenario {
             file: "<scenario>".into(),
+            line: None,
             key: key.into(),
             reason: reason.into(),
         }
@@ -64,8 +70,11 @@ impl SimError {
     /// with `prefix` (when not empty); other errors pass unchanged.
     pub fn in_file(self, file: &str, prefix: &str) -> Self {
         match self {
-            SimError::Scenario { key, reason, .. } => SimError::Scenario {
+            SimError::Scenario {
+                key, line, reason, ..
+            } => SimError::Scenario {
                 file: file.into(),
+                line,
                 key: if prefix.is_empty() {
                     key
                 } else if key.is_empty() {

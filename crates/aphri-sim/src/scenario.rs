@@ -5,15 +5,14 @@
 //! replayed CSV) resolve against the scenario file's directory. The book's
 //! chapter "Scenario files" is the reference, with an annotated example.
 
-use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use aphri_control::{ConfigError, Controller, ControllerConfig, Registry, TrajectorySample};
-use aphri_model::{Configuration, Model, RigidBodyDynamics, State};
+use aphri_model::place::{key_line, parse_toml};
+use aphri_model::{Configuration, Model, ModelError, RigidBodyDynamics, State};
 use nalgebra::{DVector, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
-use toml::de::{DeTable, DeValue};
 
 use crate::desired::{DesiredTrajectory, Hold};
 use crate::error::{SimError, finite};
@@ -137,6 +136,8 @@ pub struct Scenario {
     pub dir: PathBuf,
     /// The contents.
     pub spec: ScenarioSpec,
+    /// The text it was parsed from (for the lines of later messages).
+    text: String,
 }
 
 /// The desired trajectory of a scenario.
@@ -157,213 +158,6 @@ impl DesiredTrajectory for Desired {
     }
 }
 
-/// One key or array entry of a parsed TOML document: its key path
-/// (`plant.mismatch.links[0].name`), the spans of its key (none for an array
-/// entry) and of its value (for a table opened by a header, the header).
-struct Node<'a, 'i> {
-    path: String,
-    key: Option<Range<usize>>,
-    span: Range<usize>,
-    value: &'a DeValue<'i>,
-}
-
-impl Node<'_, '_> {
-    /// Where the node starts in the text (its key, else its value).
-    fn start(&self) -> usize {
-        self.key.as_ref().map_or(self.span.start, |k| k.start)
-    }
-}
-
-/// Every key and array entry of a parsed TOML document, in document order.
-fn nodes<'a, 'i>(doc: &'a DeTable<'i>) -> Vec<Node<'a, 'i>> {
-    fn table<'a, 'i>(t: &'a DeTable<'i>, prefix: &str, out: &mut Vec<Node<'a, 'i>>) {
-        for (k, v) in t.iter() {
-            let path = if prefix.is_empty() {
-                k.get_ref().to_string()
-            } else {
-                format!("{prefix}.{}", k.get_ref())
-            };
-            out.push(Node {
-                path: path.clone(),
-                key: Some(k.span()),
-                span: v.span(),
-                value: v.get_ref(),
-            });
-            children(v.get_ref(), &path, out);
-        }
-    }
-    fn children<'a, 'i>(v: &'a DeValue<'i>, path: &str, out: &mut Vec<Node<'a, 'i>>) {
-        match v {
-            DeValue::Table(t) => table(t, path, out),
-            DeValue::Array(a) => {
-                for (i, e) in a.iter().enumerate() {
-                    let path = format!("{path}[{i}]");
-                    out.push(Node {
-                        path: path.clone(),
-                        key: None,
-                        span: e.span(),
-                        value: e.get_ref(),
-                    });
-                    children(e.get_ref(), &path, out);
-                }
-            }
-            _ => {}
-        }
-    }
-    let mut out = Vec::new();
-    table(doc, "", &mut out);
-    out.sort_by_key(Node::start);
-    out
-}
-
-/// The key path of the smallest key or value whose span holds `offset`.
-fn path_at(nodes: &[Node], offset: usize) -> Option<String> {
-    nodes
-        .iter()
-        .flat_map(|n| {
-            n.key
-                .iter()
-                .chain(std::iter::once(&n.span))
-                .map(move |s| (s, n))
-        })
-        .filter(|(s, _)| s.contains(&offset))
-        .min_by_key(|(s, _)| s.len())
-        .map(|(_, n)| n.path.clone())
-}
-
-/// Whether `path` is `prefix` or below it.
-fn is_below(path: &str, prefix: &str) -> bool {
-    prefix.is_empty()
-        || path == prefix
-        || path
-            .strip_prefix(prefix)
-            .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
-}
-
-/// Whether `value` is the one serde describes as `unexpected` in an
-/// "invalid type" message (`string "x"`, ``integer `5` ``, ``floating point
-/// `1.5` ``, ``boolean `true` ``, `sequence`, `map`).
-fn is_unexpected(unexpected: &str, value: &DeValue) -> bool {
-    let quoted = |prefix: &str| {
-        unexpected
-            .strip_prefix(prefix)
-            .and_then(|r| r.strip_prefix('`'))
-            .and_then(|r| r.strip_suffix('`'))
-    };
-    match value {
-        DeValue::String(s) => unexpected == format!("string {s:?}"),
-        DeValue::Integer(i) => quoted("integer ").is_some_and(|n| {
-            let digits = i.as_str().replace('_', "");
-            match (n.parse::<i128>(), i128::from_str_radix(&digits, i.radix())) {
-                (Ok(a), Ok(b)) => a == b,
-                _ => false,
-            }
-        }),
-        DeValue::Float(f) => quoted("floating point ").is_some_and(|n| {
-            match (n.parse::<f64>(), f.as_str().replace('_', "").parse::<f64>()) {
-                (Ok(a), Ok(b)) => a == b || (a.is_nan() && b.is_nan()),
-                _ => false,
-            }
-        }),
-        DeValue::Boolean(b) => quoted("boolean ").is_some_and(|v| v == b.to_string()),
-        DeValue::Array(_) => unexpected == "sequence",
-        DeValue::Table(_) => unexpected == "map",
-        DeValue::Datetime(_) => false,
-    }
-}
-
-/// A TOML error's key path and byte offset, sharpened where serde blurs it.
-///
-/// serde reads an internally tagged section (`[human]`, a phase's `input`)
-/// as a whole before choosing its variant, so toml can only point at the
-/// section: an unknown key or a wrong type anywhere in it is reported at the
-/// section's header. The message still names the unknown key (or shows the
-/// offending value), so the key is looked up below the section: the first
-/// key of that name, or the only value that fits the message.
-fn locate(text: &str, offset: usize, message: &str) -> (String, usize) {
-    let Ok(doc) = DeTable::parse(text) else {
-        return (key_path_at(text, offset), offset);
-    };
-    let nodes = nodes(doc.get_ref());
-    let Some(path) = path_at(&nodes, offset) else {
-        return (key_path_at(text, offset), offset);
-    };
-    let within = || nodes.iter().filter(|n| is_below(&n.path, &path));
-    let found = if let Some(field) = message
-        .strip_prefix("unknown field `")
-        .and_then(|r| r.split('`').next())
-    {
-        within().find(|n| n.path.rsplit('.').next() == Some(field) && n.key.is_some())
-    } else if let Some(unexpected) = message
-        .strip_prefix("invalid type: ")
-        .and_then(|r| r.rsplit_once(", expected "))
-        .map(|(u, _)| u)
-    {
-        let mut fits = within().filter(|n| n.path != path && is_unexpected(unexpected, n.value));
-        match (fits.next(), fits.next()) {
-            (Some(only), None) => Some(only),
-            _ => None,
-        }
-    } else {
-        None
-    };
-    match found {
-        Some(n) => (n.path.clone(), n.start()),
-        None => (path, offset),
-    }
-}
-
-/// The byte offset of `key` (a key path like `initial.base_position[1]`) in
-/// a TOML text, or of its closest enclosing key that the text spells out.
-fn offset_of(text: &str, key: &str) -> Option<usize> {
-    let doc = DeTable::parse(text).ok()?;
-    let nodes = nodes(doc.get_ref());
-    let mut key = key;
-    loop {
-        if let Some(n) = nodes.iter().find(|n| n.path == key) {
-            return Some(n.start());
-        }
-        key = &key[..key.rfind(['.', '['])?];
-    }
-}
-
-/// 1-based line of byte `offset`.
-fn line_of(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())].matches('\n').count() + 1
-}
-
-/// The key path of the value at byte `offset` of a TOML text: the last
-/// table header above it and the key on its line (`plant.rotors.lag`); the
-/// fallback of [`locate`] for text that is not TOML.
-fn key_path_at(text: &str, offset: usize) -> String {
-    let before = &text[..offset.min(text.len())];
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    let line_end = text[line_start..]
-        .find('\n')
-        .map_or(text.len(), |i| line_start + i);
-    let line = &text[line_start..line_end];
-    let table = before[..line_start]
-        .lines()
-        .rev()
-        .map(str::trim)
-        .find(|l| l.starts_with('['))
-        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_owned());
-    let trimmed = line.trim();
-    if trimmed.starts_with('[') {
-        return trimmed
-            .trim_matches(|c| c == '[' || c == ']')
-            .trim()
-            .to_owned();
-    }
-    let key = line.split('=').next().unwrap_or("").trim();
-    match (table, key.is_empty()) {
-        (Some(t), false) => format!("{t}.{key}"),
-        (Some(t), true) => t,
-        (None, false) => key.to_owned(),
-        (None, true) => String::new(),
-    }
-}
-
 /// A controller configuration error as a scenario error under `controller.`.
 fn controller_error(file: &str, e: ConfigError) -> SimError {
     let (path, reason) = match &e {
@@ -379,6 +173,7 @@ fn controller_error(file: &str, e: ConfigError) -> SimError {
         .unwrap_or(reason);
     SimError::Scenario {
         file: file.into(),
+        line: None,
         key: format!("controller.{path}"),
         reason,
     }
@@ -401,39 +196,39 @@ impl Scenario {
     /// Parses and checks scenario text; `file` names it in messages, `dir`
     /// is where relative paths resolve.
     pub fn from_str(text: &str, file: &Path, dir: &Path) -> Result<Self, SimError> {
-        let name = file.display().to_string();
-        let spec: ScenarioSpec = toml::from_str(text).map_err(|e| {
-            let message = e.message().to_owned();
-            let (key, file) = match e.span() {
-                Some(span) => {
-                    let (key, at) = locate(text, span.start, &message);
-                    (key, format!("{name}:{}", line_of(text, at)))
-                }
-                None => (String::new(), name.clone()),
-            };
-            SimError::Scenario {
-                file,
-                key,
-                reason: message,
-            }
+        let spec: ScenarioSpec = parse_toml(text, "scenario").map_err(|e| SimError::Scenario {
+            file: file.display().to_string(),
+            line: e.line,
+            key: e.key,
+            reason: e.what,
         })?;
         let scenario = Self {
             file: file.to_path_buf(),
             dir: dir.to_path_buf(),
             spec,
+            text: text.to_owned(),
         };
-        scenario.validate().map_err(|e| match e {
-            SimError::Scenario { file, key, reason } => SimError::Scenario {
-                file: match offset_of(text, &key) {
-                    Some(at) => format!("{file}:{}", line_of(text, at)),
-                    None => file,
-                },
+        scenario.validate().map_err(|e| scenario.at(e))?;
+        Ok(scenario)
+    }
+
+    /// `error` with the line of its key in this scenario's text, when it
+    /// is an error of this scenario without one.
+    fn at(&self, error: SimError) -> SimError {
+        match error {
+            SimError::Scenario {
+                file,
+                line: None,
+                key,
+                reason,
+            } if file == self.name() => SimError::Scenario {
+                line: key_line(&self.text, &key),
+                file,
                 key,
                 reason,
             },
             other => other,
-        })?;
-        Ok(scenario)
+        }
     }
 
     fn name(&self) -> String {
@@ -492,14 +287,25 @@ impl Scenario {
     /// Loads the model.
     pub fn load_model(&self) -> Result<Arc<Model>, SimError> {
         let path = self.model_path();
-        if !path.is_file() {
-            return Err(SimError::Scenario {
+        let model = |reason: String| {
+            self.at(SimError::Scenario {
                 file: self.name(),
+                line: None,
                 key: "model".into(),
-                reason: format!("no model manifest at {}", path.display()),
-            });
+                reason,
+            })
+        };
+        if !path.is_file() {
+            return Err(model(format!("no model manifest at {}", path.display())));
         }
-        Ok(Arc::new(Model::from_manifest(&path)?))
+        match Model::from_manifest(&path) {
+            Ok(m) => Ok(Arc::new(m)),
+            Err(ModelError::NotToml { kind, .. }) => Err(model(format!(
+                "{} is {kind}, not a model manifest (the TOML file that names the URDF, its base, end-effector and rotor links)",
+                path.display()
+            ))),
+            Err(e) => Err(e.into()),
+        }
     }
 
     /// The initial state on `model`.
@@ -510,11 +316,12 @@ impl Scenario {
         q.quat_b = UnitQuaternion::from_euler_angles(i.base_rpy[0], i.base_rpy[1], i.base_rpy[2]);
         if let Some(j) = &i.joints {
             if j.len() != model.n_a() {
-                return Err(SimError::Scenario {
+                return Err(self.at(SimError::Scenario {
                     file: self.name(),
+                    line: None,
                     key: "initial.joints".into(),
                     reason: format!("expected {} joint positions, got {}", model.n_a(), j.len()),
-                });
+                }));
             }
             q.q_a = DVector::from_column_slice(j);
         }
@@ -530,7 +337,7 @@ impl Scenario {
         model: &Arc<Model>,
     ) -> Result<Controller<RigidBodyDynamics, aphri_qp::Solver>, SimError> {
         Controller::new(RigidBodyDynamics::new(model.clone()), &self.spec.controller)
-            .map_err(|e| controller_error(&self.name(), e))
+            .map_err(|e| self.at(controller_error(&self.name(), e)))
     }
 
     /// The desired trajectory starting from the EE pose of `initial`.
@@ -539,7 +346,8 @@ impl Scenario {
         match &self.spec.trajectory {
             None => Ok(Desired::Hold(Hold(start))),
             Some(t) => Ok(Desired::Waypoints(
-                Waypoints::new(t, &start).map_err(|e| e.in_file(&self.name(), "trajectory"))?,
+                Waypoints::new(t, &start)
+                    .map_err(|e| self.at(e.in_file(&self.name(), "trajectory")))?,
             )),
         }
     }
@@ -550,15 +358,16 @@ impl Scenario {
         for (key, file) in settings.paths_mut() {
             let path = self.dir.join(&*file);
             if !path.is_file() {
-                return Err(SimError::Scenario {
+                return Err(self.at(SimError::Scenario {
                     file: self.name(),
+                    line: None,
                     key: format!("human.{key}"),
                     reason: format!(
                         "no replay file at {} (a relative path resolves against the scenario's directory {})",
                         path.display(),
                         self.dir.display()
                     ),
-                });
+                }));
             }
         }
         let ctx = BuildContext {
@@ -568,7 +377,7 @@ impl Scenario {
         self.spec
             .human
             .build(&ctx)
-            .map_err(|e| e.in_file(&self.name(), "human"))
+            .map_err(|e| self.at(e.in_file(&self.name(), "human")))
     }
 
     /// Everything of the run, ready to step.
@@ -588,7 +397,7 @@ impl Scenario {
             desired,
             self.run_settings(),
         )
-        .map_err(|e| e.in_file(&self.name(), ""))
+        .map_err(|e| self.at(e.in_file(&self.name(), "")))
     }
 
     /// The scenario with every default written out and every path (the
@@ -602,6 +411,7 @@ impl Scenario {
         }
         toml::to_string(&spec).map_err(|e| SimError::Scenario {
             file: self.name(),
+            line: None,
             key: String::new(),
             reason: format!("cannot write the resolved scenario: {e}"),
         })

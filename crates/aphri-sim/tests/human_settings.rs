@@ -239,7 +239,7 @@ fn nested_validation_names_the_key_path() {
         .validate()
         .unwrap_err()
         .in_file("run.toml", "human");
-    assert_eq!(e.to_string(), "run.toml: `human.count`: must be at least 1");
+    assert_eq!(e.to_string(), "run.toml: human.count: must be at least 1");
 }
 
 #[test]

@@ -39,33 +39,43 @@ fn parse(text: &str) -> Result<Scenario, SimError> {
     Scenario::from_str(text, Path::new("bad.toml"), &root())
 }
 
-/// The scenario error's (file, key, reason); panics on anything else.
-fn scenario_error(e: SimError) -> (String, String, String) {
+/// The scenario error's (file, line, key, reason); panics on anything else.
+fn scenario_error(e: SimError) -> (String, Option<usize>, String, String) {
     match e {
-        SimError::Scenario { file, key, reason } => (file, key, reason),
+        SimError::Scenario {
+            file,
+            line,
+            key,
+            reason,
+        } => (file, line, key, reason),
         other => panic!("expected a scenario error, got {other}"),
     }
 }
 
 /// The error of parsing `rest` after the scenario's head: its key path is
-/// `key`, its file `bad.toml` (with the line when given), and its reason
-/// contains every one of `says`.
+/// `key`, its file `bad.toml`, its line `line` (`None`: no line), and its
+/// reason contains every one of `says`.
 fn rejects(rest: &str, key: &str, line: Option<usize>, says: &[&str]) -> String {
     let e = parse(&text(rest)).expect_err("a bad scenario was accepted");
     check(e, "bad.toml", key, line, says)
 }
 
+/// Checks the parts of a scenario error and that it shows as
+/// `file:line: key: reason`.
 fn check(e: SimError, file: &str, key: &str, line: Option<usize>, says: &[&str]) -> String {
     let shown = e.to_string();
-    let (f, k, reason) = scenario_error(e);
+    let (f, l, k, reason) = scenario_error(e);
     assert_eq!(k, key, "key path of: {shown}");
-    match line {
-        Some(l) => assert_eq!(f, format!("{file}:{l}"), "file and line of: {shown}"),
-        None => assert!(f.starts_with(file), "file of: {shown}"),
-    }
+    assert_eq!(f, file, "file of: {shown}");
+    assert_eq!(l, line, "line of: {shown}");
     for s in says {
         assert!(reason.contains(s), "{shown:?} does not say {s:?}");
     }
+    assert_eq!(
+        shown,
+        aphri_model::place::located(file, line, key, &reason),
+        "the shape file:line: key: reason"
+    );
     shown
 }
 
@@ -388,7 +398,7 @@ fn missing_model_file() {
         e,
         "bad.toml",
         "model",
-        None,
+        Some(1),
         &["no model manifest at", "nowhere/robot.toml"],
     );
 }
@@ -399,7 +409,7 @@ fn missing_replay_file_is_named_by_its_key() {
         build_error("[human]\nkind = \"replay\"\nfile = \"no-such.csv\"\n"),
         "bad.toml",
         "human.file",
-        None,
+        Some(5),
         &["no replay file at", "no-such.csv"],
     );
     check(
@@ -409,7 +419,7 @@ fn missing_replay_file_is_named_by_its_key() {
         ),
         "bad.toml",
         "human.phases[0].input.terms[1].file",
-        None,
+        Some(9),
         &["gone.csv"],
     );
 }
@@ -450,7 +460,7 @@ fn wrong_number_of_initial_joints() {
         build_error("[initial]\njoints = [0.0, -0.5]\n"),
         "bad.toml",
         "initial.joints",
-        None,
+        Some(4),
         &["expected 3 joint positions, got 2"],
     );
 }
@@ -475,7 +485,7 @@ fn mismatch_of_a_link_that_is_not_a_moving_body() {
             )),
             "bad.toml",
             "plant.mismatch.links[1].name",
-            None,
+            Some(7),
             &[&format!("`{name}` is not a moving body"), "base_link"],
         );
     }
@@ -560,4 +570,54 @@ fn resolved_copy_makes_replay_paths_absolute() {
             assert_eq!(x, y, "{name}");
         }
     }
+}
+
+#[test]
+fn an_empty_scenario_or_one_without_model_blames_model() {
+    for text in [
+        "",
+        "\n# nothing yet\n",
+        "duration = 5.0\n[rates]\ncontrol = 500.0\n",
+    ] {
+        let e = Scenario::from_str(text, Path::new("bad.toml"), &root())
+            .expect_err("a scenario without a model was accepted");
+        let shown = check(e, "bad.toml", "model", None, &["required, but missing"]);
+        assert_eq!(shown, "bad.toml: model: required, but missing");
+    }
+}
+
+#[test]
+fn scenario_errors_read_file_line_key_what() {
+    let shown = rejects("[rates]\ncontrol = 0.0\n", "rates.control", Some(4), &[]);
+    assert_eq!(
+        shown,
+        "bad.toml:4: rates.control: must be a finite number > 0, got 0"
+    );
+    // A syntax error: the line, no key.
+    let shown = rejects("[rates]\ncontrol = = 1.0\n", "", Some(4), &[]);
+    assert!(shown.starts_with("bad.toml:4: "), "{shown}");
+}
+
+#[test]
+fn a_urdf_given_as_the_scenario_or_as_its_model_says_so() {
+    let urdf = std::fs::read_to_string(root().join("models/hexarotor_arm.urdf")).unwrap();
+    let e = Scenario::from_str(&urdf, Path::new("bad.toml"), &root()).unwrap_err();
+    let shown = check(e, "bad.toml", "", None, &[]);
+    assert_eq!(shown, "bad.toml: this is a URDF (XML), not a TOML scenario");
+
+    let urdf_path = std::fs::canonicalize(root().join("models/hexarotor_arm.urdf")).unwrap();
+    let text = format!("duration = 0.05\nmodel = {}\n", quoted(&urdf_path));
+    let scenario = Scenario::from_str(&text, Path::new("bad.toml"), &root()).unwrap();
+    let e = scenario
+        .build()
+        .err()
+        .expect("a URDF was taken as a manifest");
+    let shown = check(e, "bad.toml", "model", Some(2), &[]);
+    assert_eq!(
+        shown,
+        format!(
+            "bad.toml:2: model: {} is a URDF (XML), not a model manifest (the TOML file that names the URDF, its base, end-effector and rotor links)",
+            urdf_path.display()
+        )
+    );
 }

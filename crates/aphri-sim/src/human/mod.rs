@@ -216,8 +216,14 @@ impl HumanInput for Human {
 /// pass unchanged.
 pub(crate) fn nested(error: SimError, prefix: &str) -> SimError {
     match error {
-        SimError::Scenario { file, key, reason } => SimError::Scenario {
+        SimError::Scenario {
             file,
+            line,
+            key,
+            reason,
+        } => SimError::Scenario {
+            file,
+            line,
             key: if key.is_empty() {
                 prefix.into()
             } else {
