@@ -92,7 +92,24 @@ fn replay_reports_bad_input() {
     );
     let (code, _, err) = aphri(&["qp", "replay", &file]);
     assert_eq!(code, 1);
-    assert!(err.contains("line 2") && err.contains("upper"), "{err}");
+    assert_eq!(
+        err,
+        format!("aphri qp replay: {file}:2: upper: required, but missing\n")
+    );
+
+    // The settings file: its line and what is wrong.
+    let settings = tmp(
+        "settings.json",
+        "{\n  \"active-set\": {\n    \"max_iterations\": \"many\"\n  }\n}\n",
+    );
+    let (code, _, err) = aphri(&["qp", "replay", &file, "--settings", &settings]);
+    assert_eq!(code, 1);
+    assert!(
+        err.starts_with(&format!(
+            "aphri qp replay: {settings}:3: invalid type: string \"many\""
+        )),
+        "{err}"
+    );
 
     let (code, _, err) = aphri(&["qp", "replay", &file, "--solver", "gurobi"]);
     assert_eq!(code, 2, "{err}");
@@ -110,4 +127,16 @@ fn replay_reports_bad_input() {
             "{err}"
         );
     }
+}
+
+#[test]
+fn replay_help_says_settings_is_a_file() {
+    let (code, out, _) = aphri(&["qp", "replay", "--help"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("--settings <FILE>"), "{out}");
+    assert!(
+        out.contains("the path of a JSON file in the `SolverSettings` format"),
+        "{out}"
+    );
+    assert!(!out.contains("Solver settings as JSON"), "{out}");
 }

@@ -170,17 +170,24 @@ fn a_bad_scenario_exits_1_naming_the_key_path() {
     let out = dir.join("out");
     let o = run(&file, &out, false);
     assert_eq!(o.status.code(), Some(1));
-    let e = stderr(&o);
-    assert!(e.contains("`rates.control`"), "{e}");
-    assert!(e.contains("scenario.toml:4"), "{e}");
-    assert!(e.contains("got 0"), "{e}");
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "aphri simulate: {}:4: rates.control: must be a finite number > 0, got 0\n",
+            file.display()
+        )
+    );
     assert!(!out.join("summary.json").exists());
 
     let file = scenario(&dir, "[human]\nkind = \"replay\"\nfile = \"gone.csv\"\n");
     let o = run(&file, &out, false);
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
-    assert!(e.contains("`human.file`") && e.contains("gone.csv"), "{e}");
+    let head = format!(
+        "aphri simulate: {}:4: human.file: no replay file at ",
+        file.display()
+    );
+    assert!(e.starts_with(&head) && e.contains("gone.csv"), "{e}");
 
     let o = simulate(&[&dir.join("absent.toml"), Path::new("--out"), &out], false);
     assert_eq!(o.status.code(), Some(1));
@@ -306,4 +313,89 @@ fn writes_the_default_plots_each_a_parsable_svg() {
     for f in ["log.csv", "summary.json", "scenario.toml"] {
         assert!(out.join(f).is_file(), "{f}");
     }
+}
+
+/// `aphri simulate FILE` on a scenario whose text is `text`: exit code 1,
+/// exactly `message` (with `FILE` for the scenario's path) on stderr, no
+/// panic and nothing written.
+fn refuses(name: &str, text: &str, message: &str) {
+    let dir = temp_dir(name);
+    let file = dir.join("scenario.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let o = run(&file, &out, false);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "aphri simulate: {}\n",
+            message.replace("FILE", &file.display().to_string())
+        )
+    );
+    assert!(!out.exists(), "nothing is written");
+}
+
+#[test]
+fn an_empty_scenario_or_one_without_model_names_model() {
+    refuses("empty", "", "FILE: model: required, but missing");
+    refuses(
+        "no-model",
+        "duration = 1.0\n[rates]\ncontrol = 500.0\n",
+        "FILE: model: required, but missing",
+    );
+}
+
+#[test]
+fn a_urdf_given_as_the_scenario_or_as_its_model_is_named_as_such() {
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/hexarotor_arm.urdf");
+    refuses(
+        "urdf-scenario",
+        &std::fs::read_to_string(&urdf).unwrap(),
+        "FILE: this is a URDF (XML), not a TOML scenario",
+    );
+    let urdf = std::fs::canonicalize(urdf).unwrap();
+    refuses(
+        "urdf-model",
+        &format!(
+            "duration = 0.5\nmodel = {}\n",
+            toml::Value::String(urdf.display().to_string())
+        ),
+        &format!(
+            "FILE:2: model: {} is a URDF (XML), not a model manifest (the TOML file that names the URDF, its base, end-effector and rotor links)",
+            urdf.display()
+        ),
+    );
+}
+
+#[test]
+fn an_error_in_the_urdf_names_the_urdf_file_and_line() {
+    let dir = temp_dir("bad-urdf");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    let urdf = std::fs::read_to_string(root.join("hexarotor_arm.urdf")).unwrap();
+    let from = r#"<joint name="arm_joint_2" type="revolute">"#;
+    assert!(urdf.contains(from), "test bug: {from} not in the URDF");
+    let urdf = urdf.replacen(from, r#"<joint name="arm_joint_2" type="planar">"#, 1);
+    let line = urdf[..urdf.find(r#"<joint name="arm_joint_2""#).unwrap()]
+        .matches('\n')
+        .count()
+        + 1;
+    std::fs::write(dir.join("hexarotor_arm.urdf"), &urdf).unwrap();
+    std::fs::copy(
+        root.join("hexarotor_arm.toml"),
+        dir.join("hexarotor_arm.toml"),
+    )
+    .unwrap();
+    let file = dir.join("scenario.toml");
+    std::fs::write(&file, "model = \"hexarotor_arm.toml\"\nduration = 0.5\n").unwrap();
+    let out = dir.join("out");
+    let o = run(&file, &out, false);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "aphri simulate: {}:{line}: joint `arm_joint_2`: unsupported type `planar` (use revolute, continuous, prismatic or fixed)\n",
+            dir.join("hexarotor_arm.urdf").display()
+        )
+    );
+    assert!(!out.exists());
 }

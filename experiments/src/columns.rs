@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use aphri_control::{Registry, SolverConfig};
+use aphri_model::place::parse_toml;
 use aphri_sim::Scenario;
 use toml::{Table, Value};
 
@@ -65,14 +66,17 @@ pub fn load_base(
             let path = settings_dir.join(p);
             let text = std::fs::read_to_string(&path).map_err(|e| ExperimentError::Config {
                 file: settings_file.display().to_string(),
+                line: None,
                 key: "scenario".into(),
                 reason: format!("cannot read the scenario {}: {e}", path.display()),
             })?;
-            let table: Table = text.parse().map_err(|e| ExperimentError::Config {
-                file: path.display().to_string(),
-                key: String::new(),
-                reason: format!("not TOML: {e}"),
-            })?;
+            let table: Table =
+                parse_toml(&text, "scenario").map_err(|e| ExperimentError::Config {
+                    file: path.display().to_string(),
+                    line: e.line,
+                    key: e.key,
+                    reason: e.what,
+                })?;
             let dir = path
                 .parent()
                 .map(Path::to_path_buf)
@@ -140,6 +144,7 @@ pub fn columns(
             .find(|(_, s)| s.name == check.scheme)
             .ok_or_else(|| ExperimentError::Config {
                 file: settings_file.display().to_string(),
+                line: None,
                 key: "solver_check.scheme".into(),
                 reason: format!("{:?} is not one of the schemes", check.scheme),
             })?;
@@ -222,6 +227,7 @@ pub fn scheme_scenario(
     {
         return Err(ExperimentError::Config {
             file: settings_file.display().to_string(),
+            line: None,
             key,
             reason: format!(
                 "{kind:?} contradicts the scheme's solver {:?}: set the solver with `solver` only",
@@ -236,6 +242,7 @@ pub fn scheme_scenario(
     let Value::Table(controller) = controller else {
         return Err(ExperimentError::Config {
             file: name.to_owned(),
+            line: None,
             key: "controller".into(),
             reason: "must be a table".into(),
         });
@@ -248,6 +255,7 @@ pub fn scheme_scenario(
     merge(controller, &fragment);
     let text = toml::to_string(&table).map_err(|e| ExperimentError::Config {
         file: settings_file.display().to_string(),
+        line: None,
         key: format!("schemes[{index}]"),
         reason: format!("cannot write the merged scenario: {e}"),
     })?;

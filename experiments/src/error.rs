@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use aphri_model::place::located;
 use aphri_sim::SimError;
 
 /// Why an experiment could not run or write its results (a run that
@@ -16,12 +17,15 @@ pub enum ExperimentError {
         /// What went wrong.
         reason: String,
     },
-    /// The settings are malformed or out of range.
-    #[error("{file}: {key}: {reason}")]
+    /// The settings are malformed or out of range; shown as
+    /// `file:line: key: reason`.
+    #[error("{}", located(file, *line, key, reason))]
     Config {
-        /// The settings file, with the line when known (`table1.toml:12`).
+        /// The settings file.
         file: String,
-        /// The key path (`schemes[2].solver`).
+        /// 1-based line of the value (or of its closest enclosing key), when known.
+        line: Option<usize>,
+        /// The key path (`schemes[2].solver`); empty for a syntax error.
         key: String,
         /// What is wrong.
         reason: String,

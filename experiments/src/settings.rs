@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use aphri_model::place::{key_line, parse_toml};
 use aphri_sim::PulseTrainSettings;
 use serde::{Deserialize, Serialize};
 
@@ -574,58 +575,27 @@ impl Table1Settings {
 
 /// Parses settings `text` of type `T` and checks them with `validate`
 /// (which names a bad value by its key path); every study's settings go
-/// through it. A TOML error names `file` with the line and the key path at
-/// the error, a value error `file` and the key path.
+/// through it. Every error names `file`, the line and the key path
+/// (`file:line: key.path: what`; a syntax error has no key, a missing key
+/// at the top level no line).
 pub fn parse_settings<T: serde::de::DeserializeOwned>(
     text: &str,
     file: &Path,
     validate: impl FnOnce(&T) -> Result<(), (String, String)>,
 ) -> Result<T, ExperimentError> {
-    let settings: T = toml::from_str(text).map_err(|e| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-        ExperimentError::Config {
-            file: match line {
-                Some(l) => format!("{}:{l}", file.display()),
-                None => file.display().to_string(),
-            },
-            key: e.span().map(|s| key_at(text, s.start)).unwrap_or_default(),
-            reason: e.message().to_owned(),
-        }
+    let settings: T = parse_toml(text, "settings file").map_err(|e| ExperimentError::Config {
+        file: file.display().to_string(),
+        line: e.line,
+        key: e.key,
+        reason: e.what,
     })?;
     validate(&settings).map_err(|(key, reason)| ExperimentError::Config {
         file: file.display().to_string(),
+        line: key_line(text, &key),
         key,
         reason,
     })?;
     Ok(settings)
-}
-
-/// The key path at byte `offset` of a TOML text: the last table header
-/// above it and the key on its line (best effort, for messages).
-pub fn key_at(text: &str, offset: usize) -> String {
-    let before = &text[..offset.min(text.len())];
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    let line = text[line_start..].lines().next().unwrap_or("").trim();
-    let header = before[..line_start]
-        .lines()
-        .rev()
-        .map(str::trim)
-        .find(|l| l.starts_with('['))
-        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_owned());
-    if line.starts_with('[') {
-        return line
-            .trim_matches(|c| c == '[' || c == ']')
-            .trim()
-            .to_owned();
-    }
-    let key = line.split('=').next().unwrap_or("").trim();
-    match (header, key.is_empty()) {
-        (Some(h), false) => format!("{h}.{key}"),
-        (Some(h), true) => h,
-        (None, _) => key.to_owned(),
-    }
 }
 
 #[cfg(test)]
@@ -659,22 +629,41 @@ mod tests {
     fn an_unknown_key_names_the_line_and_the_key() {
         let text = "scenario = \"s.toml\"\n[[schemes]]\nname = \"psfl\"\nsolver = \"psfl\"\n[pulses]\ncuont = 3\n";
         let e = Table1Settings::from_str(text, Path::new("t.toml")).unwrap_err();
-        let m = e.to_string();
-        assert!(m.contains("t.toml:6"), "{m}");
-        assert!(m.contains("pulses.cuont"), "{m}");
+        assert_eq!(
+            e.to_string(),
+            "t.toml:6: pulses.cuont: unknown field `cuont`, expected one of `count`, `width`, `gap`, `start`, `direction`, `edge`, `settle`"
+        );
     }
 
     #[test]
-    fn a_bad_value_names_its_key() {
+    fn a_bad_value_names_its_line_and_key() {
         let text = "scenario = \"s.toml\"\n[[schemes]]\nname = \"psfl\"\nsolver = \"psfl\"\n[amplitudes]\nresolution = 0.0\n";
         let e = Table1Settings::from_str(text, Path::new("t.toml")).unwrap_err();
-        assert!(e.to_string().contains("amplitudes.resolution"), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "t.toml:6: amplitudes.resolution: must be finite and positive, got 0"
+        );
+    }
+
+    #[test]
+    fn a_missing_key_is_named_by_its_path() {
+        let text = "scenario = \"s.toml\"\n[[schemes]]\nname = \"psfl\"\nsolver = \"psfl\"\n[[schemes]]\nname = \"qp\"\n";
+        let e = Table1Settings::from_str(text, Path::new("t.toml")).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "t.toml:5: schemes[1].solver: required, but missing"
+        );
+        let e = Table1Settings::from_str("", Path::new("t.toml")).unwrap_err();
+        assert_eq!(e.to_string(), "t.toml: scenario: required, but missing");
     }
 
     #[test]
     fn the_solver_check_must_name_a_scheme() {
         let text = "scenario = \"s.toml\"\n[[schemes]]\nname = \"psfl\"\nsolver = \"psfl\"\n[solver_check]\nscheme = \"qp\"\nsolvers = [\"clarabel\"]\n";
         let e = Table1Settings::from_str(text, Path::new("t.toml")).unwrap_err();
-        assert!(e.to_string().contains("solver_check.scheme"), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "t.toml:6: solver_check.scheme: \"qp\" is not one of the schemes"
+        );
     }
 }

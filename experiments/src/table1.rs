@@ -187,6 +187,7 @@ impl Table1Ref {
         let file = dir.join(relative);
         let text = std::fs::read_to_string(&file).map_err(|e| ExperimentError::Config {
             file: config.display().to_string(),
+            line: None,
             key: "table1".into(),
             reason: format!("cannot read {}: {e}", file.display()),
         })?;

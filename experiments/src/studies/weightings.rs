@@ -80,6 +80,7 @@ impl WeightingsSettings {
     pub fn from_str(text: &str, file: &Path) -> Result<Self, ExperimentError> {
         let config = |key: String, reason: String| ExperimentError::Config {
             file: file.display().to_string(),
+            line: None,
             key,
             reason,
         };
@@ -241,6 +242,7 @@ impl Weightings {
         if crossed.variants.is_empty() {
             return Err(ExperimentError::Config {
                 file: config.display().to_string(),
+                line: None,
                 key: "variant".into(),
                 reason: format!("{:?} is not a variant of Table I", settings.variant),
             });
@@ -253,6 +255,7 @@ impl Weightings {
                 .find(|s| &s.name == f)
                 .ok_or_else(|| ExperimentError::Config {
                     file: config.display().to_string(),
+                    line: None,
                     key: format!("formulations[{i}]"),
                     reason: format!("{f:?} is not a scheme of {}", settings.table1.display()),
                 })?;

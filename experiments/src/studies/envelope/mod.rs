@@ -191,6 +191,7 @@ fn select(
                 .cloned()
                 .ok_or_else(|| ExperimentError::Config {
                     file: config.display().to_string(),
+                    line: None,
                     key: format!("schemes[{i}]"),
                     reason: format!(
                         "{name:?} is not a scheme of {} on the variant {:?}",

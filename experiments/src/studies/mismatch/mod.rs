@@ -206,6 +206,7 @@ impl MismatchStudy {
         let (settings, mut text) = MismatchStudySettings::from_file(config)?;
         let cfg = |key: &str, reason: String| ExperimentError::Config {
             file: config.display().to_string(),
+            line: None,
             key: key.to_owned(),
             reason,
         };

@@ -114,6 +114,7 @@ impl Scenario1 {
         let (settings, mut text) = Scenario1Settings::from_file(config)?;
         let cfg = |key: &str, reason: String| ExperimentError::Config {
             file: config.display().to_string(),
+            line: None,
             key: key.to_owned(),
             reason,
         };

@@ -301,6 +301,7 @@ impl Study for Solvers {
         } = self.closed_loop(reference, true)?;
         let solver_err = |e: aphri_qp::QpError| ExperimentError::Config {
             file: NAME.into(),
+            line: None,
             key: format!("solvers[{unit}]"),
             reason: e.to_string(),
         };
