@@ -280,3 +280,55 @@ fn the_quick_campaign_has_the_expected_shape() {
         .fold(f64::NEG_INFINITY, f64::max);
     assert!(best > limit("psfl"), "best {best}, psfl {}", limit("psfl"));
 }
+
+/// `table1 --config FILE` on settings `text`: exit code 1, exactly
+/// `message` (with `FILE` for the settings' path) on stderr, nothing written.
+fn refuses(name: &str, text: &str, message: &str) {
+    let dir = out_dir(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("table1.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let output = Command::new(env!("CARGO_BIN_EXE_table1"))
+        .arg("--quick")
+        .arg("--config")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("table1 runs");
+    assert_eq!(output.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8_lossy(&output.stderr),
+        format!(
+            "table1: {}\n",
+            message.replace("FILE", &file.display().to_string())
+        )
+    );
+    assert!(!out.exists(), "nothing is written");
+}
+
+#[test]
+fn bad_settings_name_file_line_and_key() {
+    let head = "scenario = \"s.toml\"\n[[schemes]]\nname = \"psfl\"\nsolver = \"psfl\"\n";
+    refuses(
+        "settings-value",
+        &format!("{head}[amplitudes]\nresolution = 0.0\n"),
+        "FILE:6: amplitudes.resolution: must be finite and positive, got 0",
+    );
+    refuses(
+        "settings-missing",
+        &format!("{head}[[schemes]]\nname = \"qp\"\n"),
+        "FILE:5: schemes[1].solver: required, but missing",
+    );
+    refuses(
+        "settings-empty",
+        "",
+        "FILE: scenario: required, but missing",
+    );
+    refuses(
+        "settings-syntax",
+        &format!("{head}[pulses]\ncount = = 3\n"),
+        "FILE:6: extra `=`, expected nothing",
+    );
+}
