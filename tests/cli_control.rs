@@ -216,7 +216,13 @@ fn a_bad_scenario_exits_with_its_error() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("`model`"), "{stderr}");
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr),
+        format!(
+            "aphri control: {}:1: model: no model manifest at {}\n",
+            path.display(),
+            dir.join("nowhere.toml").display()
+        )
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
