@@ -86,7 +86,7 @@ pub fn reproduce_main(args: ReproduceArgs) -> Result<(), ExperimentError> {
             .join(" "),
     };
     let path = args.out.join("REPORT.md");
-    write(&path, &report(&studies, &info, args.quick))?;
+    write(&path, &report(&studies, &info, args.quick, &args.out))?;
     if let Some(book) = &args.book {
         copy_into_book(&studies, &args.out, book, &info)?;
     }

@@ -164,39 +164,22 @@ pub fn run_figures(campaign: &Campaign, out: &Path) -> Result<Vec<Figure>, Exper
 }
 
 /// `max_error_<variant>.svg`: max `e_E' e_E` (log scale) against the pulse
-/// amplitude, one series per column over its stable grid amplitudes, the
-/// exact-tracking threshold dashed.
+/// amplitude, small multiples: one panel per scheme family (the columns of
+/// one base scheme: its modifiers and its solver checks), one series per
+/// column over its stable grid amplitudes, the exact-tracking threshold
+/// dashed in each.
 pub fn max_error_figures(campaign: &Campaign, out: &Path) -> Result<Vec<Figure>, ExperimentError> {
-    use aphri_plot::{Axis, Figure as _, Panel, Series, TimeSeries};
+    use aphri_plot::Figure as _;
     let r = &campaign.results;
     let mut figures = Vec::new();
     for variant in &r.variants {
-        let mut panel = Panel::new(Axis::new("max e_E' e_E", "1")).log_y();
-        let mut any = false;
-        for c in r.columns.iter().filter(|c| c.variant == variant.name) {
-            // Only stable runs, and a positive floor for the log axis.
-            let (x, y): (Vec<f64>, Vec<f64>) = c
-                .grid
-                .iter()
-                .filter(|row| row.stable)
-                .map(|row| (row.force_n, row.max_sq_error.max(1e-30)))
-                .unzip();
-            if x.is_empty() {
-                continue;
-            }
-            any = true;
-            panel = panel.series(Series::new(c.label.clone(), x, y));
-        }
-        if !any {
+        let Some(mut figure) = max_error_figure(r, &variant.name) else {
             continue;
-        }
-        let panel = panel.limit("exact tracking", 1e-6);
-        let mut figure = TimeSeries::new(format!(
-            "Table I, plant {}: max e_E'e_E of the stable runs against the push",
+        };
+        figure.title = format!(
+            "Table I, plant {}: max e_E'e_E of the stable runs against the push, per scheme family",
             variant.name
-        ))
-        .panel(panel);
-        figure.time = Axis::new("pulse amplitude", "N");
+        );
         let name = format!("max_error_{}.svg", variant.name);
         let path = out.join(&name);
         figure
@@ -205,12 +188,58 @@ pub fn max_error_figures(campaign: &Campaign, out: &Path) -> Result<Vec<Figure>,
         figures.push(Figure {
             path: PathBuf::from(name),
             caption: format!(
-                "max e_E'e_E against the pulse amplitude, stable runs only, plant `{}` ({})",
+                "max e_E'e_E against the pulse amplitude, stable runs only, one panel per scheme family, plant `{}` ({})",
                 variant.name, variant.description
             ),
         });
     }
     Ok(figures)
+}
+
+/// The max-error figure of `variant` (none without a stable run): a panel
+/// per base scheme, in the columns' order, with each of its columns.
+pub fn max_error_figure(
+    r: &crate::campaign::Table1Results,
+    variant: &str,
+) -> Option<aphri_plot::TimeSeries> {
+    use aphri_plot::{Axis, Panel, Series, TimeSeries};
+    let columns: Vec<_> = r.columns.iter().filter(|c| c.variant == variant).collect();
+    // A scheme's family: its name before the first modifier (`joint-space+tv`).
+    let family_of = |c: &crate::campaign::ColumnResult| -> String {
+        c.base_scheme
+            .split('+')
+            .next()
+            .unwrap_or_default()
+            .to_owned()
+    };
+    let mut families: Vec<String> = Vec::new();
+    for c in &columns {
+        if !families.contains(&family_of(c)) {
+            families.push(family_of(c));
+        }
+    }
+    let mut figure = TimeSeries::new(format!("Table I, plant {variant}"));
+    figure.time = Axis::new("pulse amplitude", "N");
+    figure.panel_height = 200;
+    for family in families {
+        let mut panel = Panel::new(Axis::new("max e_E' e_E", "1")).log_y();
+        for c in columns.iter().filter(|c| family_of(c) == family) {
+            // Only stable runs, and a positive floor for the log axis.
+            let (x, y): (Vec<f64>, Vec<f64>) = c
+                .grid
+                .iter()
+                .filter(|row| row.stable)
+                .map(|row| (row.force_n, row.max_sq_error.max(1e-30)))
+                .unzip();
+            if !x.is_empty() {
+                panel = panel.series(Series::new(c.label.clone(), x, y));
+            }
+        }
+        if !panel.series.is_empty() {
+            figure = figure.panel(panel.limit("exact tracking", 1e-6));
+        }
+    }
+    (!figure.panels.is_empty()).then_some(figure)
 }
 
 /// Calls every hook in order; the figures they wrote.

@@ -2,13 +2,14 @@
 //! and a reading of the results whose every number comes from the run.
 
 use std::fmt::Write;
+use std::path::Path;
 
 use crate::campaign::{Campaign, ColumnResult, Table1Results};
 use crate::figures::Figure;
 use crate::paper;
 use crate::quasi_static::{Capacity, capacities_md};
-use crate::settings::ReportSettings;
-use crate::study::Section;
+use crate::settings::{ReportSettings, Table1Settings};
+use crate::study::{KeyResult, Section, Topic};
 use crate::tables::{amplitude_list, cell, limit_text, table1_md, variant_columns};
 
 /// What the report says about how it was made.
@@ -35,11 +36,17 @@ pub struct StudyReport {
     pub units: usize,
 }
 
-/// `REPORT.md`: how it was made, a table of contents, then each study's
-/// section with its links made relative to the report's directory.
-pub fn report(studies: &[StudyReport], info: &RunInfo, quick: bool) -> String {
+/// `REPORT.md`: the "Key results" box and the glossary of the scheme
+/// names, then how it was made, a table of contents and each study's
+/// section with its links made relative to the report's directory. `out`
+/// is the report's directory: a figure a study names that is not there is
+/// reported missing.
+pub fn report(studies: &[StudyReport], info: &RunInfo, quick: bool, out_dir: &Path) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# aphri: reproduction report\n");
+    key_results(&mut out, studies, out_dir);
+    glossary(&mut out, studies);
+    let _ = writeln!(out, "## How this report was made\n");
     let _ = writeln!(
         out,
         "`{}`: {} run of {} studies, {:.1} s of wall time on {} thread{}.\n",
@@ -81,6 +88,176 @@ pub fn report(studies: &[StudyReport], info: &RunInfo, quick: bool) -> String {
         }
         out.push('\n');
     }
+    out
+}
+
+/// The "Key results" box: one line per [`Topic`] from the study that gives
+/// it (or that it was not run), then where the figures are.
+fn key_results(out: &mut String, studies: &[StudyReport], out_dir: &Path) {
+    let _ = writeln!(out, "## Key results\n");
+    for topic in Topic::ALL {
+        let given = studies.iter().find_map(|s| {
+            s.section
+                .key_results
+                .iter()
+                .find(|k| k.topic == topic)
+                .map(|k| relink(&k.text, &s.folder))
+        });
+        let text = given.unwrap_or_else(|| {
+            if studies.iter().any(|s| s.folder == topic.study()) {
+                format!("the `{}` study gave no result on this", topic.study())
+            } else {
+                format!("not run (the `{}` study is not in this run)", topic.study())
+            }
+        });
+        let _ = writeln!(out, "> - **{}**: {text}", topic.title());
+    }
+    let mut parts = Vec::new();
+    let mut missing = Vec::new();
+    for s in studies {
+        if s.section.figures.is_empty() {
+            parts.push(format!("[{0}/]({0}/) none", s.folder));
+            continue;
+        }
+        let names: Vec<String> = s
+            .section
+            .figures
+            .iter()
+            .map(|f| {
+                let path = format!("{}/{}", s.folder, f.path.display());
+                if !out_dir.join(&path).is_file() {
+                    missing.push(path.clone());
+                }
+                format!("[{}]({path})", f.path.display())
+            })
+            .collect();
+        parts.push(format!("[{0}/]({0}/) {1}", s.folder, names.join(", ")));
+    }
+    let missing = if missing.is_empty() {
+        "none missing".to_owned()
+    } else {
+        format!("MISSING (named but not written): {}", missing.join(", "))
+    };
+    let _ = writeln!(
+        out,
+        "> - **Figures**: in each study's folder, {missing}: {}.\n",
+        if parts.is_empty() {
+            "no study was run".to_owned()
+        } else {
+            parts.join("; ")
+        }
+    );
+}
+
+/// The glossary: every scheme name part the studies define, once, in the
+/// order they come.
+fn glossary(out: &mut String, studies: &[StudyReport]) {
+    let _ = writeln!(out, "## Glossary of the scheme names\n");
+    let mut seen: Vec<&str> = Vec::new();
+    for (name, meaning) in studies.iter().flat_map(|s| &s.section.glossary) {
+        if seen.contains(&name.as_str()) {
+            continue;
+        }
+        seen.push(name);
+        let _ = writeln!(out, "- `{name}`: {meaning}");
+    }
+    if seen.is_empty() {
+        let _ = writeln!(
+            out,
+            "No study of this run defines scheme names (the `table1` study holds the glossary)."
+        );
+    }
+    out.push('\n');
+}
+
+/// What the names of `settings`' schemes mean: its glossary, then each
+/// variant's suffix with the variant's description.
+pub fn table1_glossary(settings: &Table1Settings) -> Vec<(String, String)> {
+    let g = settings
+        .report
+        .glossary
+        .iter()
+        .map(|e| (e.name.clone(), e.meaning.clone()));
+    let v = settings
+        .variants
+        .iter()
+        .filter(|v| !v.suffix.is_empty())
+        .map(|v| {
+            (
+                v.suffix.clone(),
+                format!("on the plant `{}`: {}", v.name, v.description),
+            )
+        });
+    g.chain(v).collect()
+}
+
+/// `name limit N`, or that the run has no such column.
+fn limit_of(c: Option<&ColumnResult>, r: &Table1Results, what: &str) -> String {
+    match c {
+        Some(c) => format!("`{}` {} N", c.scheme, limit_text(c, &r.amplitudes)),
+        None => format!("no {what} column in this run"),
+    }
+}
+
+/// Table I's lines of the "Key results" box, from this run's results.
+pub fn table1_key_results(r: &Table1Results, s: &ReportSettings) -> Vec<KeyResult> {
+    let paper_ratio = paper::QP_LIMIT_N / paper::PSFL_LIMIT_N;
+    let quick = if r.quick {
+        " (quick run: a coarse grid and bisection)"
+    } else {
+        ""
+    };
+    let lim = |c: Option<&ColumnResult>| c.and_then(|c| c.limit.limit);
+    let v = &s.paper_variant;
+    let psfl = main_column(r, &s.paper_psfl, v);
+    let best = best_qp(r, v, &s.paper_psfl);
+    let qp = main_column(r, &s.paper_qp, v);
+    let mut out = vec![KeyResult {
+        topic: Topic::TableI,
+        text: format!(
+            "plant `{v}`{quick}: the best QP scheme {} against {}: ratio {} (the paper: its QP {} N, \
+             its PSFL {} N, ratio {paper_ratio:.2}).",
+            limit_of(best, r, "QP"),
+            limit_of(psfl, r, "PSFL"),
+            ratio(lim(best), lim(psfl)),
+            paper::QP_LIMIT_N,
+            paper::PSFL_LIMIT_N,
+        ),
+    }];
+    let lagged: Vec<String> = r
+        .variants
+        .iter()
+        .filter(|w| w.rotor_lag)
+        .map(|w| {
+            let psfl = main_column(r, &s.paper_psfl, &w.name);
+            let best = best_qp(r, &w.name, &s.paper_psfl);
+            format!(
+                "plant `{}` ({}): the best QP scheme {} against {}: ratio {}",
+                w.name,
+                w.description,
+                limit_of(best, r, "QP"),
+                limit_of(psfl, r, "PSFL"),
+                ratio(lim(best), lim(psfl))
+            )
+        })
+        .collect();
+    out.push(KeyResult {
+        topic: Topic::LagPlant,
+        text: if lagged.is_empty() {
+            "not run (no plant variant of this run has rotor lag)".to_owned()
+        } else {
+            format!("{}{quick}.", lagged.join("; "))
+        },
+    });
+    out.push(KeyResult {
+        topic: Topic::PaperQp,
+        text: format!(
+            "plant `{v}`: {} against {}: ratio {} (the paper: {paper_ratio:.2}).",
+            limit_of(qp, r, "paper's QP"),
+            limit_of(psfl, r, "PSFL"),
+            ratio(lim(qp), lim(psfl)),
+        ),
+    });
     out
 }
 

@@ -328,6 +328,22 @@ pub struct ReportSettings {
     pub paper_variant: String,
     /// Below this max `e_E' e_E` tracking counts as exact. Default 1e-6.
     pub exact: f64,
+    /// What the parts of the schemes' names mean: a base name (`psfl`,
+    /// `joint-space`) or a modifier (`+guard`); every scheme's name must be
+    /// a base name followed by modifiers of this list (a variant's suffix is
+    /// explained by its description). The report's glossary. Default empty:
+    /// no glossary, the names unchecked.
+    pub glossary: Vec<GlossaryEntry>,
+}
+
+/// `[[report.glossary]]`: one part of the schemes' names and its meaning.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GlossaryEntry {
+    /// The name (`joint-space`) or the modifier with its `+` (`+tv`).
+    pub name: String,
+    /// What it means, one line of markdown.
+    pub meaning: String,
 }
 
 impl Default for ReportSettings {
@@ -337,6 +353,7 @@ impl Default for ReportSettings {
             paper_qp: "joint-space".into(),
             paper_variant: "ideal".into(),
             exact: 1e-6,
+            glossary: Vec::new(),
         }
     }
 }
@@ -379,6 +396,21 @@ impl Table1Settings {
     /// Parses and checks settings text; `file` names it in messages.
     pub fn from_str(text: &str, file: &Path) -> Result<Self, ExperimentError> {
         parse_settings(text, file, Self::validate)
+    }
+
+    /// The first part of the scheme name `name` (its base name, then each
+    /// `+modifier`) without an entry in `report.glossary`; none when every
+    /// part has one or there is no glossary.
+    pub fn unexplained(&self, name: &str) -> Option<String> {
+        let g = &self.report.glossary;
+        if g.is_empty() {
+            return None;
+        }
+        let mut parts = name.split('+');
+        let base = parts.next().unwrap_or_default().to_owned();
+        std::iter::once(base)
+            .chain(parts.map(|p| format!("+{p}")))
+            .find(|part| !g.iter().any(|e| &e.name == part))
     }
 
     /// Checks the values; an error is `(key path, reason)`.
@@ -489,6 +521,12 @@ impl Table1Settings {
                 return err(
                     &format!("schemes[{i}].name"),
                     format!("{:?} appears twice", s.name),
+                );
+            }
+            if let Some(part) = self.unexplained(&s.name) {
+                return err(
+                    &format!("schemes[{i}].name"),
+                    format!("{:?}: `{part}` has no entry in report.glossary", s.name),
                 );
             }
         }

@@ -11,7 +11,7 @@ use crate::error::ExperimentError;
 use crate::figures;
 use crate::output::{write, write_table1};
 use crate::quasi_static::{Capacity, capacities, capacities_csv, capacities_md, rules};
-use crate::report::table1_section;
+use crate::report::{table1_glossary, table1_key_results, table1_section};
 use crate::settings::{Plan, Table1Settings};
 use crate::study::{Section, Study};
 
@@ -158,6 +158,8 @@ impl Study for Table1Study {
                 .into_iter()
                 .map(|p| p.strip_prefix(out).map(Path::to_path_buf).unwrap_or(p))
                 .collect(),
+            key_results: table1_key_results(&campaign.results, &self.settings.report),
+            glossary: table1_glossary(&self.settings),
         })
     }
 

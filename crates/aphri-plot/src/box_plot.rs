@@ -229,7 +229,7 @@ impl Figure for BoxPlot {
         render(&self.title, (self.width, self.height), |canvas, tagger| {
             canvas.fill(&plotters::style::WHITE)?;
             let body = canvas.titled(&self.title, (FONT, TITLE_SIZE).into_font())?;
-            let (chart_area, legend_area) = legend::split(&body);
+            let (chart_area, legend_area) = legend::split(&body, legend::width(&entries));
             let font = (FONT, LABEL_SIZE).into_font();
             let mut chart = ChartBuilder::on(&chart_area)
                 .margin(8)

@@ -219,7 +219,14 @@ impl Figure for Histogram {
         render(&self.title, (self.width, self.height), |canvas, tagger| {
             canvas.fill(&plotters::style::WHITE)?;
             let body = canvas.titled(&self.title, (FONT, TITLE_SIZE).into_font())?;
-            let (chart_area, legend_area) = legend::split(&body);
+            let mut entries: Vec<Entry<'_>> = self
+                .sets
+                .iter()
+                .zip(&colours)
+                .map(|(s, &c)| Entry::Series(&s.name, c))
+                .collect();
+            entries.extend(self.markers.iter().map(|m| Entry::Limit(&m.label)));
+            let (chart_area, legend_area) = legend::split(&body, legend::width(&entries));
             let mut builder = ChartBuilder::on(&chart_area);
             builder
                 .margin(8)
@@ -268,13 +275,6 @@ impl Figure for Histogram {
                 let x_format = |v: &f64| tick_label(*v, x1 - x0);
                 draw!(builder.build_cartesian_2d(x0..x1, 0.0..top)?, x_format);
             }
-            let mut entries: Vec<Entry<'_>> = self
-                .sets
-                .iter()
-                .zip(&colours)
-                .map(|(s, &c)| Entry::Series(&s.name, c))
-                .collect();
-            entries.extend(self.markers.iter().map(|m| Entry::Limit(&m.label)));
             legend::draw(&legend_area, tagger, &entries)
         })
     }

@@ -9,11 +9,16 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{BLACK, Color, IntoFont, IntoTextStyle, ShapeStyle, TextStyle};
 
 use crate::figure::DrawError;
-use crate::style::{Colour, FONT, LABEL_SIZE, LIMIT_COLOUR, LIMIT_DASH, LIMIT_WIDTH, SERIES_WIDTH};
+use crate::style::{
+    self, Colour, FONT, LABEL_SIZE, LIMIT_COLOUR, LIMIT_DASH, LIMIT_WIDTH, SERIES_WIDTH,
+};
 use crate::svg::{Class, TaggedSvg, Tagger};
 
-/// Width of the legend strip right of a chart, px.
+/// Width of the legend strip right of a chart at least, px.
 pub(crate) const STRIP: u32 = 190;
+/// Width of a character of the legend's font at most, on average over a
+/// label, as a fraction of its size (sans-serif fonts run at 0.5 to 0.6).
+pub(crate) const CHAR_WIDTH: f64 = 0.62;
 
 /// Length of a legend sample, px.
 const SAMPLE: i32 = 24;
@@ -43,12 +48,40 @@ pub(crate) fn limit_style() -> ShapeStyle {
     LIMIT_COLOUR.rgb().stroke_width(LIMIT_WIDTH)
 }
 
-/// Splits a panel's area into the chart's and the legend's.
+impl Entry<'_> {
+    fn label(&self) -> &str {
+        match *self {
+            Entry::Series(name, _) | Entry::Limit(name) => name,
+        }
+    }
+}
+
+/// The width of a label in the legend's font, px (an upper estimate).
+pub(crate) fn label_width(label: &str) -> u32 {
+    (label.chars().count() as f64 * CHAR_WIDTH * f64::from(LABEL_SIZE)).ceil() as u32
+}
+
+/// The width of the strip that holds `entries` (at least [`STRIP`]), px.
+pub(crate) fn width(entries: &[Entry<'_>]) -> u32 {
+    let longest = entries.iter().map(|e| label_width(e.label())).max();
+    // Box at PAD, sample from 2 PAD, label PAD after it, PAD inside and outside.
+    let needed = (5 * PAD + SAMPLE) as u32 + longest.unwrap_or(0);
+    needed.max(STRIP)
+}
+
+/// The height the legend box of `n` entries reaches from its strip's top, px.
+pub(crate) fn height(n: usize) -> u32 {
+    (TOP + LINE * n as i32 + PAD) as u32
+}
+
+/// Splits a panel's area into the chart's and a legend strip `strip` px
+/// wide ([`width`]).
 pub(crate) fn split(
     area: &DrawingArea<TaggedSvg, Shift>,
+    strip: u32,
 ) -> (DrawingArea<TaggedSvg, Shift>, DrawingArea<TaggedSvg, Shift>) {
     let (w, _) = area.dim_in_pixel();
-    area.split_horizontally(w.saturating_sub(STRIP))
+    area.split_horizontally(w.saturating_sub(strip))
 }
 
 /// Draws `entries` in a box in the legend strip `area`, tagged
@@ -75,10 +108,12 @@ pub(crate) fn draw(
             let (x0, x1) = (2 * PAD, 2 * PAD + SAMPLE);
             let label = match *entry {
                 Entry::Series(name, colour) => {
+                    tagger.dash(style::dash(name));
                     area.draw(&PathElement::new(
                         vec![(x0, y), (x1, y)],
                         series_style(colour),
                     ))?;
+                    tagger.dash(None);
                     name
                 }
                 Entry::Limit(label) => {

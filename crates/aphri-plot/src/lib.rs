@@ -44,4 +44,4 @@ pub use polar::Polar;
 pub use series::Series;
 pub use style::Colour;
 pub use svg::Class;
-pub use time_series::{Limit, Panel, Phase, TimeSeries};
+pub use time_series::{Limit, MIN_SPAN, Panel, Phase, TimeSeries, log_ticks};

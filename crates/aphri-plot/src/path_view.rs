@@ -255,7 +255,7 @@ impl Figure for PathView {
                 .iter()
                 .zip([("top view", (0, 1)), ("side view", (0, 2))])
             {
-                let (chart_area, legend_area) = legend::split(view);
+                let (chart_area, legend_area) = legend::split(view, legend::width(&entries));
                 let chart_area = chart_area.titled(caption, font.clone())?;
                 let (w, h) = chart_area.dim_in_pixel();
                 let px = (
@@ -294,6 +294,7 @@ impl Figure for PathView {
                     let (u, v) = (path.coordinate(plane.0), path.coordinate(plane.1));
                     let keep = every_kth_indices(u.len(), self.max_points);
                     tagger.set(Class::Series, &path.name);
+                    tagger.dash(style::dash(&path.name));
                     chart.draw_series(LineSeries::new(
                         keep.iter().map(|&i| (u[i], v[i])),
                         series_style(colour),

@@ -201,7 +201,7 @@ impl Figure for Polar {
         render(&self.title, (self.width, self.height), |canvas, tagger| {
             canvas.fill(&plotters::style::WHITE)?;
             let body = canvas.titled(&self.title, (FONT, TITLE_SIZE).into_font())?;
-            let (chart_area, legend_area) = legend::split(&body);
+            let (chart_area, legend_area) = legend::split(&body, legend::width(&entries));
             let (w, h) = chart_area.dim_in_pixel();
             let (caption_area_top, caption_area) =
                 chart_area.split_vertically(h.saturating_sub(CAPTION));

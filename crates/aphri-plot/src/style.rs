@@ -5,7 +5,10 @@
 //! signal (desired, reference, actual) have fixed colours; any other name
 //! gets a colour from the same palette by a hash of the name (FNV-1a), so
 //! it too is the same in every figure. In one figure, a hashed name whose
-//! colour is already taken moves to the next free colour of the palette.
+//! colour is already taken moves to the next free colour of the palette;
+//! when the figure has more names than colours, to one free in its panel.
+//! The targets of a tracked signal (desired, reference) are drawn dashed,
+//! above the actual signal, so that both show where they coincide.
 
 /// An RGB colour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -66,6 +69,15 @@ pub const FIXED: [(&str, usize); 9] = [
     ("actual", 0),
 ];
 
+/// Names drawn dashed, with their dash (drawn and skipped lengths, px):
+/// the targets of a tracked signal, drawn above the solid lines.
+pub const DASHED: [(&str, (u32, u32)); 2] = [("desired", (10, 6)), ("reference", (4, 4))];
+
+/// The dash of `name`'s line ([`DASHED`]); none for a solid line.
+pub fn dash(name: &str) -> Option<(u32, u32)> {
+    DASHED.iter().find(|(n, _)| *n == name).map(|&(_, d)| d)
+}
+
 /// Colour of limit lines (thrust bounds, joint limits, the region's edge).
 pub const LIMIT_COLOUR: Colour = Colour::from_hex(0x333333);
 /// Dash of limit lines: drawn and skipped lengths, px.
@@ -109,33 +121,60 @@ fn hashed_slot(name: &str) -> usize {
 
 /// Colours of the series of one figure, in order: fixed names keep theirs;
 /// a hashed name whose colour is taken moves to the next free slot (when
-/// every slot is taken, it keeps its own); a name that comes again (in
-/// another panel) gets the colour it got first.
+/// every slot is taken, it keeps its own); a name that comes again gets the
+/// colour it got first.
 pub fn assign(names: &[&str]) -> Vec<Colour> {
+    assign_panels(&[names]).concat()
+}
+
+/// Colours of the series of a figure of panels (`panels[k]`: the names of
+/// panel `k`, in order), as [`assign`] over all of them, except that when
+/// every slot is taken in the figure a hashed name moves to the next slot
+/// free in its panel: no two names of a panel share a colour while the
+/// panel has at most [`PALETTE`]`.len()` of them (fixed names aside).
+pub fn assign_panels(panels: &[&[&str]]) -> Vec<Vec<Colour>> {
     let mut taken = [false; PALETTE.len()];
-    for name in names {
+    for name in panels.iter().flat_map(|p| p.iter()) {
         if let Some(s) = fixed_slot(name) {
             taken[s] = true;
         }
     }
     let mut given: Vec<(&str, usize)> = Vec::new();
-    names
+    panels
         .iter()
-        .map(|&name| {
-            if let Some(s) = fixed_slot(name) {
-                return PALETTE[s];
+        .map(|names| {
+            let mut here = [false; PALETTE.len()];
+            for name in names.iter() {
+                let known = fixed_slot(name)
+                    .or_else(|| given.iter().find(|(n, _)| n == name).map(|&(_, s)| s));
+                if let Some(s) = known {
+                    here[s] = true;
+                }
             }
-            if let Some(&(_, s)) = given.iter().find(|(n, _)| *n == name) {
-                return PALETTE[s];
-            }
-            let own = hashed_slot(name);
-            let free = (0..PALETTE.len())
-                .map(|k| (own + k) % PALETTE.len())
-                .find(|&k| !taken[k])
-                .unwrap_or(own);
-            taken[free] = true;
-            given.push((name, free));
-            PALETTE[free]
+            names
+                .iter()
+                .map(|&name| {
+                    if let Some(s) = fixed_slot(name) {
+                        return PALETTE[s];
+                    }
+                    if let Some(&(_, s)) = given.iter().find(|(n, _)| *n == name) {
+                        return PALETTE[s];
+                    }
+                    let own = hashed_slot(name);
+                    let from_own = |free: &dyn Fn(usize) -> bool| {
+                        (0..PALETTE.len())
+                            .map(|k| (own + k) % PALETTE.len())
+                            .find(|&k| free(k))
+                    };
+                    let slot = from_own(&|k| !taken[k] && !here[k])
+                        .or_else(|| from_own(&|k| !here[k]))
+                        .unwrap_or(own);
+                    taken[slot] = true;
+                    here[slot] = true;
+                    given.push((name, slot));
+                    PALETTE[slot]
+                })
+                .collect()
         })
         .collect()
 }

@@ -44,23 +44,36 @@ impl Class {
 }
 
 /// What the elements drawn next are tagged with (shared between the figure
-/// code and the backend, which plotters owns while it draws).
+/// code and the backend, which plotters owns while it draws): a class and
+/// a name, and a dash (`stroke-dasharray`) the backend cannot draw itself.
 #[derive(Debug, Clone, Default)]
-pub(crate) struct Tagger(Rc<RefCell<Option<(Class, String)>>>);
+pub(crate) struct Tagger(Rc<RefCell<Tag>>);
+
+#[derive(Debug, Default)]
+struct Tag {
+    class: Option<(Class, String)>,
+    dash: Option<(u32, u32)>,
+}
 
 impl Tagger {
     /// Tags what is drawn next with `class` and `name` (none when empty).
     pub(crate) fn set(&self, class: Class, name: &str) {
-        *self.0.borrow_mut() = Some((class, name.to_owned()));
+        self.0.borrow_mut().class = Some((class, name.to_owned()));
     }
 
-    /// Draws untagged from now on.
+    /// Dashes the lines drawn next (`stroke-dasharray`), until [`Tagger::clear`].
+    pub(crate) fn dash(&self, dash: Option<(u32, u32)>) {
+        self.0.borrow_mut().dash = dash;
+    }
+
+    /// Draws untagged and solid from now on.
     pub(crate) fn clear(&self) {
-        *self.0.borrow_mut() = None;
+        *self.0.borrow_mut() = Tag::default();
     }
 
     fn attributes(&self) -> String {
-        match &*self.0.borrow() {
+        let tag = self.0.borrow();
+        let mut out = match &tag.class {
             None => String::new(),
             Some((class, name)) if name.is_empty() => format!(" class=\"{}\"", class.as_str()),
             Some((class, name)) => {
@@ -70,7 +83,11 @@ impl Tagger {
                     escape(name)
                 )
             }
+        };
+        if let Some((on, off)) = tag.dash {
+            out.push_str(&format!(" stroke-dasharray=\"{on} {off}\""));
         }
+        out
     }
 }
 

@@ -1,6 +1,10 @@
 //! Signals against time: one or several stacked panels sharing the time
 //! axis, each with its series, dashed limit lines and an optional log-scale
-//! ordinate; named phases shaded behind the series.
+//! ordinate (a tick every decade or every few, over the whole range); named
+//! phases shaded behind the series, each its own tint, their names above the
+//! top panel's plot. A linear ordinate spans at least the panel's
+//! [`Panel::min_span`], so that round-off is not drawn as motion; the
+//! targets of a tracked signal ([`style::DASHED`]) are dashed, above the rest.
 
 use plotters::chart::{ChartBuilder, ChartContext};
 use plotters::coord::Shift;
@@ -9,7 +13,7 @@ use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::drawing::DrawingArea;
 use plotters::element::{EmptyElement, Rectangle, Text};
-use plotters::prelude::{DashedLineSeries, IntoLogRange, LineSeries};
+use plotters::prelude::{BindKeyPoints, DashedLineSeries, IntoLogRange, LineSeries};
 use plotters::style::{Color, IntoFont, TRANSPARENT};
 
 use crate::axis::Axis;
@@ -73,7 +77,17 @@ pub struct Panel {
     pub limits: Vec<Limit>,
     /// A logarithmic ordinate (every value and limit must be > 0). Default `false`.
     pub log_y: bool,
+    /// The smallest span of a linear ordinate, in its unit: values that
+    /// vary less are drawn as a flat line in a range this wide. Default
+    /// [`MIN_SPAN`].
+    pub min_span: f64,
 }
+
+/// The default [`Panel::min_span`]: a millionth of the unit.
+pub const MIN_SPAN: f64 = 1e-6;
+
+/// The most tick labels of a logarithmic ordinate.
+const LOG_TICKS: usize = 8;
 
 impl Panel {
     /// An empty panel with ordinate `y`.
@@ -83,7 +97,14 @@ impl Panel {
             series: Vec::new(),
             limits: Vec::new(),
             log_y: false,
+            min_span: MIN_SPAN,
         }
+    }
+
+    /// Sets the smallest span of the (linear) ordinate, in its unit.
+    pub fn min_span(mut self, span: f64) -> Self {
+        self.min_span = span;
+        self
     }
 
     /// Adds a series.
@@ -106,6 +127,15 @@ impl Panel {
 
     fn check(&self, figure: &str, k: usize) -> Result<(), PlotError> {
         self.y.check(figure, &format!("panel {k}'s y"))?;
+        if !(self.min_span.is_finite() && self.min_span >= 0.0) {
+            return Err(PlotError::invalid(
+                figure,
+                format!(
+                    "panel {k} (`{}`) has a minimum span of {}, not a finite number >= 0",
+                    self.y.name, self.min_span
+                ),
+            ));
+        }
         if self.series.is_empty() {
             return Err(PlotError::invalid(
                 figure,
@@ -139,7 +169,8 @@ impl Panel {
         Ok(())
     }
 
-    /// The ordinate's range: every value and limit, padded.
+    /// The ordinate's range: every value and limit, widened to
+    /// [`Panel::min_span`] about its middle (linear), padded.
     fn y_range(&self) -> (f64, f64) {
         let values = self
             .series
@@ -152,10 +183,44 @@ impl Panel {
         if self.log_y {
             let (lo, hi) = padded(lo.ln(), hi.ln(), 0.05);
             (lo.exp(), hi.exp())
+        } else if hi - lo < self.min_span {
+            let mid = 0.5 * (lo + hi);
+            padded(mid - 0.5 * self.min_span, mid + 0.5 * self.min_span, 0.05)
         } else {
             padded(lo, hi, 0.05)
         }
     }
+
+    /// The legend's entries.
+    fn entries<'a>(&'a self, colours: &[Colour]) -> Vec<Entry<'a>> {
+        let mut entries: Vec<Entry<'_>> = self
+            .series
+            .iter()
+            .zip(colours)
+            .map(|(s, &c)| Entry::Series(&s.name, c))
+            .collect();
+        entries.extend(self.limits.iter().map(|l| Entry::Limit(&l.label)));
+        entries
+    }
+}
+
+/// The ticks of a logarithmic axis over `[lo, hi]` (both > 0): every
+/// `k`-th decade, `k` the least that gives at most [`LOG_TICKS`]; with
+/// fewer than two decades inside, 1, 2 and 5 times the powers of ten.
+pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let (a, b) = (lo.log10().ceil() as i32, hi.log10().floor() as i32);
+    if b - a >= 1 {
+        let count = (b - a + 1) as usize;
+        let step = count.div_ceil(LOG_TICKS) as i32;
+        return (a..=b)
+            .filter(|e| e.rem_euclid(step) == 0)
+            .map(|e| 10f64.powi(e))
+            .collect();
+    }
+    (a - 1..=b)
+        .flat_map(|e| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(e)))
+        .filter(|v| (lo..=hi).contains(v))
+        .collect()
 }
 
 /// A figure of signals against time.
@@ -250,28 +315,47 @@ impl TimeSeries {
 impl Figure for TimeSeries {
     fn to_svg(&self) -> Result<String, PlotError> {
         self.check()?;
-        let names: Vec<&str> = self
+        let names: Vec<Vec<&str>> = self
             .panels
             .iter()
-            .flat_map(|p| &p.series)
-            .map(|s| s.name.as_str())
+            .map(|p| p.series.iter().map(|s| s.name.as_str()).collect())
             .collect();
-        let colours = style::assign(&names);
+        let names: Vec<&[&str]> = names.iter().map(Vec::as_slice).collect();
+        let colours = style::assign_panels(&names);
+        let phase_names: Vec<&str> = self.phases.iter().map(|p| p.name.as_str()).collect();
+        let tints = style::assign(&phase_names);
+        let entries: Vec<Vec<Entry<'_>>> = self
+            .panels
+            .iter()
+            .zip(&colours)
+            .map(|(p, c)| p.entries(c))
+            .collect();
+        let strip = entries.iter().map(|e| legend::width(e)).max().unwrap_or(0);
+        // Every panel as high as the tallest legend needs.
+        let panel_height = entries
+            .iter()
+            .map(|e| legend::height(e.len()) + 10)
+            .fold(self.panel_height, u32::max);
         let n = self.panels.len() as u32;
-        let size = (self.width, 40 + n * self.panel_height);
+        let size = (self.width, 40 + n * panel_height);
         render(&self.title, size, |canvas, tagger| {
             canvas.fill(&plotters::style::WHITE)?;
             let body = canvas.titled(&self.title, (FONT, TITLE_SIZE).into_font())?;
             let areas = body.split_evenly((self.panels.len(), 1));
             let time = self.time_range();
-            let mut colours = colours.iter().copied();
             for (k, (panel, area)) in self.panels.iter().zip(&areas).enumerate() {
-                let own: Vec<Colour> = colours.by_ref().take(panel.series.len()).collect();
                 let place = Place {
                     top: k == 0,
                     bottom: k + 1 == self.panels.len(),
                 };
-                draw_panel(self, panel, area, tagger, time, &own, place)?;
+                let (chart_area, legend_area) = legend::split(area, strip);
+                let look = PanelStyle {
+                    colours: &colours[k],
+                    tints: &tints,
+                    place,
+                };
+                draw_panel(self, panel, &chart_area, tagger, time, &look)?;
+                legend::draw(&legend_area, tagger, &entries[k])?;
             }
             Ok(())
         })
@@ -285,41 +369,51 @@ struct Place {
     bottom: bool,
 }
 
+/// How a panel is drawn: its series' colours, the phases' tints, its place.
+struct PanelStyle<'a> {
+    colours: &'a [Colour],
+    tints: &'a [Colour],
+    place: Place,
+}
+
+/// The room above the top panel's plot for the phases' names, px.
+const PHASE_NAMES: u32 = LABEL_SIZE + 12;
+
 fn draw_panel(
     fig: &TimeSeries,
     panel: &Panel,
-    area: &DrawingArea<TaggedSvg, Shift>,
+    chart_area: &DrawingArea<TaggedSvg, Shift>,
     tagger: &Tagger,
     time: (f64, f64),
-    colours: &[Colour],
-    place: Place,
+    look: &PanelStyle<'_>,
 ) -> Result<(), DrawError> {
-    let (chart_area, legend_area) = legend::split(area);
-    let mut builder = ChartBuilder::on(&chart_area);
+    let place = look.place;
+    let mut builder = ChartBuilder::on(chart_area);
     builder
         .margin(8)
         .x_label_area_size(if place.bottom { 45 } else { 25 })
         .y_label_area_size(105);
+    if place.top && !fig.phases.is_empty() {
+        builder.margin_top(PHASE_NAMES);
+    }
     let (y0, y1) = panel.y_range();
     let x = time.0..time.1;
     if panel.log_y {
-        let chart = builder.build_cartesian_2d(x, (y0..y1).log_scale())?;
-        fill(fig, panel, chart, tagger, time, (y0, y1), colours, place)?;
+        let ticks = log_ticks(y0, y1);
+        if ticks.len() >= 2 {
+            let chart =
+                builder.build_cartesian_2d(x, (y0..y1).log_scale().with_key_points(ticks))?;
+            fill(fig, panel, chart, tagger, time, (y0, y1), look)
+        } else {
+            let chart = builder.build_cartesian_2d(x, (y0..y1).log_scale())?;
+            fill(fig, panel, chart, tagger, time, (y0, y1), look)
+        }
     } else {
         let chart = builder.build_cartesian_2d(x, y0..y1)?;
-        fill(fig, panel, chart, tagger, time, (y0, y1), colours, place)?;
+        fill(fig, panel, chart, tagger, time, (y0, y1), look)
     }
-    let mut entries: Vec<Entry<'_>> = panel
-        .series
-        .iter()
-        .zip(colours)
-        .map(|(s, &c)| Entry::Series(&s.name, c))
-        .collect();
-    entries.extend(panel.limits.iter().map(|l| Entry::Limit(&l.label)));
-    legend::draw(&legend_area, tagger, &entries)
 }
 
-#[allow(clippy::too_many_arguments)]
 fn fill<Y>(
     fig: &TimeSeries,
     panel: &Panel,
@@ -327,12 +421,12 @@ fn fill<Y>(
     tagger: &Tagger,
     time: (f64, f64),
     (y0, y1): (f64, f64),
-    colours: &[Colour],
-    place: Place,
+    look: &PanelStyle<'_>,
 ) -> Result<(), DrawError>
 where
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
+    let place = look.place;
     let font = (FONT, LABEL_SIZE).into_font();
     let time_label = fig.time.label();
     let y_label = panel.y.label();
@@ -356,17 +450,19 @@ where
     }
     mesh.draw()?;
 
-    for phase in &fig.phases {
+    for (phase, tint) in fig.phases.iter().zip(look.tints) {
         let (s, e) = (phase.start.max(time.0), phase.end.min(time.1));
         if s >= e {
             continue;
         }
         tagger.set(Class::Phase, &phase.name);
-        let tint = style::colour(&phase.name).rgb().mix(PHASE_OPACITY).filled();
+        let tint = tint.rgb().mix(PHASE_OPACITY).filled();
         chart.draw_series(std::iter::once(Rectangle::new([(s, y0), (e, y1)], tint)))?;
         if place.top {
+            // Above the plot, clear of the curves.
+            let up = -(PHASE_NAMES as i32) + 4;
             let name =
-                EmptyElement::at((s, y1)) + Text::new(phase.name.clone(), (4, 4), font.clone());
+                EmptyElement::at((s, y1)) + Text::new(phase.name.clone(), (4, up), font.clone());
             chart.draw_series(std::iter::once(name))?;
         }
     }
@@ -382,9 +478,14 @@ where
         ))?;
     }
 
-    for (series, &colour) in panel.series.iter().zip(colours) {
+    // The solid lines, then the dashed targets above them.
+    let drawn = panel.series.iter().zip(look.colours);
+    let (dashed, solid): (Vec<_>, Vec<_>) =
+        drawn.partition(|(s, _)| style::dash(&s.name).is_some());
+    for (series, &colour) in solid.into_iter().chain(dashed) {
         let keep = min_max_indices(&series.y, fig.max_points);
         tagger.set(Class::Series, &series.name);
+        tagger.dash(style::dash(&series.name));
         chart.draw_series(LineSeries::new(
             keep.iter().map(|&i| (series.x[i], series.y[i])),
             series_style(colour),

@@ -162,9 +162,9 @@ fn a_stacked_time_series_draws_every_series_limit_and_phase() {
     assert_eq!(
         series_names(&el),
         [
+            "actual",
             "desired",
             "reference",
-            "actual",
             "rotor 1",
             "rotor 2",
             "pitch"
@@ -504,4 +504,229 @@ fn a_scheme_has_the_same_colour_in_two_different_figures() {
         style::assign(&["some new scheme"]),
         [style::colour("some new scheme")]
     );
+}
+
+/// The `(x, y, width, height)` of a `rect` element.
+fn rect(e: &Element) -> (f64, f64, f64, f64) {
+    let v = |k: &str| e.attr(k).unwrap().parse::<f64>().unwrap();
+    (v("x"), v("y"), v("width"), v("height"))
+}
+
+/// The `(x, y)` of a `text` element.
+fn at(e: &Element) -> (f64, f64) {
+    let v = |k: &str| e.attr(k).unwrap().parse::<f64>().unwrap();
+    (v("x"), v("y"))
+}
+
+/// The points of a `polyline` element.
+fn points(e: &Element) -> Vec<(f64, f64)> {
+    e.attr("points")
+        .unwrap()
+        .split_whitespace()
+        .map(|p| {
+            let (x, y) = p.split_once(',').unwrap();
+            (x.parse().unwrap(), y.parse().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn each_phase_has_a_tint_of_its_own_and_its_name_above_the_curves() {
+    // `hover` and `guide` hash to one colour; in one figure they differ.
+    assert_eq!(style::colour("hover"), style::colour("guide"));
+    let fig = TimeSeries::new("phases")
+        .panel(Panel::new(Axis::new("x", "m")).series(series("actual", 3000, |t| t)))
+        .panel(Panel::new(Axis::new("y", "m")).series(series("actual", 3000, |t| -t)))
+        .phase(Phase::new("hover", 0.0, 1.0))
+        .phase(Phase::new("guide", 1.0, 2.0))
+        .phase(Phase::new("hover", 2.0, 2.5));
+    let el = write_and_parse(&fig, "phases");
+    let fill = |name: &str| -> Vec<&str> {
+        el.iter()
+            .filter(|e| e.is("phase") && e.name == "rect" && e.attr("data-name") == Some(name))
+            .map(|e| e.attr("fill").unwrap())
+            .collect()
+    };
+    let (hover, guide) = (fill("hover"), fill("guide"));
+    assert_eq!((hover.len(), guide.len()), (4, 2));
+    assert!(hover.iter().all(|f| *f == hover[0]), "{hover:?}");
+    assert_ne!(hover[0], guide[0]);
+    // The names lie above the top panel's plot (its shading's top), where
+    // no curve is drawn.
+    let top = el
+        .iter()
+        .filter(|e| e.is("phase") && e.name == "rect")
+        .map(|e| rect(e).1)
+        .fold(f64::INFINITY, f64::min);
+    let names: Vec<&Element> = el
+        .iter()
+        .filter(|e| e.is("phase") && e.name == "text")
+        .collect();
+    assert_eq!(names.len(), 3);
+    for n in names {
+        assert!(
+            at(n).1 < top,
+            "{} at {:?}, the plot from {top}",
+            n.text,
+            at(n)
+        );
+    }
+    let highest = el
+        .iter()
+        .filter(|e| e.is("series"))
+        .flat_map(points)
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        highest >= top,
+        "a curve at {highest}, above the plot at {top}"
+    );
+}
+
+#[test]
+fn the_targets_are_dashed_above_the_actual_line() {
+    let el = write_and_parse(&stacked(), "dashed");
+    let dash = |name: &str| {
+        el.iter()
+            .filter(|e| e.attr("data-name") == Some(name) && e.name == "polyline")
+            .map(|e| e.attr("stroke-dasharray"))
+            .collect::<Vec<_>>()
+    };
+    for (name, d) in style::DASHED {
+        assert_eq!(
+            dash(name),
+            [Some(format!("{} {}", d.0, d.1).as_str())],
+            "{name}"
+        );
+    }
+    assert_eq!(dash("actual"), [None]);
+    // The legend's samples are dashed as the lines are.
+    let samples: Vec<Option<&str>> = el
+        .iter()
+        .filter(|e| e.is("legend") && e.name == "polyline")
+        .take(3)
+        .map(|e| e.attr("stroke-dasharray"))
+        .collect();
+    assert_eq!(samples, [Some("10 6"), Some("4 4"), None]);
+}
+
+#[test]
+fn round_off_is_drawn_flat_in_the_minimum_span() {
+    // 6e-15 m of round-off about zero, against a real 1 mm motion.
+    let flat = |min_span: Option<f64>| {
+        let mut panel = Panel::new(Axis::new("y", "m"))
+            .series(series("actual", 1000, |t| 6e-15 * (40.0 * t).sin()));
+        if let Some(s) = min_span {
+            panel = panel.min_span(s);
+        }
+        parse(&TimeSeries::new("flat").panel(panel).to_svg().unwrap())
+    };
+    for (min_span, span) in [(None, aphri_plot::MIN_SPAN), (Some(1e-3), 1e-3)] {
+        let el = flat(min_span);
+        // The y tick labels read a range at least `span` wide.
+        let ticks: Vec<f64> = el
+            .iter()
+            .filter(|e| e.name == "text" && e.attr("class").is_none())
+            .filter(|e| e.attr("text-anchor") == Some("end"))
+            .filter_map(|e| e.text.parse::<f64>().ok())
+            .collect();
+        let range = ticks.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b))
+            - ticks.iter().fold(f64::INFINITY, |a, b| a.min(*b));
+        assert!(range >= 0.5 * span, "ticks {ticks:?} for a span of {span}");
+        // The line is flat: its pixels' rows differ by less than one.
+        let line = el.iter().find(|e| e.is("series")).unwrap();
+        let ys: Vec<f64> = points(line).iter().map(|p| p.1).collect();
+        let (lo, hi) = ys
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+                (a.min(*y), b.max(*y))
+            });
+        assert!(hi - lo <= 1.0, "drawn over {} px", hi - lo);
+    }
+    let bad = TimeSeries::new("bad").panel(
+        Panel::new(Axis::new("y", "m"))
+            .min_span(f64::NAN)
+            .series(series("a", 10, |t| t)),
+    );
+    assert!(
+        bad.to_svg()
+            .unwrap_err()
+            .to_string()
+            .contains("minimum span")
+    );
+}
+
+#[test]
+fn a_log_axis_has_ticks_over_the_whole_range() {
+    let fig = TimeSeries::new("wide").panel(Panel::new(Axis::new("max e'e", "1")).log_y().series(
+        Series::new(
+            "psfl",
+            vec![5.0, 6.0, 7.0, 8.0],
+            vec![1e-30, 1e-28, 1e-3, 10.0],
+        ),
+    ));
+    let el = write_and_parse(&fig, "log_ticks");
+    let ticks: Vec<f64> = el
+        .iter()
+        .filter(|e| e.name == "text" && e.text.contains('e'))
+        .filter_map(|e| e.text.parse::<f64>().ok())
+        .collect();
+    let (lo, hi) = ticks
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    assert!(ticks.len() >= 3 && ticks.len() <= 9, "{ticks:?}");
+    // Within a tick step of each end: 1e-30 to 10 with a step of 5 decades.
+    assert!(lo <= 1e-30 * 1e5 && hi >= 10.0 / 1e5, "{ticks:?}");
+    assert_eq!(aphri_plot::log_ticks(1e-31, 1e2).len(), 7);
+    let narrow = aphri_plot::log_ticks(2e-3, 8e-3);
+    assert_eq!(narrow.len(), 2, "{narrow:?}");
+    for (t, v) in narrow.iter().zip([2e-3, 5e-3]) {
+        assert!((t - v).abs() < 1e-15, "{narrow:?}");
+    }
+}
+
+#[test]
+fn legends_fit_their_labels_and_the_figure() {
+    let long = "weighted-joint-space+guard [clarabel]";
+    let mut panel = Panel::new(Axis::new("e", "1"));
+    for k in 0..15 {
+        panel = panel.series(series(&format!("{long} {k}"), 100, move |t| t + k as f64));
+    }
+    let fig = TimeSeries::new("many").panel(panel);
+    let svg = fig.to_svg().unwrap();
+    let el = parse(&svg);
+    let svg_el = &el[0];
+    let (w, h) = (
+        svg_el.attr("width").unwrap().parse::<f64>().unwrap(),
+        svg_el.attr("height").unwrap().parse::<f64>().unwrap(),
+    );
+    let boxes: Vec<&Element> = el
+        .iter()
+        .filter(|e| e.is("legend") && e.name == "rect")
+        .collect();
+    assert_eq!(boxes.len(), 1);
+    let (x, y, bw, bh) = rect(boxes[0]);
+    assert!(
+        x >= 0.0 && y >= 0.0 && x + bw <= w && y + bh <= h,
+        "box {:?} in {w} x {h}",
+        rect(boxes[0])
+    );
+    for t in el.iter().filter(|e| e.is("legend") && e.name == "text") {
+        let (tx, ty) = at(t);
+        let width = t.text.chars().count() as f64 * 0.62 * f64::from(style::LABEL_SIZE);
+        assert!(tx + width <= x + bw && ty <= y + bh, "{} overflows", t.text);
+    }
+    // Fifteen names, ten colours: within the panel, no two alike while
+    // colours last, and a panel of its own each never repeats one.
+    let names: Vec<String> = (0..15).map(|k| format!("{long} {k}")).collect();
+    let a: Vec<&str> = names[..5].iter().map(String::as_str).collect();
+    let b: Vec<&str> = names[5..10].iter().map(String::as_str).collect();
+    let c: Vec<&str> = names[10..].iter().map(String::as_str).collect();
+    for panel in style::assign_panels(&[&a, &b, &c]) {
+        for (i, x) in panel.iter().enumerate() {
+            assert!(!panel[..i].contains(x), "{panel:?}");
+        }
+    }
 }

@@ -607,6 +607,7 @@ impl Study for Weightings {
             markdown: md,
             figures: vec![figure],
             files: written,
+            ..Default::default()
         })
     }
 

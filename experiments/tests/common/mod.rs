@@ -2,7 +2,7 @@
 //! no NaN or infinity in it, and draws the named series expected.
 #![allow(dead_code, clippy::unwrap_used)]
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use quick_xml::events::Event;
@@ -17,6 +17,15 @@ pub fn out_dir(name: &str) -> PathBuf {
 /// The elements of an SVG file as (tag, class, data-name), parsed as XML
 /// (a parse error fails the test); asserts no NaN or infinity in its text.
 pub fn svg_elements(path: &Path) -> Vec<(String, Option<String>, Option<String>)> {
+    svg_attributes(path)
+        .into_iter()
+        .map(|(tag, a)| (tag, a.get("class").cloned(), a.get("data-name").cloned()))
+        .collect()
+}
+
+/// The elements of an SVG file as (tag, every attribute, and its text
+/// under the key `#text`), parsed as [`svg_elements`] does.
+pub fn svg_attributes(path: &Path) -> Vec<(String, BTreeMap<String, String>)> {
     let svg = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     assert!(
         !svg.contains("NaN") && !svg.contains("inf"),
@@ -28,13 +37,24 @@ pub fn svg_elements(path: &Path) -> Vec<(String, Option<String>, Option<String>)
     loop {
         match reader.read_event().unwrap() {
             Event::Start(e) | Event::Empty(e) => {
-                let get = |key: &str| {
-                    e.try_get_attribute(key)
-                        .unwrap()
-                        .map(|a| a.unescape_value().unwrap().into_owned())
-                };
                 let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
-                out.push((name, get("class"), get("data-name")));
+                let attributes: BTreeMap<String, String> = e
+                    .attributes()
+                    .map(|a| {
+                        let a = a.unwrap();
+                        let key = String::from_utf8(a.key.as_ref().to_vec()).unwrap();
+                        (key, a.unescape_value().unwrap().into_owned())
+                    })
+                    .collect();
+                out.push((name, attributes));
+            }
+            Event::Text(t) => {
+                if let Some((_, a)) = out.last_mut() {
+                    let text = t.decode().unwrap().trim().to_owned();
+                    if !text.is_empty() {
+                        a.insert("#text".to_owned(), text);
+                    }
+                }
             }
             Event::Eof => break,
             _ => {}

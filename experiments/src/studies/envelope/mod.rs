@@ -475,6 +475,7 @@ impl Study for Envelope {
             markdown: md,
             figures,
             files: written,
+            ..Default::default()
         })
     }
 

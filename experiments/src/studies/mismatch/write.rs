@@ -13,7 +13,7 @@ use super::{MismatchStudy, Unit, UnitResult, Verdict};
 use crate::error::ExperimentError;
 use crate::figures::Figure;
 use crate::output;
-use crate::study::Section;
+use crate::study::{KeyResult, Section, Topic};
 use crate::tables::{field, reason_field};
 
 /// The header of `limits.csv`.
@@ -470,10 +470,41 @@ pub fn write(
     }
     let markdown = section_md(study, &s, &figures);
     Ok(Section {
+        key_results: vec![KeyResult {
+            topic: Topic::Mismatch,
+            text: key_result(&s),
+        }],
         markdown,
         figures,
         files,
+        glossary: Vec::new(),
     })
+}
+
+/// The report's key line: each scheme's median Table I limit over the
+/// perturbed plants against its nominal limit.
+pub fn key_result(summaries: &[SchemeSummary]) -> String {
+    let parts: Vec<String> = summaries
+        .iter()
+        .filter(|x| x.verdict == Verdict::Table1)
+        .map(|x| {
+            format!(
+                "`{}` median {} N against {} N nominal ({} of {} plants below it)",
+                x.scheme,
+                cell(x.quartiles.map(|q| q.median)),
+                cell(x.nominal),
+                x.below_nominal,
+                x.samples
+            )
+        })
+        .collect();
+    if parts.is_empty() || summaries.iter().all(|x| x.samples == 0) {
+        return "no perturbed plant in this run".to_owned();
+    }
+    format!(
+        "Table I's limit over the perturbed plants: {}.",
+        parts.join("; ")
+    )
 }
 
 fn section_md(study: &MismatchStudy, s: &[SchemeSummary], figures: &[Figure]) -> String {
@@ -486,4 +517,40 @@ fn section_md(study: &MismatchStudy, s: &[SchemeSummary], figures: &[Figure]) ->
         let _ = writeln!(out, "![{}]({})\n", f.caption, f.path.display());
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(scheme: &str, verdict: Verdict, limits: &[f64], nominal: f64) -> SchemeSummary {
+        SchemeSummary {
+            scheme: scheme.into(),
+            verdict,
+            nominal: Some(nominal),
+            limits: limits.to_vec(),
+            quartiles: Quartiles::of(limits),
+            below_nominal: limits.iter().filter(|l| **l < nominal).count(),
+            stable_at_fixed: 0,
+            hover: 0,
+            samples: limits.len(),
+        }
+    }
+
+    #[test]
+    fn the_key_line_gives_each_schemes_median_against_its_nominal_limit() {
+        let s = [
+            summary("psfl", Verdict::Table1, &[1.0, 2.0, 6.0], 7.8),
+            summary("joint-space+tv", Verdict::Table1, &[0.0, 9.0, 12.5], 8.1),
+            summary("psfl", Verdict::Completes, &[30.0], 30.0),
+        ];
+        assert_eq!(
+            key_result(&s),
+            "Table I's limit over the perturbed plants: `psfl` median 2 N against 7.8 N nominal \
+             (3 of 3 plants below it); `joint-space+tv` median 9 N against 8.1 N nominal (1 of 3 \
+             plants below it)."
+        );
+        let none = [summary("psfl", Verdict::Table1, &[], 7.8)];
+        assert_eq!(key_result(&none), "no perturbed plant in this run");
+    }
 }

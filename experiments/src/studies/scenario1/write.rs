@@ -114,6 +114,7 @@ pub fn write(
         markdown,
         figures,
         files,
+        ..Default::default()
     })
 }
 
@@ -408,7 +409,9 @@ fn xyz_panels(what: &str, unit: &str, named: &[(&str, &[Vec<f64>; 3])], t: &[f64
         .enumerate()
         .map(|(a, axis)| {
             named.iter().fold(
-                Panel::new(Axis::new(format!("{what} {axis}"), unit)),
+                // A thousandth of the unit (mm, mrad, mN) at least: a
+                // coordinate that only rounds is drawn flat.
+                Panel::new(Axis::new(format!("{what} {axis}"), unit)).min_span(1e-3),
                 |p, (name, v)| p.series(Series::new(*name, t.to_vec(), v[a].clone())),
             )
         })

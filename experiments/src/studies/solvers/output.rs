@@ -395,5 +395,6 @@ pub fn write(
         markdown: md,
         figures,
         files: written,
+        ..Default::default()
     })
 }

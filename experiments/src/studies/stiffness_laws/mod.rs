@@ -291,6 +291,7 @@ impl Study for StiffnessLaws {
             markdown,
             figures,
             files,
+            ..Default::default()
         })
     }
 
