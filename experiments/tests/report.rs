@@ -174,7 +174,12 @@ fn the_max_error_figure_has_a_panel_per_family_its_legends_inside_and_ticks_over
     let mut families: Vec<(String, Vec<(String, String)>)> = Vec::new();
     for e in el.iter().filter(|e| attr(e, "class") == Some("series")) {
         let name = attr(e, "data-name").unwrap().to_owned();
-        let stroke = attr(e, "stroke").unwrap().to_owned();
+        // A line's colour is its stroke, a single point's dot its fill.
+        let stroke = match e.0.as_str() {
+            "circle" => attr(e, "fill"),
+            _ => attr(e, "stroke"),
+        };
+        let stroke = stroke.unwrap().to_owned();
         match families.iter_mut().find(|(f, _)| *f == family(&name)) {
             Some((_, s)) => s.push((name, stroke)),
             None => families.push((family(&name), vec![(name, stroke)])),

@@ -4,7 +4,8 @@
 //! phases shaded behind the series, each its own tint, their names above the
 //! top panel's plot. A linear ordinate spans at least the panel's
 //! [`Panel::min_span`], so that round-off is not drawn as motion; the
-//! targets of a tracked signal ([`style::DASHED`]) are dashed, above the rest.
+//! targets of a tracked signal ([`style::DASHED`]) are dashed, above the rest;
+//! a series of one point is a dot.
 
 use plotters::chart::{ChartBuilder, ChartContext};
 use plotters::coord::Shift;
@@ -12,7 +13,7 @@ use plotters::coord::cartesian::Cartesian2d;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::drawing::DrawingArea;
-use plotters::element::{EmptyElement, Rectangle, Text};
+use plotters::element::{Circle, EmptyElement, Rectangle, Text};
 use plotters::prelude::{BindKeyPoints, DashedLineSeries, IntoLogRange, LineSeries};
 use plotters::style::{Color, IntoFont, TRANSPARENT};
 
@@ -376,6 +377,9 @@ struct PanelStyle<'a> {
     place: Place,
 }
 
+/// The radius of the dot a series of one point is drawn as, px.
+const DOT: u32 = 4;
+
 /// The room above the top panel's plot for the phases' names, px.
 const PHASE_NAMES: u32 = LABEL_SIZE + 12;
 
@@ -485,6 +489,12 @@ where
     for (series, &colour) in solid.into_iter().chain(dashed) {
         let keep = min_max_indices(&series.y, fig.max_points);
         tagger.set(Class::Series, &series.name);
+        if let [i] = keep[..] {
+            // A single point has no line to draw: a dot.
+            let dot = Circle::new((series.x[i], series.y[i]), DOT, colour.rgb().filled());
+            chart.draw_series(std::iter::once(dot))?;
+            continue;
+        }
         tagger.dash(style::dash(&series.name));
         chart.draw_series(LineSeries::new(
             keep.iter().map(|&i| (series.x[i], series.y[i])),

@@ -657,6 +657,26 @@ fn round_off_is_drawn_flat_in_the_minimum_span() {
 }
 
 #[test]
+fn a_series_of_one_point_is_a_dot() {
+    let fig = TimeSeries::new("one point").panel(
+        Panel::new(Axis::new("e", "1"))
+            .series(Series::new("psfl", vec![5.0], vec![1e-3]))
+            .series(series("joint-space", 10, |t| t)),
+    );
+    let el = write_and_parse(&fig, "dot");
+    let dot: Vec<&Element> = el
+        .iter()
+        .filter(|e| e.is("series") && e.attr("data-name") == Some("psfl"))
+        .collect();
+    assert_eq!(dot.len(), 1);
+    assert_eq!(dot[0].name, "circle");
+    assert_eq!(
+        dot[0].attr("fill"),
+        Some(style::colour("psfl").hex().as_str())
+    );
+}
+
+#[test]
 fn a_log_axis_has_ticks_over_the_whole_range() {
     let fig = TimeSeries::new("wide").panel(Panel::new(Axis::new("max e'e", "1")).log_y().series(
         Series::new(
