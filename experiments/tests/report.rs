@@ -241,3 +241,21 @@ fn the_max_error_figure_has_a_panel_per_family_its_legends_inside_and_ticks_over
     assert!(min(&ticks) <= min(&values) * 1e5, "ticks {ticks:?}");
     assert!(max(&ticks) >= max(&values) / 1e5, "ticks {ticks:?}");
 }
+
+#[test]
+fn a_scheme_name_the_glossary_does_not_explain_is_refused_naming_it() {
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("table1.toml");
+    let text = std::fs::read_to_string(&config).unwrap();
+    let bad = format!("{text}\n[[schemes]]\nname = \"joint-space+foo\"\nsolver = \"active-set\"\n");
+    let e = aphri_experiments::Table1Settings::from_str(&bad, &config)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("table1.toml"), "{e}");
+    assert!(e.contains("schemes["), "{e}");
+    assert!(
+        e.contains("\"joint-space+foo\": `+foo` has no entry in report.glossary"),
+        "{e}"
+    );
+    // The settings as they are explain every name.
+    aphri_experiments::Table1Settings::from_str(&text, &config).unwrap();
+}
