@@ -221,6 +221,12 @@ pub fn max_error_figure(
     let mut figure = TimeSeries::new(format!("Table I, plant {variant}"));
     figure.time = Axis::new("pulse amplitude", "N");
     figure.panel_height = 200;
+    // The whole grid, even where no column is stable.
+    if let (Some(&a), Some(&b)) = (r.amplitudes.first(), r.amplitudes.last())
+        && a < b
+    {
+        figure.x_range = Some((a, b));
+    }
     for family in families {
         let mut panel = Panel::new(Axis::new("max e_E' e_E", "1")).log_y();
         for c in columns.iter().filter(|c| family_of(c) == family) {

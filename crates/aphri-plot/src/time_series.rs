@@ -242,6 +242,9 @@ pub struct TimeSeries {
     /// Points drawn per series at most (min and max per run of samples,
     /// [`crate::downsample::min_max_indices`]). Default 2000.
     pub max_points: usize,
+    /// The abscissa's range `(start, end)`; default none: the series'
+    /// extent (a grid's whole range when some of it has no point).
+    pub x_range: Option<(f64, f64)>,
 }
 
 impl TimeSeries {
@@ -255,6 +258,7 @@ impl TimeSeries {
             width: 1000,
             panel_height: 260,
             max_points: 2000,
+            x_range: None,
         }
     }
 
@@ -282,6 +286,16 @@ impl TimeSeries {
         for (k, p) in self.panels.iter().enumerate() {
             p.check(t, k)?;
         }
+        if let Some((a, b)) = self.x_range
+            && !(a.is_finite() && b.is_finite() && a < b)
+        {
+            return Err(PlotError::invalid(
+                t,
+                format!(
+                    "the abscissa's range runs from {a} to {b}: it must be finite and increasing"
+                ),
+            ));
+        }
         for p in &self.phases {
             if p.name.trim().is_empty() {
                 return Err(PlotError::invalid(t, "a phase has no name"));
@@ -301,6 +315,9 @@ impl TimeSeries {
 
     /// The time range: every series of every panel.
     fn time_range(&self) -> (f64, f64) {
+        if let Some(range) = self.x_range {
+            return range;
+        }
         let (lo, hi) = self
             .panels
             .iter()

@@ -674,6 +674,29 @@ fn a_series_of_one_point_is_a_dot() {
         dot[0].attr("fill"),
         Some(style::colour("psfl").hex().as_str())
     );
+    // Over a given abscissa's range, its ends ticked; a reversed range is
+    // an error.
+    let mut ranged = fig.clone();
+    ranged.x_range = Some((5.0, 12.0));
+    let el = parse(&ranged.to_svg().unwrap());
+    let x_ticks: Vec<&str> = el
+        .iter()
+        .filter(|e| e.name == "text" && e.attr("text-anchor") == Some("middle"))
+        .map(|e| e.text.as_str())
+        .filter(|t| t.parse::<f64>().is_ok())
+        .collect();
+    assert!(
+        x_ticks.contains(&"5") && x_ticks.contains(&"12"),
+        "{x_ticks:?}"
+    );
+    ranged.x_range = Some((12.0, 5.0));
+    assert!(
+        ranged
+            .to_svg()
+            .unwrap_err()
+            .to_string()
+            .contains("abscissa")
+    );
 }
 
 #[test]
