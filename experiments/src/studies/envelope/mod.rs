@@ -476,6 +476,7 @@ impl Study for Envelope {
             markdown: md,
             figures,
             files: written,
+            ..Default::default()
         })
     }
 
