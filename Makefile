@@ -86,8 +86,10 @@ slurm-start:
 slurm-stop:
 	$(SLURM_CLUSTER) stop
 
+# The same cargo selection as make test (so nothing is rebuilt: a single
+# --test would unify other features), its ignored tests filtered by name.
 test-slurm: $(CMAKE) slurm-start
-	SLURM_CONF=$(SLURM_STATE)/slurm.conf cargo test --workspace --features osqp --test slurm -- --ignored; \
+	SLURM_CONF=$(SLURM_STATE)/slurm.conf cargo test --workspace --features osqp -- --ignored real_slurm_; \
 		rc=$$?; $(SLURM_CLUSTER) stop; exit $$rc
 
 bench: tools

@@ -251,7 +251,7 @@ fn merge_args(after: &str) -> [&str; 3] {
 
 #[test]
 #[ignore = "needs a running Slurm: make test-slurm starts one"]
-fn sbatch_of_the_array_then_the_merge_gives_the_unsharded_outputs() {
+fn real_slurm_sbatch_of_the_array_then_the_merge_gives_the_unsharded_outputs() {
     let dir = out_dir("slurm-cluster");
     let single = unsharded(&dir.join("single"));
     let swept = dir.join("swept");
@@ -285,7 +285,7 @@ fn sbatch_of_the_array_then_the_merge_gives_the_unsharded_outputs() {
 
 #[test]
 #[ignore = "needs a running Slurm: make test-slurm starts one"]
-fn a_task_larger_than_every_node_fails_the_wait_with_its_reason() {
+fn real_slurm_a_task_larger_than_every_node_fails_the_wait_with_its_reason() {
     let dir = out_dir("slurm-too-large");
     let logs = dir.join("logs");
     std::fs::create_dir_all(&logs).unwrap();
@@ -310,7 +310,7 @@ fn a_task_larger_than_every_node_fails_the_wait_with_its_reason() {
 
 #[test]
 #[ignore = "needs a running Slurm: make test-slurm starts one"]
-fn a_failed_task_fails_the_wait_with_its_log_and_holds_the_merge() {
+fn real_slurm_a_failed_task_fails_the_wait_with_its_log_and_holds_the_merge() {
     let dir = out_dir("slurm-failed-task");
     let logs = dir.join("logs");
     std::fs::create_dir_all(&logs).unwrap();
