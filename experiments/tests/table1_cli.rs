@@ -285,9 +285,9 @@ fn the_quick_campaign_has_the_expected_shape() {
 /// `message` (with `FILE` for the settings' path) on stderr, nothing written.
 fn refuses(name: &str, text: &str, message: &str) {
     let dir = out_dir(name);
-    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(&dir).expect("the test directory");
     let file = dir.join("table1.toml");
-    std::fs::write(&file, text).unwrap();
+    std::fs::write(&file, text).expect("the settings file");
     let out = dir.join("out");
     let output = Command::new(env!("CARGO_BIN_EXE_table1"))
         .arg("--quick")
