@@ -99,10 +99,20 @@ pub struct StepFaults {
 impl StepFaults {
     /// Whether any part failed.
     pub fn any(&self) -> bool {
-        self.reference.is_some()
-            || self.null_space.is_some()
-            || self.weighting.is_some()
-            || self.inner.is_some()
+        self.parts().next().is_some()
+    }
+
+    /// The parts that failed, each named by its field (`reference`,
+    /// `null_space`, `weighting`, `inner`), in the order of the step.
+    pub fn parts(&self) -> impl Iterator<Item = (&'static str, &ControlError)> {
+        [
+            ("reference", &self.reference),
+            ("null_space", &self.null_space),
+            ("weighting", &self.weighting),
+            ("inner", &self.inner),
+        ]
+        .into_iter()
+        .filter_map(|(name, e)| e.as_ref().map(|e| (name, e)))
     }
 }
 

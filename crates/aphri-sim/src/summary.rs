@@ -174,15 +174,10 @@ impl Stats {
 /// The first absorbed failure of a step, named by its part (allocates: only
 /// at the first faulty step of a run).
 fn first_fault_text(report: &StepReport) -> String {
-    let f = &report.faults;
-    let parts = [
-        ("reference", &f.reference),
-        ("null space", &f.null_space),
-        ("weighting", &f.weighting),
-        ("inner loop", &f.inner),
-    ];
-    parts
-        .iter()
-        .find_map(|(name, e)| e.as_ref().map(|e| format!("{name}: {e}")))
+    report
+        .faults
+        .parts()
+        .next()
+        .map(|(name, e)| format!("{name}: {e}"))
         .unwrap_or_default()
 }

@@ -148,17 +148,8 @@ fn parse(line: &str, n_a: usize) -> Result<(f64, State, Vector6<f64>), String> {
 /// The failures the step absorbed (see `StepFaults`), each part's error as
 /// text; an empty object at a step that went as designed.
 fn faults(f: &aphri::control::StepFaults) -> serde_json::Value {
-    let parts = [
-        ("reference", &f.reference),
-        ("null_space", &f.null_space),
-        ("weighting", &f.weighting),
-        ("inner", &f.inner),
-    ];
-    let mut map = serde_json::Map::new();
-    for (name, e) in parts {
-        if let Some(e) = e {
-            map.insert(name.into(), e.to_string().into());
-        }
-    }
-    map.into()
+    f.parts()
+        .map(|(name, e)| (name.to_owned(), e.to_string().into()))
+        .collect::<serde_json::Map<_, _>>()
+        .into()
 }
