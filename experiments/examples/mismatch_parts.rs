@@ -12,8 +12,8 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use aphri_experiments::run::run;
 use aphri_experiments::studies::mismatch::MismatchStudy;
+use aphri_experiments::studies::table1::run::run;
 use aphri_sim::mismatch::MismatchSettings;
 use aphri_sim::noise::NoiseSettings;
 

@@ -5,35 +5,19 @@
 //!
 //! The campaign is data: the schemes, the plant variants, the amplitudes and
 //! the stability criteria come from `experiments/table1.toml`
-//! ([`settings::Table1Settings`]).
+//! ([`studies::table1::settings::Table1Settings`]).
 
-pub mod app;
-pub mod bisect;
-pub mod campaign;
-pub mod cli;
-pub mod columns;
-pub mod error;
-pub mod figures;
-pub mod merge;
-pub mod output;
-pub mod paper;
-pub mod quasi_static;
-pub mod report;
-pub mod run;
-pub mod settings;
-pub mod shard;
+pub mod framework;
+pub mod shared;
 pub mod studies;
-pub mod study;
-pub mod table1;
-pub mod tables;
 
-pub use bisect::{Bisection, GridScan, Limit, bisect, find_limit, limit_from_grid, scan};
-pub use campaign::{Campaign, ColumnResult, Table1Results};
-pub use columns::{Column, columns};
-pub use error::ExperimentError;
-pub use figures::{Figure, FigureHook};
-pub use run::RunRow;
-pub use settings::Table1Settings;
-pub use shard::{Shard, merge, run_shard};
-pub use study::{Section, Study, run_study};
-pub use table1::Table1Study;
+pub use framework::error::ExperimentError;
+pub use framework::shard::{Shard, merge, run_shard};
+pub use framework::study::{Section, Study, run_study};
+pub use shared::bisect::{Bisection, GridScan, Limit, bisect, find_limit, limit_from_grid, scan};
+pub use studies::table1::Table1Study;
+pub use studies::table1::campaign::{Campaign, ColumnResult, Table1Results};
+pub use studies::table1::columns::{Column, columns};
+pub use studies::table1::figures::{Figure, FigureHook};
+pub use studies::table1::run::RunRow;
+pub use studies::table1::settings::Table1Settings;

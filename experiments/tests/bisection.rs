@@ -2,7 +2,7 @@
 
 use std::convert::Infallible;
 
-use aphri_experiments::bisect::{bisect, find_limit, max_probes, scan};
+use aphri_experiments::shared::bisect::{bisect, find_limit, max_probes, scan};
 
 fn grid() -> Vec<f64> {
     (5..=30).map(f64::from).collect()

@@ -14,9 +14,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use aphri_experiments::Table1Study;
-use aphri_experiments::campaign::run_column;
 use aphri_experiments::studies::mismatch::MismatchStudy;
 use aphri_experiments::studies::mismatch::draw::sample_seed;
+use aphri_experiments::studies::table1::campaign::run_column;
 use common::{assert_figure, csv, out_dir};
 
 const SCHEMES: [&str; 4] = ["psfl", "joint-space", "joint-space+tv", "prioritized+tv"];

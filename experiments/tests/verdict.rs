@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use aphri_experiments::run::{final_errors, orientation_error};
+use aphri_experiments::studies::table1::run::{final_errors, orientation_error};
 use aphri_sim::{Plant, Scenario};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 

@@ -14,7 +14,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use aphri_experiments::run::run;
+use aphri_experiments::studies::table1::run::run;
 use aphri_experiments::studies::weightings::{LIMITS_HEADER, RUNS_HEADER};
 use aphri_experiments::{Table1Settings, columns};
 use common::{csv, out_dir, svg_elements};

@@ -1,7 +1,7 @@
 //! `envelope`: the stability limit against the push direction (settings:
 //! `experiments/envelope.toml`).
 
-use aphri_experiments::cli::{StudyArgs, print_outcome, study_main};
+use aphri_experiments::framework::cli::{StudyArgs, print_outcome, study_main};
 use aphri_experiments::studies::envelope::Envelope;
 use clap::Parser;
 

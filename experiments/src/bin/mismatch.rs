@@ -1,7 +1,7 @@
 //! `mismatch`: the Monte Carlo over perturbed plants, Table I's limit per
 //! sample and scheme (settings: `experiments/mismatch.toml`).
 
-use aphri_experiments::cli::{StudyArgs, print_outcome, study_main};
+use aphri_experiments::framework::cli::{StudyArgs, print_outcome, study_main};
 use aphri_experiments::studies::mismatch::MismatchStudy;
 use clap::Parser;
 

@@ -5,8 +5,8 @@
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {
-    let args = aphri_experiments::app::ReproduceArgs::parse();
-    match aphri_experiments::app::reproduce_main(args) {
+    let args = aphri_experiments::framework::reproduce::ReproduceArgs::parse();
+    match aphri_experiments::framework::reproduce::reproduce_main(args) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("reproduce: {e}");

@@ -1,7 +1,7 @@
 //! `scenario1`: the paper's scenario 1 (Sec. IV-B, Figs. 4-8) per scheme
 //! (settings: `experiments/scenario1.toml`).
 
-use aphri_experiments::cli::{StudyArgs, print_outcome, study_main};
+use aphri_experiments::framework::cli::{StudyArgs, print_outcome, study_main};
 use aphri_experiments::studies::scenario1::Scenario1;
 use clap::Parser;
 

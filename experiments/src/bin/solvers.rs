@@ -2,7 +2,7 @@
 //! through every solver, and every solver's own closed loop (settings:
 //! `experiments/solvers.toml`).
 
-use aphri_experiments::cli::{StudyArgs, print_outcome, study_main};
+use aphri_experiments::framework::cli::{StudyArgs, print_outcome, study_main};
 use aphri_experiments::studies::solvers::{NAME, Solvers};
 use clap::Parser;
 

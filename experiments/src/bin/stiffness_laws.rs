@@ -1,7 +1,7 @@
 //! `stiffness_laws`: drag the EE out of the region and let go, for every
 //! stiffness law x anchor x region (settings: `experiments/stiffness_laws.toml`).
 
-use aphri_experiments::cli::{StudyArgs, print_outcome, study_main};
+use aphri_experiments::framework::cli::{StudyArgs, print_outcome, study_main};
 use aphri_experiments::studies::stiffness_laws::{NAME, StiffnessLaws};
 use clap::Parser;
 

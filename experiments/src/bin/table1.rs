@@ -3,8 +3,8 @@
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {
-    let args = aphri_experiments::cli::StudyArgs::parse();
-    match aphri_experiments::app::table1_main(&args) {
+    let args = aphri_experiments::framework::cli::StudyArgs::parse();
+    match aphri_experiments::framework::reproduce::table1_main(&args) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("table1: {e}");

@@ -1,7 +1,7 @@
 //! `weightings`: each pseudoinverse weighting crossed with each QP formulation (settings:
 //! `experiments/weightings.toml`).
 
-use aphri_experiments::cli::{StudyArgs, print_outcome, study_main};
+use aphri_experiments::framework::cli::{StudyArgs, print_outcome, study_main};
 use aphri_experiments::studies::weightings::Weightings;
 use clap::Parser;
 

@@ -3,9 +3,9 @@
 //! a few of Table I's schemes (settings: `experiments/envelope.toml`).
 //!
 //! A unit is one scheme along one direction: a limit search
-//! ([`search::Search`]) with Table I's pulse train pointed that way.
+//! ([`run::Search`]) with Table I's pulse train pointed that way.
 
-pub mod search;
+pub mod run;
 pub mod settings;
 
 use std::fmt::Write;
@@ -14,15 +14,15 @@ use std::path::{Path, PathBuf};
 use aphri_plot::{Axis, Figure as _, Polar, Series};
 use serde::{Deserialize, Serialize};
 
-use crate::columns::{Column, columns};
-use crate::error::ExperimentError;
-use crate::figures::Figure;
-use crate::run::run;
-use crate::settings::{Criteria, Plan};
-use crate::study::{Section, Study};
-use crate::table1::Table1Ref;
-use crate::tables::reason_field;
-use search::Search;
+use crate::framework::error::ExperimentError;
+use crate::framework::study::{Section, Study};
+use crate::studies::table1::Table1Ref;
+use crate::studies::table1::columns::{Column, columns};
+use crate::studies::table1::figures::Figure;
+use crate::studies::table1::run::run;
+use crate::studies::table1::settings::{Criteria, Plan};
+use crate::studies::table1::tables::reason_field;
+use run::Search;
 use settings::EnvelopeSettings;
 
 /// A plane of directions.
@@ -469,7 +469,7 @@ impl Study for Envelope {
         ];
         let mut written = Vec::new();
         for (name, text) in files {
-            crate::output::write(&out.join(name), &text)?;
+            crate::studies::table1::write::write(&out.join(name), &text)?;
             written.push(PathBuf::from(name));
         }
         Ok(Section {

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::ExperimentError;
-use crate::settings::parse_settings;
+use crate::framework::error::ExperimentError;
+use crate::studies::table1::settings::parse_settings;
 
 /// The whole `envelope.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -17,13 +17,13 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::bisect::{Limit, limit_from_grid};
-use crate::columns::{Column, columns, load_base};
-use crate::error::ExperimentError;
-use crate::run::{RunRow, run};
-use crate::settings::{BaseScenario, Criteria, Plan};
-use crate::study::{Section, Study};
-use crate::table1::Table1Ref;
+use crate::framework::error::ExperimentError;
+use crate::framework::study::{Section, Study};
+use crate::shared::bisect::{Limit, limit_from_grid};
+use crate::studies::table1::Table1Ref;
+use crate::studies::table1::columns::{Column, columns, load_base};
+use crate::studies::table1::run::{RunRow, run};
+use crate::studies::table1::settings::{BaseScenario, Criteria, Plan};
 
 use draw::Sample;
 use settings::MismatchStudySettings;

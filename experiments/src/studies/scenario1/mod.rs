@@ -16,11 +16,11 @@ use aphri_control::interaction::region::RegionConfig;
 use aphri_sim::{HumanSettings, Scenario};
 use serde::{Deserialize, Serialize};
 
-use crate::bisect::{Limit, find_limit};
-use crate::columns::{load_base, scheme_scenario};
-use crate::error::ExperimentError;
-use crate::study::{Section, Study};
-use crate::table1::Table1Ref;
+use crate::framework::error::ExperimentError;
+use crate::framework::study::{Section, Study};
+use crate::shared::bisect::{Limit, find_limit};
+use crate::studies::table1::Table1Ref;
+use crate::studies::table1::columns::{load_base, scheme_scenario};
 
 use run::{RunOutcome, Window};
 use settings::{PushVariant, Scenario1Settings};
@@ -246,7 +246,7 @@ impl Scenario1 {
                 source,
             })?;
         let p = model.rotor_params();
-        if let crate::settings::BaseScenario::File(f) = &settings.scenario {
+        if let crate::studies::table1::settings::BaseScenario::File(f) = &settings.scenario {
             let path = dir.join(f);
             let scenario_text =
                 std::fs::read_to_string(&path).map_err(|e| ExperimentError::io(&path, e))?;

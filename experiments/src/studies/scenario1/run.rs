@@ -6,7 +6,7 @@ use nalgebra::{Quaternion, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
 use super::settings::RecoveryCriteria;
-use crate::run::{nan_max, under};
+use crate::studies::table1::run::{nan_max, under};
 
 /// A phase of the scenario: its name and window, s (the last one's end is
 /// the run's duration).

@@ -5,8 +5,8 @@
 //! of each problem, and the closed loop each solver drives (its largest EE
 //! difference to the active set's over the run).
 
-mod output;
 pub mod settings;
+mod write;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -18,8 +18,8 @@ use aphri_sim::{RunStatus, Scenario};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::error::ExperimentError;
-use crate::study::{Section, Study};
+use crate::framework::error::ExperimentError;
+use crate::framework::study::{Section, Study};
 pub use settings::{Settings, SolverEntry};
 
 /// The study's name (binary, output folder).
@@ -384,7 +384,7 @@ impl Study for Solvers {
         results: &[SolverResult],
         out: &Path,
     ) -> Result<Section, ExperimentError> {
-        output::write(self, results, out)
+        write::write(self, results, out)
     }
 
     fn settings_text(&self) -> &str {

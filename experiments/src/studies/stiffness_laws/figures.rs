@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use aphri_plot::{Axis, Figure as _, Panel, Phase, Series, TimeSeries};
 
 use super::{RunResult, StiffnessLaws, Unit};
-use crate::error::ExperimentError;
-use crate::figures::Figure;
+use crate::framework::error::ExperimentError;
+use crate::studies::table1::figures::Figure;
 
 fn plot_err(path: &Path) -> impl Fn(aphri_plot::PlotError) -> ExperimentError + '_ {
     move |e| ExperimentError::Figures(format!("{}: {e}", path.display()))

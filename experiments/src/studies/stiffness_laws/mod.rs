@@ -7,9 +7,9 @@
 //! flagged.
 
 mod figures;
-mod measure;
+mod run;
 pub mod settings;
-mod tables;
+mod write;
 
 use std::path::{Path, PathBuf};
 
@@ -18,9 +18,9 @@ use aphri_control::interaction::supervisor::{AnchorMode, SupervisorSettings};
 use aphri_sim::{HandSettings, HumanSettings, Scenario, Waypoint, WaypointSettings};
 use serde::{Deserialize, Serialize};
 
-use crate::error::ExperimentError;
-use crate::study::{Section, Study};
-pub use measure::{Trace, energy_trapezoid};
+use crate::framework::error::ExperimentError;
+use crate::framework::study::{Section, Study};
+pub use run::{Trace, energy_trapezoid};
 pub use settings::{Settings, anchor_name};
 
 /// The study's name (binary, output folder).
@@ -274,7 +274,7 @@ impl Study for StiffnessLaws {
             .as_ref()
             .map(|r| format!("{r} at t = {:.3} s", result.time))
             .unwrap_or_default();
-        measure::measure(self, unit, &scenario, sim.recording(), completed, reason)
+        run::measure(self, unit, &scenario, sim.recording(), completed, reason)
     }
 
     fn write(
@@ -283,10 +283,10 @@ impl Study for StiffnessLaws {
         results: &[RunResult],
         out: &Path,
     ) -> Result<Section, ExperimentError> {
-        let mut files = tables::write_tables(self, results, out)?;
+        let mut files = write::write_tables(self, results, out)?;
         let figures = figures::draw(self, units, results, out)?;
         files.sort();
-        let markdown = tables::section(self, results, &figures);
+        let markdown = write::section(self, results, &figures);
         Ok(Section {
             markdown,
             figures,

@@ -8,8 +8,8 @@ use aphri_control::interaction::stiffness::StiffnessConfig;
 use aphri_control::interaction::supervisor::AnchorMode;
 use serde::{Deserialize, Serialize};
 
-use crate::error::ExperimentError;
-use crate::settings::parse_settings;
+use crate::framework::error::ExperimentError;
+use crate::studies::table1::settings::parse_settings;
 
 /// The whole settings file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -9,10 +9,10 @@ use std::path::{Path, PathBuf};
 use aphri_plot::{Axis, Figure as _, Histogram, Panel, Samples, Series, TimeSeries};
 
 use super::{SolverResult, Solvers, median};
-use crate::error::ExperimentError;
-use crate::figures::Figure;
-use crate::output::write as write_file;
-use crate::study::Section;
+use crate::framework::error::ExperimentError;
+use crate::framework::study::Section;
+use crate::studies::table1::figures::Figure;
+use crate::studies::table1::write::write as write_file;
 
 /// The header of `solvers.csv`.
 pub const HEADER: &str = "solver,kind,problems,max_kkt,median_kkt,max_primal,mean_iterations,\

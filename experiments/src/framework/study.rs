@@ -2,7 +2,7 @@
 //! scheme's bisection along one direction), each giving a serializable
 //! result, and a step that turns all the results into the study's tables,
 //! figures and report section. Running the units in slices (`--shard K/N`,
-//! [`crate::shard`]) and merging the slices' results gives exactly the
+//! [`crate::framework::shard`]) and merging the slices' results gives exactly the
 //! outputs of one run, because the outputs are written from the results in
 //! the units' order only.
 
@@ -12,9 +12,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use crate::campaign::progress_bar;
-use crate::error::ExperimentError;
-use crate::figures::Figure;
+use crate::framework::error::ExperimentError;
+use crate::studies::table1::campaign::progress_bar;
+use crate::studies::table1::figures::Figure;
 
 /// What a study wrote: its report section and its figures (paths relative
 /// to the study's output directory).
@@ -162,7 +162,7 @@ pub fn write_all<S: Study>(
     results: &[S::Result],
     out: &Path,
 ) -> Result<Section, ExperimentError> {
-    crate::output::write(&out.join("settings.toml"), study.settings_text())?;
+    crate::studies::table1::write::write(&out.join("settings.toml"), study.settings_text())?;
     let mut section = study.write(units, results, out)?;
     section.files.insert(0, PathBuf::from("settings.toml"));
     Ok(section)

@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
 
-use crate::error::ExperimentError;
-use crate::shard::{Shard, merge, run_shard};
-use crate::study::{Section, Study, run_study};
+use crate::framework::error::ExperimentError;
+use crate::framework::shard::{Shard, merge, run_shard};
+use crate::framework::study::{Section, Study, run_study};
 
 /// The arguments of a study binary (`envelope`, `scenario1`, ...).
 #[derive(Debug, Parser)]

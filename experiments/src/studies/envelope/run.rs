@@ -2,7 +2,7 @@
 //! one limit per direction (or per weighting): a coarse bracket rising
 //! from the first amplitude in growing steps (`first_step`, then times
 //! `growth`) up to the first failure, then Table I's bisection
-//! ([`crate::bisect`]) between the last stable bracket amplitude and that
+//! ([`crate::shared::bisect`]) between the last stable bracket amplitude and that
 //! failure.
 //!
 //! Assumption: the verdict changes once inside the final bracket (stable
@@ -18,8 +18,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::bisect::bisect;
-use crate::settings::round_nano;
+use crate::shared::bisect::bisect;
+use crate::studies::table1::settings::round_nano;
 
 /// The search: bracket amplitudes `from, from + s, from + s + g s, ...`
 /// (`s` the first step, `g` the growth), capped at `to`.
@@ -45,8 +45,8 @@ impl Search {
     /// first, or the settings' `amplitudes.from`, to `amplitudes.to`) with
     /// the plan's resolution and floor.
     pub fn from_plan(
-        plan: &crate::settings::Plan,
-        table1: &crate::settings::Table1Settings,
+        plan: &crate::studies::table1::settings::Plan,
+        table1: &crate::studies::table1::settings::Table1Settings,
         bracket: &super::settings::Bracket,
     ) -> Self {
         Self {
@@ -105,7 +105,7 @@ impl Search {
         bracket.len()
             + lows
                 .iter()
-                .map(|&(lo, hi)| crate::bisect::max_probes(lo, hi, self.resolution))
+                .map(|&(lo, hi)| crate::shared::bisect::max_probes(lo, hi, self.resolution))
                 .max()
                 .unwrap_or(0)
     }
@@ -160,7 +160,7 @@ mod tests {
     use std::convert::Infallible;
 
     use super::*;
-    use crate::bisect::find_limit;
+    use crate::shared::bisect::find_limit;
 
     /// Table I's search: `from..=to` in 1 N steps, bisection to 0.1 N, floor 0.
     const TABLE1: Search = Search {

@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 
 use aphri_sim::Recording;
 
-use crate::campaign::Campaign;
-use crate::columns::Column;
-use crate::error::ExperimentError;
-use crate::run::{RunRow, run};
+use crate::framework::error::ExperimentError;
+use crate::studies::table1::campaign::Campaign;
+use crate::studies::table1::columns::Column;
+use crate::studies::table1::run::{RunRow, run};
 
 /// A figure written by a hook.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,7 +45,7 @@ pub fn run_figures(campaign: &Campaign, out: &Path) -> Result<Vec<Figure>, Exper
     if r.quick {
         return Ok(Vec::new());
     }
-    let ideal = |c: &&crate::campaign::ColumnResult| {
+    let ideal = |c: &&crate::studies::table1::campaign::ColumnResult| {
         r.variants.first().is_some_and(|v| v.name == c.variant) && !c.solver_check
     };
     let best = r
@@ -58,7 +58,7 @@ pub fn run_figures(campaign: &Campaign, out: &Path) -> Result<Vec<Figure>, Exper
             let lb = b.limit.limit.unwrap_or(f64::NEG_INFINITY);
             la.total_cmp(&lb)
         });
-    let mut chosen: Vec<&crate::campaign::ColumnResult> = Vec::new();
+    let mut chosen: Vec<&crate::studies::table1::campaign::ColumnResult> = Vec::new();
     for name in ["psfl", "joint-space"] {
         if let Some(c) = r
             .columns
@@ -199,13 +199,13 @@ pub fn max_error_figures(campaign: &Campaign, out: &Path) -> Result<Vec<Figure>,
 /// The max-error figure of `variant` (none without a stable run): a panel
 /// per base scheme, in the columns' order, with each of its columns.
 pub fn max_error_figure(
-    r: &crate::campaign::Table1Results,
+    r: &crate::studies::table1::campaign::Table1Results,
     variant: &str,
 ) -> Option<aphri_plot::TimeSeries> {
     use aphri_plot::{Axis, Panel, Series, TimeSeries};
     let columns: Vec<_> = r.columns.iter().filter(|c| c.variant == variant).collect();
     // A scheme's family: its name before the first modifier (`joint-space+tv`).
-    let family_of = |c: &crate::campaign::ColumnResult| -> String {
+    let family_of = |c: &crate::studies::table1::campaign::ColumnResult| -> String {
         c.base_scheme
             .split('+')
             .next()

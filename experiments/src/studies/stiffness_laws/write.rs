@@ -5,9 +5,9 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 use super::{RunResult, StiffnessLaws};
-use crate::error::ExperimentError;
-use crate::figures::Figure;
-use crate::output::write;
+use crate::framework::error::ExperimentError;
+use crate::studies::table1::figures::Figure;
+use crate::studies::table1::write::write;
 
 /// The header of `stiffness_laws.csv`.
 pub const HEADER: &str = "law,anchor,region,path,completed,peak_hand_force_n,max_distance_m,\

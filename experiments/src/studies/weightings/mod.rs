@@ -6,7 +6,7 @@
 //! `experiments/weightings.toml`).
 //!
 //! A unit is one run of a pair at one amplitude, or the limit search of a
-//! pair ([`crate::studies::envelope::search::Search`]).
+//! pair ([`crate::studies::envelope::run::Search`]).
 
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -16,17 +16,17 @@ use aphri_sim::Recording;
 use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
-use crate::columns::{Column, columns};
-use crate::error::ExperimentError;
-use crate::figures::Figure;
-use crate::merge::merge;
-use crate::run::run;
-use crate::settings::{Criteria, Plan, Scheme, parse_settings};
-use crate::studies::envelope::search::Search;
+use crate::framework::error::ExperimentError;
+use crate::framework::study::{Section, Study};
+use crate::shared::toml_merge::merge;
+use crate::studies::envelope::run::Search;
 use crate::studies::envelope::settings::Bracket;
-use crate::study::{Section, Study};
-use crate::table1::Table1Ref;
-use crate::tables::reason_field;
+use crate::studies::table1::Table1Ref;
+use crate::studies::table1::columns::{Column, columns};
+use crate::studies::table1::figures::Figure;
+use crate::studies::table1::run::run;
+use crate::studies::table1::settings::{Criteria, Plan, Scheme, parse_settings};
+use crate::studies::table1::tables::reason_field;
 
 /// The whole `weightings.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -603,7 +603,7 @@ impl Study for Weightings {
         ];
         let mut written = Vec::new();
         for (name, text) in files {
-            crate::output::write(&out.join(name), &text)?;
+            crate::studies::table1::write::write(&out.join(name), &text)?;
             written.push(PathBuf::from(name));
         }
         Ok(Section {

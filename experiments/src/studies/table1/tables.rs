@@ -4,8 +4,8 @@
 
 use std::fmt::Write;
 
-use crate::campaign::{ColumnResult, Table1Results};
-use crate::run::RunRow;
+use crate::studies::table1::campaign::{ColumnResult, Table1Results};
+use crate::studies::table1::run::RunRow;
 
 /// The header of `table1.csv` and `bisection.csv`.
 pub const RUNS_HEADER: &str = "scheme,solver,force_n,max_sq_error,stable,reason";

@@ -4,13 +4,15 @@
 use std::fmt::Write;
 use std::path::Path;
 
-use crate::campaign::{Campaign, ColumnResult, Table1Results};
-use crate::figures::Figure;
-use crate::paper;
-use crate::quasi_static::{Capacity, capacities_md};
-use crate::settings::{ReportSettings, Table1Settings};
-use crate::study::{KeyResult, Section, Topic};
-use crate::tables::{amplitude_list, cell, limit_text, table1_md, variant_columns};
+use crate::framework::study::{KeyResult, Section, Topic};
+use crate::studies::table1::campaign::{Campaign, ColumnResult, Table1Results};
+use crate::studies::table1::figures::Figure;
+use crate::studies::table1::paper;
+use crate::studies::table1::quasi_static::{Capacity, capacities_md};
+use crate::studies::table1::settings::{ReportSettings, Table1Settings};
+use crate::studies::table1::tables::{
+    amplitude_list, cell, limit_text, table1_md, variant_columns,
+};
 
 /// What the report says about how it was made.
 #[derive(Debug, Clone, PartialEq)]

@@ -15,8 +15,8 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::ExperimentError;
-use crate::study::{Section, Study, run_units, write_all};
+use crate::framework::error::ExperimentError;
+use crate::framework::study::{Section, Study, run_units, write_all};
 
 /// One slice of N: `K/N` with 1 <= K <= N.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -144,7 +144,7 @@ pub fn run_shard<S: Study>(
             "the results read back differ from those written",
         ));
     }
-    crate::output::write(&path, &(text + "\n"))?;
+    crate::studies::table1::write::write(&path, &(text + "\n"))?;
     Ok(path)
 }
 

@@ -8,7 +8,7 @@ use aphri_model::place::{key_line, parse_toml};
 use aphri_sim::PulseTrainSettings;
 use serde::{Deserialize, Serialize};
 
-use crate::error::ExperimentError;
+use crate::framework::error::ExperimentError;
 
 /// The whole `table1.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -50,7 +50,7 @@ pub struct Table1Settings {
 }
 
 /// `[quasi_static]`: the table of the largest steady push each attitude
-/// rule holds inside the input bounds (`crate::quasi_static`).
+/// rule holds inside the input bounds (`crate::studies::table1::quasi_static`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct QuasiStaticSettings {

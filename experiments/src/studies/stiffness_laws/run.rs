@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::{RunResult, StiffnessLaws, Unit, anchor_name};
-use crate::error::ExperimentError;
+use crate::framework::error::ExperimentError;
 
 /// Every `metrics.trace_every`-th control step of a run, for the figures.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]

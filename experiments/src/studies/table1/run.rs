@@ -6,9 +6,9 @@ use aphri_sim::{DesiredTrajectory, HumanSettings, Plant, Recording, RunStatus, S
 use nalgebra::{DVector, Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::columns::Column;
-use crate::error::ExperimentError;
-use crate::settings::{Criteria, PulseSettings};
+use crate::framework::error::ExperimentError;
+use crate::studies::table1::columns::Column;
+use crate::studies::table1::settings::{Criteria, PulseSettings};
 
 /// The outcome of one run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -8,9 +8,9 @@ use aphri_model::place::parse_toml;
 use aphri_sim::Scenario;
 use toml::{Table, Value};
 
-use crate::error::ExperimentError;
-use crate::merge::merge;
-use crate::settings::{BaseScenario, Scheme, Table1Settings, Variant};
+use crate::framework::error::ExperimentError;
+use crate::shared::toml_merge::merge;
+use crate::studies::table1::settings::{BaseScenario, Scheme, Table1Settings, Variant};
 
 /// One column: a scheme on a plant variant with a solver.
 #[derive(Debug, Clone, PartialEq)]

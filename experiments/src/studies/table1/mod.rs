@@ -3,17 +3,29 @@
 //! its bisection; the outputs are the tables, the figures and the report
 //! section, written from the columns in their order.
 
+pub mod campaign;
+pub mod columns;
+pub mod figures;
+pub mod paper;
+pub mod quasi_static;
+pub mod report;
+pub mod run;
+pub mod settings;
+pub mod tables;
+pub mod write;
+
 use std::path::{Path, PathBuf};
 
-use crate::campaign::{Campaign, ColumnResult, Table1Results, run_column};
-use crate::columns::{Column, columns};
-use crate::error::ExperimentError;
-use crate::figures;
-use crate::output::{write, write_table1};
-use crate::quasi_static::{Capacity, capacities, capacities_csv, capacities_md, rules};
-use crate::report::{table1_glossary, table1_key_results, table1_section};
-use crate::settings::{Plan, Table1Settings};
-use crate::study::{Section, Study};
+use crate::framework::error::ExperimentError;
+use crate::framework::study::{Section, Study};
+use crate::studies::table1::campaign::{Campaign, ColumnResult, Table1Results, run_column};
+use crate::studies::table1::columns::{Column, columns};
+use crate::studies::table1::quasi_static::{
+    Capacity, capacities, capacities_csv, capacities_md, rules,
+};
+use crate::studies::table1::report::{table1_glossary, table1_key_results, table1_section};
+use crate::studies::table1::settings::{Plan, Table1Settings};
+use crate::studies::table1::write::{write, write_table1};
 
 /// The Table I campaign of one settings file, ready to run.
 #[derive(Debug, Clone)]
@@ -194,7 +206,7 @@ impl Table1Ref {
             reason: format!("cannot read {}: {e}", file.display()),
         })?;
         let settings = Table1Settings::from_str(&text, &file)?;
-        let (scenario, _, _) = crate::columns::base_scenario(&settings, &file)?;
+        let (scenario, _, _) = crate::studies::table1::columns::base_scenario(&settings, &file)?;
         let scenario_text = toml::to_string(&scenario).unwrap_or_default();
         Ok(Self {
             file,

@@ -9,11 +9,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::bisect::{Limit, limit_from_grid};
-use crate::columns::Column;
-use crate::error::ExperimentError;
-use crate::run::{RunRow, run};
-use crate::settings::{Criteria, Plan, Variant};
+use crate::framework::error::ExperimentError;
+use crate::shared::bisect::{Limit, limit_from_grid};
+use crate::studies::table1::columns::Column;
+use crate::studies::table1::run::{RunRow, run};
+use crate::studies::table1::settings::{Criteria, Plan, Variant};
 
 /// One column's results.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -45,7 +45,7 @@ pub struct Table1Results {
     /// `--quick` or the full campaign.
     pub quick: bool,
     /// The pulse train (amplitude swept).
-    pub pulses: crate::settings::PulseSettings,
+    pub pulses: crate::studies::table1::settings::PulseSettings,
     /// The grid's amplitudes, N.
     pub amplitudes: Vec<f64>,
     /// The bisection's resolution, N.

@@ -2,9 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::campaign::Campaign;
-use crate::error::ExperimentError;
-use crate::tables::{bisection_csv, limits_csv, table1_csv, table1_md};
+use crate::framework::error::ExperimentError;
+use crate::studies::table1::campaign::Campaign;
+use crate::studies::table1::tables::{bisection_csv, limits_csv, table1_csv, table1_md};
 
 /// Writes `text` to `path`, creating its directory.
 pub fn write(path: &Path, text: &str) -> Result<(), ExperimentError> {

@@ -19,7 +19,7 @@ use aphri_model::{Dynamics, Model, RigidBodyDynamics, State};
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
-use crate::error::ExperimentError;
+use crate::framework::error::ExperimentError;
 
 /// An attitude rule: tilts in `[-max_tilt, max_tilt]` (`0` only for the
 /// level base).
