@@ -12,12 +12,13 @@ pub mod shared;
 pub mod studies;
 
 pub use framework::error::ExperimentError;
+pub use framework::section::{Figure, Section};
 pub use framework::shard::{Shard, merge, run_shard};
-pub use framework::study::{Section, Study, run_study};
+pub use framework::study::{Study, run_study};
 pub use shared::bisect::{Bisection, GridScan, Limit, bisect, find_limit, limit_from_grid, scan};
 pub use studies::table1::Table1Study;
 pub use studies::table1::campaign::{Campaign, ColumnResult, Table1Results};
 pub use studies::table1::columns::{Column, columns};
-pub use studies::table1::figures::{Figure, FigureHook};
+pub use studies::table1::figures::FigureHook;
 pub use studies::table1::run::RunRow;
 pub use studies::table1::settings::Table1Settings;

@@ -12,8 +12,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use aphri_experiments::framework::report::{RunInfo, StudyReport, report};
 use aphri_experiments::framework::study::{run_units, write_all};
-use aphri_experiments::studies::table1::report::{RunInfo, StudyReport, report};
 use aphri_experiments::studies::table1::tables::limit_text;
 use aphri_experiments::{ColumnResult, Section, Study, Table1Study};
 use common::{out_dir, svg_attributes};

@@ -6,8 +6,9 @@ use std::path::{Path, PathBuf};
 use clap::{Parser, Subcommand};
 
 use crate::framework::error::ExperimentError;
+use crate::framework::section::Section;
 use crate::framework::shard::{Shard, merge, run_shard};
-use crate::framework::study::{Section, Study, run_study};
+use crate::framework::study::{Study, run_study};
 
 /// The arguments of a study binary (`envelope`, `scenario1`, ...).
 #[derive(Debug, Parser)]

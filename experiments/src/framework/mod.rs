@@ -3,6 +3,9 @@
 
 pub mod cli;
 pub mod error;
+pub mod progress;
+pub mod report;
 pub mod reproduce;
+pub mod section;
 pub mod shard;
 pub mod study;

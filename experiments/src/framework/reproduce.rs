@@ -7,15 +7,15 @@ use clap::Parser;
 
 use crate::framework::cli::{StudyArgs, print_outcome, study_main};
 use crate::framework::error::ExperimentError;
+use crate::framework::report::{RunInfo, StudyReport, report};
 use crate::framework::study::{Study, run_study};
+use crate::shared::files::write;
 use crate::studies::envelope::Envelope;
 use crate::studies::mismatch::MismatchStudy;
 use crate::studies::scenario1::Scenario1;
 use crate::studies::solvers::Solvers;
 use crate::studies::stiffness_laws::StiffnessLaws;
 use crate::studies::table1::Table1Study;
-use crate::studies::table1::report::{RunInfo, StudyReport, report};
-use crate::studies::table1::write::write;
 use crate::studies::weightings::Weightings;
 
 /// `reproduce`: every study and the report.

@@ -16,7 +16,8 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::framework::study::{Section, Study, run_units, write_all};
+use crate::framework::section::Section;
+use crate::framework::study::{Study, run_units, write_all};
 
 /// One slice of N: `K/N` with 1 <= K <= N.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -144,7 +145,7 @@ pub fn run_shard<S: Study>(
             "the results read back differ from those written",
         ));
     }
-    crate::studies::table1::write::write(&path, &(text + "\n"))?;
+    crate::shared::files::write(&path, &(text + "\n"))?;
     Ok(path)
 }
 

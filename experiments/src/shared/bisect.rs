@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::studies::table1::settings::round_nano;
+use crate::shared::settings::round_nano;
 
 /// What the grid says, before bisection.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

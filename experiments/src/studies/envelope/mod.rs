@@ -15,13 +15,14 @@ use aphri_plot::{Axis, Figure as _, Polar, Series};
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::framework::study::{Section, Study};
-use crate::studies::table1::Table1Ref;
+use crate::framework::section::Figure;
+use crate::framework::section::Section;
+use crate::framework::study::Study;
+use crate::shared::tables::reason_field;
 use crate::studies::table1::columns::{Column, columns};
-use crate::studies::table1::figures::Figure;
+use crate::studies::table1::reference::Table1Ref;
 use crate::studies::table1::run::run;
 use crate::studies::table1::settings::{Criteria, Plan};
-use crate::studies::table1::tables::reason_field;
 use run::Search;
 use settings::EnvelopeSettings;
 
@@ -469,7 +470,7 @@ impl Study for Envelope {
         ];
         let mut written = Vec::new();
         for (name, text) in files {
-            crate::studies::table1::write::write(&out.join(name), &text)?;
+            crate::shared::files::write(&out.join(name), &text)?;
             written.push(PathBuf::from(name));
         }
         Ok(Section {

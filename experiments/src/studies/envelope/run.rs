@@ -19,7 +19,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::shared::bisect::bisect;
-use crate::studies::table1::settings::round_nano;
+use crate::shared::settings::round_nano;
 
 /// The search: bracket amplitudes `from, from + s, from + s + g s, ...`
 /// (`s` the first step, `g` the growth), capped at `to`.

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::studies::table1::settings::parse_settings;
+use crate::shared::settings::parse_settings;
 
 /// The whole `envelope.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -18,10 +18,11 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::framework::study::{Section, Study};
+use crate::framework::section::Section;
+use crate::framework::study::Study;
 use crate::shared::bisect::{Limit, limit_from_grid};
-use crate::studies::table1::Table1Ref;
 use crate::studies::table1::columns::{Column, columns, load_base};
+use crate::studies::table1::reference::Table1Ref;
 use crate::studies::table1::run::{RunRow, run};
 use crate::studies::table1::settings::{BaseScenario, Criteria, Plan};
 

@@ -8,7 +8,7 @@ use aphri_sim::noise::NoiseSettings;
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::studies::table1::settings::parse_settings;
+use crate::shared::settings::parse_settings;
 
 /// The whole `mismatch.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -11,10 +11,10 @@ use aphri_plot::{Axis, BoxGroup, BoxPlot, Figure as _, Quartiles};
 
 use super::{MismatchStudy, Unit, UnitResult, Verdict};
 use crate::framework::error::ExperimentError;
-use crate::framework::study::{KeyResult, Section, Topic};
-use crate::studies::table1::figures::Figure;
-use crate::studies::table1::tables::{field, reason_field};
-use crate::studies::table1::write as output;
+use crate::framework::section::Figure;
+use crate::framework::section::{KeyResult, Section, Topic};
+use crate::shared::files as output;
+use crate::shared::tables::{field, reason_field};
 
 /// The header of `limits.csv`.
 pub const LIMITS_HEADER: &str = "sample,nominal,scheme,limit_n,first_failure_n,stable_at_fixed,completion_limit_n,completion_first_failure_n,completes_at_fixed,hover_stable,hover_completes,runs";

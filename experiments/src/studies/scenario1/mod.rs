@@ -17,10 +17,11 @@ use aphri_sim::{HumanSettings, Scenario};
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::framework::study::{Section, Study};
+use crate::framework::section::Section;
+use crate::framework::study::Study;
 use crate::shared::bisect::{Limit, find_limit};
-use crate::studies::table1::Table1Ref;
 use crate::studies::table1::columns::{load_base, scheme_scenario};
+use crate::studies::table1::reference::Table1Ref;
 
 use run::{RunOutcome, Window};
 use settings::{PushVariant, Scenario1Settings};

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::studies::table1::settings::{BaseScenario, parse_settings};
+use crate::shared::settings::parse_settings;
+use crate::studies::table1::settings::BaseScenario;
 
 /// The whole `scenario1.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

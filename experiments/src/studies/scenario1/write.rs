@@ -12,10 +12,10 @@ use aphri_plot::{Axis, EePath, Panel, PathView, Phase, PlotError, Region, Series
 use super::run::{PhaseStats, RunOutcome, Signals};
 use super::{MarginOutcome, RegionShape, Scenario1, Scenario1Result, Unit};
 use crate::framework::error::ExperimentError;
-use crate::framework::study::Section;
-use crate::studies::table1::figures::Figure;
-use crate::studies::table1::tables::{amplitude_list, field, reason_field};
-use crate::studies::table1::write as output;
+use crate::framework::section::Figure;
+use crate::framework::section::Section;
+use crate::shared::files as output;
+use crate::shared::tables::{amplitude_list, field, reason_field};
 
 /// The header of `runs.csv`.
 pub const RUNS_HEADER: &str = "scheme,solver,amplitude_n,stable,time_s,final_position_error_m,final_orientation_error_rad,reason";

@@ -19,7 +19,8 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::framework::study::{Section, Study};
+use crate::framework::section::Section;
+use crate::framework::study::Study;
 pub use settings::{Settings, SolverEntry};
 
 /// The study's name (binary, output folder).

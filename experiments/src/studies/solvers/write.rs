@@ -10,9 +10,9 @@ use aphri_plot::{Axis, Figure as _, Histogram, Panel, Samples, Series, TimeSerie
 
 use super::{SolverResult, Solvers, median};
 use crate::framework::error::ExperimentError;
-use crate::framework::study::Section;
-use crate::studies::table1::figures::Figure;
-use crate::studies::table1::write::write as write_file;
+use crate::framework::section::Figure;
+use crate::framework::section::Section;
+use crate::shared::files::write as write_file;
 
 /// The header of `solvers.csv`.
 pub const HEADER: &str = "solver,kind,problems,max_kkt,median_kkt,max_primal,mean_iterations,\

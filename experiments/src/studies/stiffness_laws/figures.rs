@@ -6,7 +6,7 @@ use aphri_plot::{Axis, Figure as _, Panel, Phase, Series, TimeSeries};
 
 use super::{RunResult, StiffnessLaws, Unit};
 use crate::framework::error::ExperimentError;
-use crate::studies::table1::figures::Figure;
+use crate::framework::section::Figure;
 
 fn plot_err(path: &Path) -> impl Fn(aphri_plot::PlotError) -> ExperimentError + '_ {
     move |e| ExperimentError::Figures(format!("{}: {e}", path.display()))

@@ -19,7 +19,8 @@ use aphri_sim::{HandSettings, HumanSettings, Scenario, Waypoint, WaypointSetting
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::framework::study::{Section, Study};
+use crate::framework::section::Section;
+use crate::framework::study::Study;
 pub use run::{Trace, energy_trapezoid};
 pub use settings::{Settings, anchor_name};
 

@@ -9,7 +9,7 @@ use aphri_control::interaction::supervisor::AnchorMode;
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::studies::table1::settings::parse_settings;
+use crate::shared::settings::parse_settings;
 
 /// The whole settings file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use super::{RunResult, StiffnessLaws};
 use crate::framework::error::ExperimentError;
-use crate::studies::table1::figures::Figure;
-use crate::studies::table1::write::write;
+use crate::framework::section::Figure;
+use crate::shared::files::write;
 
 /// The header of `stiffness_laws.csv`.
 pub const HEADER: &str = "law,anchor,region,path,completed,peak_hand_force_n,max_distance_m,\

@@ -8,18 +8,10 @@ use std::path::{Path, PathBuf};
 use aphri_sim::Recording;
 
 use crate::framework::error::ExperimentError;
+use crate::framework::section::Figure;
 use crate::studies::table1::campaign::Campaign;
 use crate::studies::table1::columns::Column;
 use crate::studies::table1::run::{RunRow, run};
-
-/// A figure written by a hook.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Figure {
-    /// Its file, relative to the output directory.
-    pub path: PathBuf,
-    /// One line on what it shows.
-    pub caption: String,
-}
 
 /// A figure hook: `(campaign, output directory) -> figures written`.
 pub type FigureHook = fn(&Campaign, &Path) -> Result<Vec<Figure>, ExperimentError>;

@@ -4,11 +4,11 @@
 
 use std::path::{Path, PathBuf};
 
-use aphri_model::place::{key_line, parse_toml};
 use aphri_sim::PulseTrainSettings;
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
+use crate::shared::settings::{parse_settings, round_nano};
 
 /// The whole `table1.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -178,11 +178,6 @@ impl AmplitudeSettings {
             .map(|i| round_nano(self.from + i as f64 * self.step))
             .collect()
     }
-}
-
-/// `x` rounded to 1e-9.
-pub fn round_nano(x: f64) -> f64 {
-    (x * 1e9).round() / 1e9
 }
 
 /// `[criteria]`: a run is stable when it completed (the state stayed
@@ -609,31 +604,6 @@ impl Table1Settings {
             }
         }
     }
-}
-
-/// Parses settings `text` of type `T` and checks them with `validate`
-/// (which names a bad value by its key path); every study's settings go
-/// through it. Every error names `file`, the line and the key path
-/// (`file:line: key.path: what`; a syntax error has no key, a missing key
-/// at the top level no line).
-pub fn parse_settings<T: serde::de::DeserializeOwned>(
-    text: &str,
-    file: &Path,
-    validate: impl FnOnce(&T) -> Result<(), (String, String)>,
-) -> Result<T, ExperimentError> {
-    let settings: T = parse_toml(text, "settings file").map_err(|e| ExperimentError::Config {
-        file: file.display().to_string(),
-        line: e.line,
-        key: e.key,
-        reason: e.what,
-    })?;
-    validate(&settings).map_err(|(key, reason)| ExperimentError::Config {
-        file: file.display().to_string(),
-        line: key_line(text, &key),
-        key,
-        reason,
-    })?;
-    Ok(settings)
 }
 
 #[cfg(test)]

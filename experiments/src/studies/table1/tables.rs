@@ -4,6 +4,7 @@
 
 use std::fmt::Write;
 
+use crate::shared::tables::{amplitude_list, field};
 use crate::studies::table1::campaign::{ColumnResult, Table1Results};
 use crate::studies::table1::run::RunRow;
 
@@ -11,22 +12,6 @@ use crate::studies::table1::run::RunRow;
 pub const RUNS_HEADER: &str = "scheme,solver,force_n,max_sq_error,stable,reason";
 /// The header of `limits.csv`.
 pub const LIMITS_HEADER: &str = "scheme,solver,limit_n,first_failure_n";
-
-/// A CSV field, quoted when it holds a comma, a quote or a line break.
-pub fn field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_owned()
-    }
-}
-
-/// A run's reason as a field of the studies' CSVs, which are read without
-/// quoting: commas become semicolons and line breaks spaces (then [`field`]
-/// quotes what still needs it).
-pub fn reason_field(r: &str) -> String {
-    field(&r.replace(',', ";").replace(['\n', '\r'], " "))
-}
 
 fn runs_csv<'a>(rows: impl Iterator<Item = &'a RunRow>) -> String {
     let mut out = format!("{RUNS_HEADER}\n");
@@ -82,20 +67,6 @@ pub fn cell(row: &RunRow) -> String {
         format!("{:.2e}", row.max_sq_error)
     } else {
         "unstable".into()
-    }
-}
-
-/// Amplitudes as `a, b, c`, or `-` for none (the stable amplitudes above a
-/// first failure, in the tables and the report).
-pub fn amplitude_list(values: &[f64]) -> String {
-    if values.is_empty() {
-        "-".to_owned()
-    } else {
-        values
-            .iter()
-            .map(|a| a.to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
     }
 }
 

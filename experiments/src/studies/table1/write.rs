@@ -3,16 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::framework::error::ExperimentError;
+use crate::shared::files::write;
 use crate::studies::table1::campaign::Campaign;
 use crate::studies::table1::tables::{bisection_csv, limits_csv, table1_csv, table1_md};
-
-/// Writes `text` to `path`, creating its directory.
-pub fn write(path: &Path, text: &str) -> Result<(), ExperimentError> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
-    }
-    std::fs::write(path, text).map_err(|e| ExperimentError::io(path, e))
-}
 
 /// A file name from a scheme and solver (`psfl+lag@psfl`).
 pub fn run_dir(scheme: &str, solver: &str) -> String {

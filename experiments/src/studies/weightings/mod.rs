@@ -17,16 +17,18 @@ use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
 use crate::framework::error::ExperimentError;
-use crate::framework::study::{Section, Study};
+use crate::framework::section::Figure;
+use crate::framework::section::Section;
+use crate::framework::study::Study;
+use crate::shared::settings::parse_settings;
+use crate::shared::tables::reason_field;
 use crate::shared::toml_merge::merge;
 use crate::studies::envelope::run::Search;
 use crate::studies::envelope::settings::Bracket;
-use crate::studies::table1::Table1Ref;
 use crate::studies::table1::columns::{Column, columns};
-use crate::studies::table1::figures::Figure;
+use crate::studies::table1::reference::Table1Ref;
 use crate::studies::table1::run::run;
-use crate::studies::table1::settings::{Criteria, Plan, Scheme, parse_settings};
-use crate::studies::table1::tables::reason_field;
+use crate::studies::table1::settings::{Criteria, Plan, Scheme};
 
 /// The whole `weightings.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -603,7 +605,7 @@ impl Study for Weightings {
         ];
         let mut written = Vec::new();
         for (name, text) in files {
-            crate::studies::table1::write::write(&out.join(name), &text)?;
+            crate::shared::files::write(&out.join(name), &text)?;
             written.push(PathBuf::from(name));
         }
         Ok(Section {
