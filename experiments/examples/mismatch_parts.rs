@@ -12,6 +12,7 @@
 use std::path::Path;
 use std::process::ExitCode;
 
+use aphri_experiments::Study;
 use aphri_experiments::studies::mismatch::MismatchStudy;
 use aphri_experiments::studies::table1::run::run;
 use aphri_sim::mismatch::MismatchSettings;

@@ -11,6 +11,12 @@ pub mod framework;
 pub mod shared;
 pub mod studies;
 
+/// The `main` of the binary `name` of a registered study
+/// ([`studies::STUDIES`]): `src/bin/<name>.rs` is this one call.
+pub fn study_binary(name: &str) -> std::process::ExitCode {
+    framework::cli::binary_main(name, studies::STUDIES)
+}
+
 pub use framework::error::ExperimentError;
 pub use framework::section::{Figure, Section};
 pub use framework::shard::{Shard, merge, run_shard};

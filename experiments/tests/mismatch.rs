@@ -13,10 +13,10 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use aphri_experiments::Table1Study;
 use aphri_experiments::studies::mismatch::MismatchStudy;
 use aphri_experiments::studies::mismatch::draw::sample_seed;
 use aphri_experiments::studies::table1::campaign::run_column;
+use aphri_experiments::{Study, Table1Study};
 use common::{assert_figure, csv, out_dir};
 
 const SCHEMES: [&str; 4] = ["psfl", "joint-space", "joint-space+tv", "prioritized+tv"];

@@ -1,22 +1,15 @@
-//! The command lines of `table1` and `reproduce`.
+//! The command line of `reproduce`: every registered study, then the
+//! report (and, with `--book`, the copies for the book).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Parser;
 
-use crate::framework::cli::{StudyArgs, print_outcome, study_main};
 use crate::framework::error::ExperimentError;
+use crate::framework::registry::Registered;
 use crate::framework::report::{RunInfo, StudyReport, report};
-use crate::framework::study::{Study, run_study};
 use crate::shared::files::write;
-use crate::studies::envelope::Envelope;
-use crate::studies::mismatch::MismatchStudy;
-use crate::studies::scenario1::Scenario1;
-use crate::studies::solvers::Solvers;
-use crate::studies::stiffness_laws::StiffnessLaws;
-use crate::studies::table1::Table1Study;
-use crate::studies::weightings::Weightings;
 
 /// `reproduce`: every study and the report.
 #[derive(Debug, Parser)]
@@ -41,42 +34,16 @@ pub struct ReproduceArgs {
     pub book: Option<PathBuf>,
 }
 
-/// The `table1` binary: the Table I campaign, whole, one slice, or a merge.
-pub fn table1_main(args: &StudyArgs) -> Result<(), ExperimentError> {
-    let outcome = study_main("table1", args, Table1Study::load)?;
-    print_outcome("table1", &outcome, &args.out_or_default("table1"));
-    Ok(())
-}
-
-/// Runs `study` whole into `out_root/<name>` and times it.
-pub fn run_timed<S: Study>(study: &S, out_root: &Path) -> Result<StudyReport, ExperimentError> {
-    let started = Instant::now();
-    let units = study.units().len();
-    let section = run_study(study, &out_root.join(study.name()), true)?;
-    let wall_time_s = started.elapsed().as_secs_f64();
-    eprintln!("{}: {units} units in {wall_time_s:.1} s", study.name());
-    Ok(StudyReport {
-        folder: study.name().to_owned(),
-        section,
-        wall_time_s,
-        units,
-    })
-}
-
-/// The `reproduce` binary.
-pub fn reproduce_main(args: ReproduceArgs) -> Result<(), ExperimentError> {
+/// The `reproduce` binary: every study of `studies`, in their order, into
+/// `<out>/<name>`, then `<out>/REPORT.md` with their sections in that order.
+pub fn reproduce_main(args: ReproduceArgs, studies: &[Registered]) -> Result<(), ExperimentError> {
     let started = Instant::now();
     let config = |name: &str| args.configs.join(format!("{name}.toml"));
     let (quick, out) = (args.quick, &args.out);
-    let studies = vec![
-        run_timed(&Table1Study::load(&config("table1"), quick)?, out)?,
-        run_timed(&Scenario1::load(&config("scenario1"), quick)?, out)?,
-        run_timed(&Weightings::load(&config("weightings"), quick)?, out)?,
-        run_timed(&Envelope::load(&config("envelope"), quick)?, out)?,
-        run_timed(&StiffnessLaws::load(&config("stiffness_laws"), quick)?, out)?,
-        run_timed(&Solvers::load(&config("solvers"), quick)?, out)?,
-        run_timed(&MismatchStudy::load(&config("mismatch"), quick)?, out)?,
-    ];
+    let studies = studies
+        .iter()
+        .map(|s| (s.reproduce)(&config(s.name), quick, out))
+        .collect::<Result<Vec<_>, _>>()?;
     let info = RunInfo {
         wall_time_s: started.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),

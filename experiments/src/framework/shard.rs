@@ -127,14 +127,14 @@ pub fn run_shard<S: Study>(
     let indices = shard.indices(units.len());
     let results = run_units(study, &units, &indices, progress)?;
     let partial = Partial {
-        study: study.name().to_owned(),
+        study: S::NAME.to_owned(),
         settings: fingerprint(study.settings_text()),
         shard: shard.index,
         shards: shard.count,
         units: units.len(),
         results: indices.into_iter().zip(results).collect(),
     };
-    let path = out.join(shard.file_name(study.name()));
+    let path = out.join(shard.file_name(S::NAME));
     let text = serde_json::to_string(&partial).map_err(|e| ExperimentError::io(&path, e))?;
     let back: Partial<S::Result> =
         serde_json::from_str(&text).map_err(|e| lossy(&path, &e.to_string()))?;
@@ -183,11 +183,11 @@ pub fn merge<S: Study>(
         let text = std::fs::read_to_string(file).map_err(|e| ExperimentError::io(file, e))?;
         let partial: Partial<S::Result> =
             serde_json::from_str(&text).map_err(|e| bad(format!("not a partial result: {e}")))?;
-        if partial.study != study.name() {
+        if partial.study != S::NAME {
             return Err(bad(format!(
                 "a partial result of `{}`, not of `{}`",
                 partial.study,
-                study.name()
+                S::NAME
             )));
         }
         if partial.settings != expected {

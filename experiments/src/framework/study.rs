@@ -20,14 +20,18 @@ use crate::framework::section::Section;
 /// machine and every call for the same settings; `run_unit` must depend on
 /// the unit only (seeded, no shared state), so that a unit gives the same
 /// result whichever shard or thread runs it.
-pub trait Study: Sync {
+pub trait Study: Sync + Sized {
+    /// The study's name: its binary, its settings file `<name>.toml`, its
+    /// output folder, its partial files.
+    const NAME: &'static str;
     /// What a unit is (a scheme and an amplitude, a direction, a sample).
     type Unit: Sync;
     /// A unit's result.
     type Result: Serialize + DeserializeOwned + Send;
 
-    /// The study's name: its binary, its output folder, its partial files.
-    fn name(&self) -> &str;
+    /// Reads the settings file `config` and builds the study, shortened to
+    /// the settings' `[quick]` when `quick`.
+    fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError>;
 
     /// The units, in their one order.
     fn units(&self) -> Vec<Self::Unit>;
@@ -59,7 +63,7 @@ pub fn run_units<S: Study>(
     indices: &[usize],
     progress: bool,
 ) -> Result<Vec<S::Result>, ExperimentError> {
-    let bar = progress_bar(progress, indices.len() as u64, study.name());
+    let bar = progress_bar(progress, indices.len() as u64, S::NAME);
     let results = indices
         .par_iter()
         .map(|&i| {

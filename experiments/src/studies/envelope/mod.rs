@@ -132,30 +132,6 @@ pub struct Envelope {
 }
 
 impl Envelope {
-    /// Reads `config` and the Table I settings it names; `quick`: the
-    /// `[quick]` directions with Table I's `[quick]` pulse train and
-    /// resolution.
-    pub fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
-        let text = std::fs::read_to_string(config).map_err(|e| ExperimentError::io(config, e))?;
-        let settings = EnvelopeSettings::from_str(&text, config)?;
-        let t1 = Table1Ref::read(config, &settings.table1)?;
-        let (table1, table1_file) = (&t1.settings, &t1.file);
-        let (all, _) = columns(table1, table1_file)?;
-        let chosen = select(&all, &settings, config)?;
-        let plan = table1.plan(quick);
-        let search = Search::from_plan(&plan, table1, &settings.search);
-        let text = t1.record("envelope", quick, &text, &settings.table1);
-        Ok(Self {
-            quick,
-            settings,
-            columns: chosen,
-            plan,
-            criteria: table1.criteria.clone(),
-            search,
-            text,
-        })
-    }
-
     /// The schemes' names, in order.
     pub fn schemes(&self) -> Vec<&str> {
         self.columns
@@ -222,8 +198,30 @@ impl Study for Envelope {
     type Unit = Unit;
     type Result = DirectionLimit;
 
-    fn name(&self) -> &str {
-        "envelope"
+    const NAME: &'static str = "envelope";
+
+    /// Reads `config` and the Table I settings it names; `quick`: the
+    /// `[quick]` directions with Table I's `[quick]` pulse train and
+    /// resolution.
+    fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
+        let text = std::fs::read_to_string(config).map_err(|e| ExperimentError::io(config, e))?;
+        let settings = EnvelopeSettings::from_str(&text, config)?;
+        let t1 = Table1Ref::read(config, &settings.table1)?;
+        let (table1, table1_file) = (&t1.settings, &t1.file);
+        let (all, _) = columns(table1, table1_file)?;
+        let chosen = select(&all, &settings, config)?;
+        let plan = table1.plan(quick);
+        let search = Search::from_plan(&plan, table1, &settings.search);
+        let text = t1.record("envelope", quick, &text, &settings.table1);
+        Ok(Self {
+            quick,
+            settings,
+            columns: chosen,
+            plan,
+            criteria: table1.criteria.clone(),
+            search,
+            text,
+        })
     }
 
     fn units(&self) -> Vec<Unit> {

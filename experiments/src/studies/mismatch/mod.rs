@@ -201,9 +201,83 @@ pub struct MismatchStudy {
 }
 
 impl MismatchStudy {
+    /// The column of scheme `scheme` on the plant of sample `sample`: the
+    /// sample's mismatch and, unless nominal, the settings' noise with the
+    /// sample's noise seed. The controller is the column's (nominal model).
+    pub fn column(&self, sample: usize, scheme: usize) -> Column {
+        let mut column = self.columns[scheme].clone();
+        let s = &self.samples[sample];
+        let spec = &mut column.scenario.spec;
+        spec.plant.mismatch = s.mismatch.clone();
+        if !s.nominal {
+            spec.plant.noise = self.settings.noise;
+            spec.seed = s.noise_seed;
+        }
+        column
+    }
+
+    /// The verdict at `amplitude`: from the run already made there, or a
+    /// new run (recorded in `runs` with `stage`).
+    fn verdict(
+        &self,
+        column: &Column,
+        amplitude: f64,
+        stage: Stage,
+        verdict: Verdict,
+        runs: &mut Vec<Probe>,
+    ) -> Result<bool, ExperimentError> {
+        if let Some(p) = runs.iter().find(|p| p.amplitude_n == amplitude) {
+            return Ok(verdict.of(p));
+        }
+        let (row, _) = run(column, &self.plan.pulses, amplitude, &self.criteria)?;
+        let probe = Probe::new(stage, &row);
+        let v = verdict.of(&probe);
+        runs.push(probe);
+        Ok(v)
+    }
+
+    /// The limit under `verdict`: the grid walked upward to its first
+    /// failure (the amplitudes above it are not run), then Table I's
+    /// bisection between the last stable grid amplitude (or the floor) and
+    /// that failure, which assumes one change of verdict in that interval;
+    /// then the verdict at the fixed amplitude. Runs made before are reused.
+    fn limit(
+        &self,
+        column: &Column,
+        verdict: Verdict,
+        runs: &mut Vec<Probe>,
+    ) -> Result<VerdictLimit, ExperimentError> {
+        let mut grid = Vec::new();
+        for &a in &self.plan.amplitudes {
+            let ok = self.verdict(column, a, Stage::Grid, verdict, runs)?;
+            grid.push((a, ok));
+            if !ok {
+                break;
+            }
+        }
+        let limit = limit_from_grid(&grid, self.plan.resolution, self.plan.floor, |a| {
+            self.verdict(column, a, Stage::Bisection, verdict, runs)
+        })?;
+        let at_fixed = self.verdict(
+            column,
+            self.settings.fixed_amplitude,
+            Stage::Fixed,
+            verdict,
+            runs,
+        )?;
+        Ok(VerdictLimit { limit, at_fixed })
+    }
+}
+
+impl Study for MismatchStudy {
+    type Unit = Unit;
+    type Result = UnitResult;
+
+    const NAME: &'static str = "mismatch";
+
     /// Reads the settings at `config`, table1's settings and scenario, and
     /// draws the samples.
-    pub fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
+    fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
         let (settings, mut text) = MismatchStudySettings::from_file(config)?;
         let cfg = |key: &str, reason: String| ExperimentError::Config {
             file: config.display().to_string(),
@@ -288,82 +362,6 @@ impl MismatchStudy {
             samples,
             bodies,
         })
-    }
-
-    /// The column of scheme `scheme` on the plant of sample `sample`: the
-    /// sample's mismatch and, unless nominal, the settings' noise with the
-    /// sample's noise seed. The controller is the column's (nominal model).
-    pub fn column(&self, sample: usize, scheme: usize) -> Column {
-        let mut column = self.columns[scheme].clone();
-        let s = &self.samples[sample];
-        let spec = &mut column.scenario.spec;
-        spec.plant.mismatch = s.mismatch.clone();
-        if !s.nominal {
-            spec.plant.noise = self.settings.noise;
-            spec.seed = s.noise_seed;
-        }
-        column
-    }
-
-    /// The verdict at `amplitude`: from the run already made there, or a
-    /// new run (recorded in `runs` with `stage`).
-    fn verdict(
-        &self,
-        column: &Column,
-        amplitude: f64,
-        stage: Stage,
-        verdict: Verdict,
-        runs: &mut Vec<Probe>,
-    ) -> Result<bool, ExperimentError> {
-        if let Some(p) = runs.iter().find(|p| p.amplitude_n == amplitude) {
-            return Ok(verdict.of(p));
-        }
-        let (row, _) = run(column, &self.plan.pulses, amplitude, &self.criteria)?;
-        let probe = Probe::new(stage, &row);
-        let v = verdict.of(&probe);
-        runs.push(probe);
-        Ok(v)
-    }
-
-    /// The limit under `verdict`: the grid walked upward to its first
-    /// failure (the amplitudes above it are not run), then Table I's
-    /// bisection between the last stable grid amplitude (or the floor) and
-    /// that failure, which assumes one change of verdict in that interval;
-    /// then the verdict at the fixed amplitude. Runs made before are reused.
-    fn limit(
-        &self,
-        column: &Column,
-        verdict: Verdict,
-        runs: &mut Vec<Probe>,
-    ) -> Result<VerdictLimit, ExperimentError> {
-        let mut grid = Vec::new();
-        for &a in &self.plan.amplitudes {
-            let ok = self.verdict(column, a, Stage::Grid, verdict, runs)?;
-            grid.push((a, ok));
-            if !ok {
-                break;
-            }
-        }
-        let limit = limit_from_grid(&grid, self.plan.resolution, self.plan.floor, |a| {
-            self.verdict(column, a, Stage::Bisection, verdict, runs)
-        })?;
-        let at_fixed = self.verdict(
-            column,
-            self.settings.fixed_amplitude,
-            Stage::Fixed,
-            verdict,
-            runs,
-        )?;
-        Ok(VerdictLimit { limit, at_fixed })
-    }
-}
-
-impl Study for MismatchStudy {
-    type Unit = Unit;
-    type Result = UnitResult;
-
-    fn name(&self) -> &str {
-        "mismatch"
     }
 
     fn units(&self) -> Vec<Unit> {

@@ -110,8 +110,65 @@ pub struct Scenario1 {
 }
 
 impl Scenario1 {
+    /// The scheme's scenario with the pushes at `amplitude`, N, and the
+    /// variant's direction and width.
+    pub fn scenario_at(
+        &self,
+        scheme: usize,
+        amplitude: f64,
+        variant: Option<&PushVariant>,
+    ) -> Scenario {
+        let mut scenario = self.schemes[scheme].scenario.clone();
+        if let HumanSettings::Phased(p) = &mut scenario.spec.human
+            && let Some(phase) = p.phases.get_mut(self.collision)
+            && let HumanSettings::PulseTrain(train) = &mut phase.input
+        {
+            train.amplitude = amplitude;
+            if let Some(v) = variant {
+                if let Some(d) = v.direction {
+                    train.direction = d;
+                }
+                if let Some(w) = v.width {
+                    train.width = w;
+                }
+            }
+        }
+        scenario
+    }
+
+    fn run_at(
+        &self,
+        scheme: usize,
+        amplitude: f64,
+        variant: Option<&PushVariant>,
+        signals: bool,
+    ) -> Result<RunOutcome, ExperimentError> {
+        let s = &self.schemes[scheme];
+        run::run(
+            &s.name,
+            &s.solver,
+            amplitude,
+            &self.scenario_at(scheme, amplitude, variant),
+            &self.windows,
+            &self.settings.criteria,
+            signals.then_some(self.settings.signals.every),
+        )
+        .map_err(|reason| ExperimentError::Recording {
+            scheme: format!("{} [{}]", s.name, s.solver),
+            force_n: amplitude,
+            reason,
+        })
+    }
+}
+
+impl Study for Scenario1 {
+    type Unit = Unit;
+    type Result = Scenario1Result;
+
+    const NAME: &'static str = "scenario1";
+
     /// Reads the settings at `config`, the scenario and table1's schemes.
-    pub fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
+    fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
         let (settings, mut text) = Scenario1Settings::from_file(config)?;
         let cfg = |key: &str, reason: String| ExperimentError::Config {
             file: config.display().to_string(),
@@ -272,65 +329,6 @@ impl Scenario1 {
             quick,
             schemes,
         })
-    }
-
-    /// The scheme's scenario with the pushes at `amplitude`, N, and the
-    /// variant's direction and width.
-    pub fn scenario_at(
-        &self,
-        scheme: usize,
-        amplitude: f64,
-        variant: Option<&PushVariant>,
-    ) -> Scenario {
-        let mut scenario = self.schemes[scheme].scenario.clone();
-        if let HumanSettings::Phased(p) = &mut scenario.spec.human
-            && let Some(phase) = p.phases.get_mut(self.collision)
-            && let HumanSettings::PulseTrain(train) = &mut phase.input
-        {
-            train.amplitude = amplitude;
-            if let Some(v) = variant {
-                if let Some(d) = v.direction {
-                    train.direction = d;
-                }
-                if let Some(w) = v.width {
-                    train.width = w;
-                }
-            }
-        }
-        scenario
-    }
-
-    fn run_at(
-        &self,
-        scheme: usize,
-        amplitude: f64,
-        variant: Option<&PushVariant>,
-        signals: bool,
-    ) -> Result<RunOutcome, ExperimentError> {
-        let s = &self.schemes[scheme];
-        run::run(
-            &s.name,
-            &s.solver,
-            amplitude,
-            &self.scenario_at(scheme, amplitude, variant),
-            &self.windows,
-            &self.settings.criteria,
-            signals.then_some(self.settings.signals.every),
-        )
-        .map_err(|reason| ExperimentError::Recording {
-            scheme: format!("{} [{}]", s.name, s.solver),
-            force_n: amplitude,
-            reason,
-        })
-    }
-}
-
-impl Study for Scenario1 {
-    type Unit = Unit;
-    type Result = Scenario1Result;
-
-    fn name(&self) -> &str {
-        "scenario1"
     }
 
     fn units(&self) -> Vec<Unit> {

@@ -113,48 +113,6 @@ pub fn median(v: &[f64]) -> Option<f64> {
 }
 
 impl Solvers {
-    /// Reads the settings and the base scenario.
-    pub fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
-        let (settings, text) = Settings::from_file(config)?;
-        let dir = config
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
-        let base = Scenario::from_file(&dir.join(&settings.scenario)).map_err(|source| {
-            ExperimentError::Scenario {
-                scheme: NAME.into(),
-                source,
-            }
-        })?;
-        let mut available = Vec::new();
-        let mut notes = Vec::new();
-        for (i, s) in settings.solvers.iter().enumerate() {
-            if s.kind.available() {
-                available.push(i);
-            } else {
-                notes.push(format!(
-                    "{} ({}) skipped: not in this build (cargo feature `{}`)",
-                    s.name, s.kind, s.kind
-                ));
-            }
-        }
-        let (duration, passes) = if quick {
-            (settings.quick.duration, settings.quick.passes)
-        } else {
-            (settings.duration, settings.passes)
-        };
-        Ok(Self {
-            settings,
-            text,
-            base,
-            quick,
-            duration,
-            passes,
-            available,
-            notes,
-        })
-    }
-
     /// The settings.
     pub fn settings(&self) -> &Settings {
         &self.settings
@@ -270,8 +228,48 @@ impl Study for Solvers {
     type Unit = usize;
     type Result = SolverResult;
 
-    fn name(&self) -> &str {
-        NAME
+    const NAME: &'static str = NAME;
+
+    /// Reads the settings and the base scenario.
+    fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
+        let (settings, text) = Settings::from_file(config)?;
+        let dir = config
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
+        let base = Scenario::from_file(&dir.join(&settings.scenario)).map_err(|source| {
+            ExperimentError::Scenario {
+                scheme: NAME.into(),
+                source,
+            }
+        })?;
+        let mut available = Vec::new();
+        let mut notes = Vec::new();
+        for (i, s) in settings.solvers.iter().enumerate() {
+            if s.kind.available() {
+                available.push(i);
+            } else {
+                notes.push(format!(
+                    "{} ({}) skipped: not in this build (cargo feature `{}`)",
+                    s.name, s.kind, s.kind
+                ));
+            }
+        }
+        let (duration, passes) = if quick {
+            (settings.quick.duration, settings.quick.passes)
+        } else {
+            (settings.duration, settings.passes)
+        };
+        Ok(Self {
+            settings,
+            text,
+            base,
+            quick,
+            duration,
+            passes,
+            available,
+            notes,
+        })
     }
 
     /// The available solvers, in the settings' order.

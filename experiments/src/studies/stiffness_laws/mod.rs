@@ -109,61 +109,6 @@ pub struct StiffnessLaws {
 }
 
 impl StiffnessLaws {
-    /// Reads the settings and the base scenario.
-    pub fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
-        let (settings, text) = Settings::from_file(config)?;
-        let dir = config
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
-        let base = Scenario::from_file(&dir.join(&settings.scenario)).map_err(|source| {
-            ExperimentError::Scenario {
-                scheme: NAME.into(),
-                source,
-            }
-        })?;
-        let pick = |names: &[String], all: &[String]| -> Vec<usize> {
-            all.iter()
-                .enumerate()
-                .filter(|(_, n)| names.contains(n))
-                .map(|(i, _)| i)
-                .collect()
-        };
-        let law_names: Vec<String> = settings.laws.iter().map(|l| l.name.clone()).collect();
-        let region_names: Vec<String> = settings.regions.iter().map(|r| r.name.clone()).collect();
-        let (laws, regions, anchors, settle) = if quick {
-            let q = &settings.quick;
-            (
-                pick(&q.laws, &law_names),
-                pick(&q.regions, &region_names),
-                settings
-                    .anchors
-                    .iter()
-                    .copied()
-                    .filter(|a| q.anchors.contains(a))
-                    .collect(),
-                q.settle,
-            )
-        } else {
-            (
-                (0..law_names.len()).collect(),
-                (0..region_names.len()).collect(),
-                settings.anchors.clone(),
-                settings.drag.settle,
-            )
-        };
-        Ok(Self {
-            settings,
-            text,
-            base,
-            quick,
-            laws,
-            regions,
-            anchors,
-            settle,
-        })
-    }
-
     /// The settings.
     pub fn settings(&self) -> &Settings {
         &self.settings
@@ -237,8 +182,61 @@ impl Study for StiffnessLaws {
     type Unit = Unit;
     type Result = RunResult;
 
-    fn name(&self) -> &str {
-        NAME
+    const NAME: &'static str = NAME;
+
+    /// Reads the settings and the base scenario.
+    fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
+        let (settings, text) = Settings::from_file(config)?;
+        let dir = config
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
+        let base = Scenario::from_file(&dir.join(&settings.scenario)).map_err(|source| {
+            ExperimentError::Scenario {
+                scheme: NAME.into(),
+                source,
+            }
+        })?;
+        let pick = |names: &[String], all: &[String]| -> Vec<usize> {
+            all.iter()
+                .enumerate()
+                .filter(|(_, n)| names.contains(n))
+                .map(|(i, _)| i)
+                .collect()
+        };
+        let law_names: Vec<String> = settings.laws.iter().map(|l| l.name.clone()).collect();
+        let region_names: Vec<String> = settings.regions.iter().map(|r| r.name.clone()).collect();
+        let (laws, regions, anchors, settle) = if quick {
+            let q = &settings.quick;
+            (
+                pick(&q.laws, &law_names),
+                pick(&q.regions, &region_names),
+                settings
+                    .anchors
+                    .iter()
+                    .copied()
+                    .filter(|a| q.anchors.contains(a))
+                    .collect(),
+                q.settle,
+            )
+        } else {
+            (
+                (0..law_names.len()).collect(),
+                (0..region_names.len()).collect(),
+                settings.anchors.clone(),
+                settings.drag.settle,
+            )
+        };
+        Ok(Self {
+            settings,
+            text,
+            base,
+            quick,
+            laws,
+            regions,
+            anchors,
+            settle,
+        })
     }
 
     /// Laws outer, then anchors, regions and paths, in the settings' order.

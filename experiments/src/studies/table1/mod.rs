@@ -50,12 +50,6 @@ pub struct Table1Study {
 }
 
 impl Table1Study {
-    /// Reads the settings at `config` and builds the columns.
-    pub fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
-        let text = std::fs::read_to_string(config).map_err(|e| ExperimentError::io(config, e))?;
-        Self::from_text(text, config, quick)
-    }
-
     /// As [`Table1Study::load`], from the settings' text; `file` names it
     /// and resolves the base scenario.
     pub fn from_text(text: String, file: &Path, quick: bool) -> Result<Self, ExperimentError> {
@@ -125,8 +119,12 @@ impl Study for Table1Study {
     type Unit = usize;
     type Result = ColumnResult;
 
-    fn name(&self) -> &str {
-        "table1"
+    const NAME: &'static str = "table1";
+
+    /// Reads the settings at `config` and builds the columns.
+    fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
+        let text = std::fs::read_to_string(config).map_err(|e| ExperimentError::io(config, e))?;
+        Self::from_text(text, config, quick)
     }
 
     fn units(&self) -> Vec<usize> {

@@ -230,66 +230,6 @@ pub struct Weightings {
 }
 
 impl Weightings {
-    /// Reads `config` and the Table I settings it names.
-    pub fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
-        let text = std::fs::read_to_string(config).map_err(|e| ExperimentError::io(config, e))?;
-        let settings = WeightingsSettings::from_str(&text, config)?;
-        let t1 = Table1Ref::read(config, &settings.table1)?;
-        let (table1, table1_file) = (&t1.settings, &t1.file);
-        // The crossed schemes: each formulation's Table I scheme with each
-        // weighting merged into its controller, on the one variant.
-        let mut crossed = table1.clone();
-        crossed.solver_check = None;
-        crossed.variants.retain(|v| v.name == settings.variant);
-        if crossed.variants.is_empty() {
-            return Err(ExperimentError::Config {
-                file: config.display().to_string(),
-                line: None,
-                key: "variant".into(),
-                reason: format!("{:?} is not a variant of Table I", settings.variant),
-            });
-        }
-        crossed.schemes = Vec::new();
-        for (i, f) in settings.formulations.iter().enumerate() {
-            let scheme = table1
-                .schemes
-                .iter()
-                .find(|s| &s.name == f)
-                .ok_or_else(|| ExperimentError::Config {
-                    file: config.display().to_string(),
-                    line: None,
-                    key: format!("formulations[{i}]"),
-                    reason: format!("{f:?} is not a scheme of {}", settings.table1.display()),
-                })?;
-            for w in &settings.weightings {
-                let mut controller = scheme.controller.clone();
-                let mut redundancy = Table::new();
-                redundancy.insert("weighting".into(), Value::Table(w.weighting.clone()));
-                let mut fragment = Table::new();
-                fragment.insert("redundancy".into(), Value::Table(redundancy));
-                merge(&mut controller, &fragment);
-                crossed.schemes.push(Scheme {
-                    name: format!("{f}/{}", w.name),
-                    solver: scheme.solver.clone(),
-                    controller,
-                });
-            }
-        }
-        let (cols, _) = columns(&crossed, table1_file)?;
-        let plan = table1.plan(quick);
-        let search = Search::from_plan(&plan, table1, &settings.search);
-        let text = t1.record("weightings", quick, &text, &settings.table1);
-        Ok(Self {
-            quick,
-            settings,
-            columns: cols,
-            plan,
-            criteria: table1.criteria.clone(),
-            search,
-            text,
-        })
-    }
-
     fn amplitudes(&self) -> &[f64] {
         if self.quick {
             &self.settings.quick.amplitudes
@@ -386,8 +326,66 @@ impl Study for Weightings {
     type Unit = Unit;
     type Result = Outcome;
 
-    fn name(&self) -> &str {
-        "weightings"
+    const NAME: &'static str = "weightings";
+
+    /// Reads `config` and the Table I settings it names.
+    fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
+        let text = std::fs::read_to_string(config).map_err(|e| ExperimentError::io(config, e))?;
+        let settings = WeightingsSettings::from_str(&text, config)?;
+        let t1 = Table1Ref::read(config, &settings.table1)?;
+        let (table1, table1_file) = (&t1.settings, &t1.file);
+        // The crossed schemes: each formulation's Table I scheme with each
+        // weighting merged into its controller, on the one variant.
+        let mut crossed = table1.clone();
+        crossed.solver_check = None;
+        crossed.variants.retain(|v| v.name == settings.variant);
+        if crossed.variants.is_empty() {
+            return Err(ExperimentError::Config {
+                file: config.display().to_string(),
+                line: None,
+                key: "variant".into(),
+                reason: format!("{:?} is not a variant of Table I", settings.variant),
+            });
+        }
+        crossed.schemes = Vec::new();
+        for (i, f) in settings.formulations.iter().enumerate() {
+            let scheme = table1
+                .schemes
+                .iter()
+                .find(|s| &s.name == f)
+                .ok_or_else(|| ExperimentError::Config {
+                    file: config.display().to_string(),
+                    line: None,
+                    key: format!("formulations[{i}]"),
+                    reason: format!("{f:?} is not a scheme of {}", settings.table1.display()),
+                })?;
+            for w in &settings.weightings {
+                let mut controller = scheme.controller.clone();
+                let mut redundancy = Table::new();
+                redundancy.insert("weighting".into(), Value::Table(w.weighting.clone()));
+                let mut fragment = Table::new();
+                fragment.insert("redundancy".into(), Value::Table(redundancy));
+                merge(&mut controller, &fragment);
+                crossed.schemes.push(Scheme {
+                    name: format!("{f}/{}", w.name),
+                    solver: scheme.solver.clone(),
+                    controller,
+                });
+            }
+        }
+        let (cols, _) = columns(&crossed, table1_file)?;
+        let plan = table1.plan(quick);
+        let search = Search::from_plan(&plan, table1, &settings.search);
+        let text = t1.record("weightings", quick, &text, &settings.table1);
+        Ok(Self {
+            quick,
+            settings,
+            columns: cols,
+            plan,
+            criteria: table1.criteria.clone(),
+            search,
+            text,
+        })
     }
 
     fn units(&self) -> Vec<Unit> {
