@@ -29,3 +29,13 @@ pub fn amplitude_list(values: &[f64]) -> String {
             .join(", ")
     }
 }
+
+/// A limit as text: `8.3`, `>= 30` (no failure up to it), `< 5` (none
+/// stable; `below` is where the search began).
+pub fn limit_text(limit: Option<f64>, failure: Option<f64>, below: f64) -> String {
+    match (limit, failure) {
+        (Some(l), Some(_)) => format!("{l}"),
+        (Some(l), None) => format!(">= {l}"),
+        (None, _) => format!("< {below}"),
+    }
+}

@@ -18,7 +18,7 @@ use crate::framework::error::ExperimentError;
 use crate::framework::section::Figure;
 use crate::framework::section::Section;
 use crate::framework::study::Study;
-use crate::shared::tables::reason_field;
+use crate::shared::tables::{self, reason_field};
 use crate::studies::table1::columns::{Column, columns};
 use crate::studies::table1::reference::Table1Ref;
 use crate::studies::table1::run::run;
@@ -180,13 +180,9 @@ fn select(
         .collect()
 }
 
-/// `8.3`, `>= 30` (stable up to the cap), `< 5` (none stable).
+/// The direction's limit as text ([`crate::shared::tables::limit_text`]).
 pub fn limit_text(r: &DirectionLimit, from: f64) -> String {
-    match (r.limit_n, r.failure_n) {
-        (Some(l), Some(_)) => format!("{l}"),
-        (Some(l), None) => format!(">= {l}"),
-        (None, _) => format!("< {from}"),
-    }
+    tables::limit_text(r.limit_n, r.failure_n, from)
 }
 
 /// The header of `envelope.csv`.

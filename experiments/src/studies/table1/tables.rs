@@ -4,7 +4,7 @@
 
 use std::fmt::Write;
 
-use crate::shared::tables::{amplitude_list, field};
+use crate::shared::tables::{self, amplitude_list, field};
 use crate::studies::table1::campaign::{ColumnResult, Table1Results};
 use crate::studies::table1::run::RunRow;
 
@@ -70,13 +70,14 @@ pub fn cell(row: &RunRow) -> String {
     }
 }
 
-/// The limit as text: `8.3`, `>= 30` (no failure), `< 5` (the first fails).
+/// A column's limit as text ([`crate::shared::tables::limit_text`]; `< `
+/// the first amplitude when none is stable).
 pub fn limit_text(c: &ColumnResult, amplitudes: &[f64]) -> String {
-    match (c.limit.limit, c.limit.scan.first_failure) {
-        (Some(l), Some(_)) => format!("{l}"),
-        (Some(l), None) => format!(">= {l}"),
-        (None, _) => format!("< {}", amplitudes.first().copied().unwrap_or(0.0)),
-    }
+    tables::limit_text(
+        c.limit.limit,
+        c.limit.scan.first_failure,
+        amplitudes.first().copied().unwrap_or(0.0),
+    )
 }
 
 /// The columns of `variant`, in order.

@@ -21,7 +21,7 @@ use crate::framework::section::Figure;
 use crate::framework::section::Section;
 use crate::framework::study::Study;
 use crate::shared::settings::parse_settings;
-use crate::shared::tables::reason_field;
+use crate::shared::tables::{self, reason_field};
 use crate::shared::toml_merge::merge;
 use crate::studies::envelope::run::Search;
 use crate::studies::envelope::settings::Bracket;
@@ -309,14 +309,6 @@ fn num(v: Option<f64>) -> String {
     }
 }
 
-fn limit_text(l: &PairLimit, from: f64) -> String {
-    match (l.limit_n, l.failure_n) {
-        (Some(v), Some(_)) => format!("{v}"),
-        (Some(v), None) => format!(">= {v}"),
-        (None, _) => format!("< {from}"),
-    }
-}
-
 /// The header of `runs.csv`.
 pub const RUNS_HEADER: &str = "formulation,weighting,force_n,stable,rms_position_error_m,base_displacement_m,arm_excursion_rad,saturation_time_s,peak_tilt_deg,time_s,reason";
 /// The header of `limits.csv`.
@@ -551,7 +543,11 @@ impl Study for Weightings {
                 let _ = write!(
                     md,
                     " {} |",
-                    l.map_or(String::new(), |l| limit_text(l, from))
+                    l.map_or(String::new(), |l| tables::limit_text(
+                        l.limit_n,
+                        l.failure_n,
+                        from
+                    ))
                 );
                 row.push(l.and_then(|l| l.limit_n));
             }
