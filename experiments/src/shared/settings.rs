@@ -36,3 +36,24 @@ pub fn parse_settings<T: serde::de::DeserializeOwned>(
     })?;
     Ok(settings)
 }
+
+/// A check of `validate`: `v` finite and positive, else the error naming `key`.
+pub fn positive(key: &str, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err((
+            key.to_owned(),
+            format!("must be finite and positive, got {v}"),
+        ))
+    }
+}
+
+/// A check of `validate`: `v` finite and `>= 0`, else the error naming `key`.
+pub fn non_negative(key: &str, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err((key.to_owned(), format!("must be finite and >= 0, got {v}")))
+    }
+}

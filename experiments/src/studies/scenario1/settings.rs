@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::shared::settings::parse_settings;
+use crate::shared::settings::{parse_settings, positive};
 use crate::studies::table1::settings::BaseScenario;
 
 /// The whole `scenario1.toml`.
@@ -174,13 +174,6 @@ impl Scenario1Settings {
     /// Checks the values; an error is `(key path, reason)`.
     pub fn validate(&self) -> Result<(), (String, String)> {
         let err = |k: &str, r: String| Err((k.to_owned(), r));
-        let positive = |k: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                err(k, format!("must be finite and positive, got {v}"))
-            }
-        };
         if self.schemes.is_empty() {
             return err("schemes", "must not be empty".into());
         }

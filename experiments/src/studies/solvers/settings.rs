@@ -7,7 +7,7 @@ use aphri_qp::{SolverKind, SolverSettings};
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::shared::settings::parse_settings;
+use crate::shared::settings::{parse_settings, positive};
 
 /// The whole settings file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -67,13 +67,6 @@ impl Settings {
     /// Checks the values; an error is `(key path, reason)`.
     pub fn validate(&self) -> Result<(), (String, String)> {
         let err = |k: &str, r: String| Err((k.to_owned(), r));
-        let positive = |k: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                err(k, format!("must be finite and positive, got {v}"))
-            }
-        };
         positive("duration", self.duration)?;
         positive("kkt_tolerance", self.kkt_tolerance)?;
         positive("closed_loop_tolerance", self.closed_loop_tolerance)?;

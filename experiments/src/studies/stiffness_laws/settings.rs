@@ -9,7 +9,7 @@ use aphri_control::interaction::supervisor::AnchorMode;
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::shared::settings::parse_settings;
+use crate::shared::settings::{non_negative, parse_settings, positive};
 
 /// The whole settings file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -152,20 +152,6 @@ impl Settings {
     /// Checks the values; an error is `(key path, reason)`.
     pub fn validate(&self) -> Result<(), (String, String)> {
         let err = |k: &str, r: String| Err((k.to_owned(), r));
-        let positive = |k: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                err(k, format!("must be finite and positive, got {v}"))
-            }
-        };
-        let non_negative = |k: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                err(k, format!("must be finite and >= 0, got {v}"))
-            }
-        };
         let d = &self.drag;
         non_negative("drag.stiffness", d.stiffness)?;
         non_negative("drag.damping", d.damping)?;

@@ -8,7 +8,7 @@ use aphri_sim::PulseTrainSettings;
 use serde::{Deserialize, Serialize};
 
 use crate::framework::error::ExperimentError;
-use crate::shared::settings::{parse_settings, round_nano};
+use crate::shared::settings::{non_negative, parse_settings, positive, round_nano};
 
 /// The whole `table1.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -412,20 +412,6 @@ impl Table1Settings {
     /// Checks the values; an error is `(key path, reason)`.
     pub fn validate(&self) -> Result<(), (String, String)> {
         let err = |k: &str, r: String| Err((k.to_owned(), r));
-        let positive = |k: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                err(k, format!("must be finite and positive, got {v}"))
-            }
-        };
-        let non_negative = |k: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                err(k, format!("must be finite and >= 0, got {v}"))
-            }
-        };
         positive(
             "quasi_static.vectoring_max_tilt",
             self.quasi_static.vectoring_max_tilt,
