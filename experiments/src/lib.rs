@@ -26,6 +26,7 @@ pub mod studies;
 pub mod study;
 pub mod table1;
 pub mod tables;
+pub mod verdict;
 
 pub use bisect::{Bisection, GridScan, Limit, bisect, find_limit, limit_from_grid, scan};
 pub use campaign::{Campaign, ColumnResult, Table1Results};

@@ -1,12 +1,12 @@
 //! One run of scenario 1: its verdict, its figures per phase (at the full
 //! control rate) and its signals for the plots (thinned).
 
-use aphri_sim::{Recording, RunStatus, Scenario, Summary};
+use aphri_sim::{Recording, Scenario, Summary};
 use nalgebra::{Quaternion, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
 use super::settings::RecoveryCriteria;
-use crate::run::{nan_max, under};
+use crate::verdict::{Criterion, Errors, HeldTo, Verdict, nan_max};
 
 /// A phase of the scenario: its name and window, s (the last one's end is
 /// the run's duration).
@@ -18,24 +18,6 @@ pub struct Window {
     pub start: f64,
     /// End, s.
     pub end: f64,
-}
-
-/// Whether a run recovered.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Verdict {
-    /// Completed, tilt under the bound, and tracking the reference in the
-    /// final window.
-    pub stable: bool,
-    /// Why not (empty when stable).
-    pub reason: String,
-    /// Simulated time reached, s.
-    pub time_s: f64,
-    /// Largest `|p_r - p_e|` in the final window, m (none when the run
-    /// stopped early).
-    pub final_position_error_m: Option<f64>,
-    /// Largest angle between the EE's and the reference's orientation in
-    /// the final window, rad.
-    pub final_orientation_error_rad: Option<f64>,
 }
 
 /// What happened in one phase (every control step of it).
@@ -122,7 +104,7 @@ pub struct RunOutcome {
     pub solver: String,
     /// The pushes' amplitude, N.
     pub amplitude_n: f64,
-    /// Recovered or not.
+    /// Recovered or not: held to the admittance filter's reference.
     pub verdict: Verdict,
     /// Per phase, in the scenario's order.
     pub phases: Vec<PhaseStats>,
@@ -171,15 +153,6 @@ fn quat(row: &[f64], c: &[usize; 4]) -> UnitQuaternion<f64> {
     UnitQuaternion::from_quaternion(Quaternion::new(row[c[0]], row[c[1]], row[c[2]], row[c[3]]))
 }
 
-/// The angle between two recorded orientations, rad, in `[0, pi]`: that of
-/// the relative quaternion (nalgebra's `2 atan2(|v|, |w|)`, accurate at every
-/// size). Not the norm of the recorded `e_R`: that is the controller's error
-/// of eq. 13, whose magnitude is the sine of the angle and falls again past
-/// 90 degrees.
-fn angle_between(row: &[f64], a: &[usize; 4], b: &[usize; 4]) -> f64 {
-    (quat(row, a).inverse() * quat(row, b)).angle()
-}
-
 /// Runs `scenario` (the pushes already set) and reads its outcome. An error
 /// is a scenario that does not build or a recording without a column the
 /// study reads; a diverging run is an outcome.
@@ -202,43 +175,17 @@ pub fn run(
     let summary = sim.summary();
     let rec = sim.recording();
     let dt = 1.0 / scenario.spec.rates.control;
-    let phases = phase_stats(rec, windows, n_p, dt)?;
-    let mut verdict = Verdict {
-        stable: false,
-        reason: String::new(),
-        time_s: summary.duration_s,
-        final_position_error_m: None,
-        final_orientation_error_rad: None,
+    let phases = phase_stats(&scenario, rec, windows, n_p, dt)?;
+    let criterion = Criterion {
+        held_to: HeldTo::Reference,
+        max_tilt_deg: scenario.spec.stop.max_tilt_deg,
+        window: criteria.window,
+        max_position_error: criteria.max_position_error,
+        max_orientation_error: criteria.max_orientation_error,
     };
-    if result.status == RunStatus::Unstable {
-        verdict.reason = result
-            .reason
-            .as_ref()
-            .map(|r| format!("{r} at t = {:.3} s", result.time))
-            .unwrap_or_else(|| "stopped early".into());
-    } else if !under(summary.peak_tilt_deg, scenario.spec.stop.max_tilt_deg) {
-        verdict.reason = format!(
-            "peak base tilt {:.1} deg, not under {} deg",
-            summary.peak_tilt_deg, scenario.spec.stop.max_tilt_deg
-        );
-    } else {
-        let (p, r) = final_errors(rec, scenario.spec.duration - criteria.window)?;
-        verdict.final_position_error_m = Some(p);
-        verdict.final_orientation_error_rad = Some(r);
-        if !under(p, criteria.max_position_error) {
-            verdict.reason = format!(
-                "EE {p:.4} m from the reference in the last {} s, not under {} m",
-                criteria.window, criteria.max_position_error
-            );
-        } else if !under(r, criteria.max_orientation_error) {
-            verdict.reason = format!(
-                "EE {r:.4} rad from the reference in the last {} s, not under {} rad",
-                criteria.window, criteria.max_orientation_error
-            );
-        } else {
-            verdict.stable = true;
-        }
-    }
+    let verdict = criterion
+        .judge(&scenario, &result, &summary, rec)
+        .map_err(|e| e.to_string())?;
     let signals = signals_every
         .map(|every| signals(rec, n_p, every))
         .transpose()?;
@@ -266,31 +213,10 @@ pub fn run(
     })
 }
 
-/// The largest `|e_p|` and the largest angle between the EE's and the
-/// reference's orientation over the rows from time `from` on.
-fn final_errors(rec: &Recording, from: f64) -> Result<(f64, f64), String> {
-    let c = Cols { rec };
-    let t = c.get("t[s]")?;
-    let ep = c.xyz("e_p", "[m]")?;
-    let (ee, reference) = (c.quat("ee")?, c.quat("reference")?);
-    let (mut p, mut r, mut rows) = (0.0_f64, 0.0_f64, 0);
-    for i in 0..rec.len() {
-        let row = rec.row(i);
-        if row[t] < from - 1e-9 {
-            continue;
-        }
-        p = nan_max(p, norm(row, &ep));
-        r = nan_max(r, angle_between(row, &reference, &ee));
-        rows += 1;
-    }
-    if rows == 0 {
-        return Err(format!("no recorded row from t = {from} s"));
-    }
-    Ok((p, r))
-}
-
-/// The figures of each phase, from every recorded control step.
+/// The figures of each phase, from every recorded control step; the
+/// errors to the reference are the verdict's.
 fn phase_stats(
+    scenario: &Scenario,
     rec: &Recording,
     windows: &[Window],
     n_p: usize,
@@ -298,8 +224,7 @@ fn phase_stats(
 ) -> Result<Vec<PhaseStats>, String> {
     let c = Cols { rec };
     let t = c.get("t[s]")?;
-    let ep = c.xyz("e_p", "[m]")?;
-    let (ee_q, reference_q) = (c.quat("ee")?, c.quat("reference")?);
+    let mut errors = Errors::new(scenario, rec, HeldTo::Reference).map_err(|e| e.to_string())?;
     let ee = c.xyz("ee_", "[m]")?;
     let desired = c.xyz("desired_", "[m]")?;
     let force = c.xyz("w_h_f", "[N]")?;
@@ -331,8 +256,8 @@ fn phase_stats(
                 continue;
             }
             s.reached = true;
-            s.max_position_error_m = nan_max(s.max_position_error_m, norm(row, &ep));
-            let angle = angle_between(row, &reference_q, &ee_q);
+            let (position, angle) = errors.at(i).map_err(|e| e.to_string())?;
+            s.max_position_error_m = nan_max(s.max_position_error_m, position);
             s.max_orientation_error_rad = nan_max(s.max_orientation_error_rad, angle);
             let dev = ((row[ee[0]] - row[desired[0]]).powi(2)
                 + (row[ee[1]] - row[desired[1]]).powi(2)

@@ -57,10 +57,11 @@ fn default_collision() -> String {
     "collision".into()
 }
 
-/// `[criteria]`: a run is stable when it completes (finite state, base tilt
-/// under the scenario's `stop.max_tilt_deg` throughout) and, over the last
-/// `window` s, the EE stays within `max_position_error` and
-/// `max_orientation_error` of the admittance filter's reference.
+/// `[criteria]`: the bounds of the verdict ([`crate::verdict`]) held to the
+/// admittance filter's reference: a run is stable when it completes (finite
+/// state, base tilt under the scenario's `stop.max_tilt_deg` throughout)
+/// and, over the last `window` s, the EE stays within `max_position_error`
+/// and `max_orientation_error` of the reference.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RecoveryCriteria {
@@ -68,7 +69,8 @@ pub struct RecoveryCriteria {
     pub window: f64,
     /// Largest `|p_r - p_e|` in the window, m. Default 0.01.
     pub max_position_error: f64,
-    /// Largest `|e_R|` (reference against actual) in the window, rad. Default 0.05.
+    /// Largest angle between the reference's and the EE's orientation in
+    /// the window, rad. Default 0.05.
     pub max_orientation_error: f64,
 }
 

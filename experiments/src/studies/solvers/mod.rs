@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::ExperimentError;
 use crate::study::{Section, Study};
+use crate::verdict::stop_reason;
 pub use settings::{Settings, SolverEntry};
 
 /// The study's name (binary, output folder).
@@ -249,11 +250,7 @@ impl Solvers {
             .map(|k| (ee[k] - Vector3::new(dx[k], dy[k], dz[k])).norm())
             .fold(0.0, f64::max);
         let completed = result.status == RunStatus::Completed;
-        let reason = result
-            .reason
-            .as_ref()
-            .map(|r| format!("{r} at t = {:.3} s", result.time))
-            .unwrap_or_default();
+        let reason = stop_reason(&result).unwrap_or_default();
         Ok(LoopRun {
             ee,
             max_error,

@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::ExperimentError;
 use crate::study::{Section, Study};
+use crate::verdict::stop_reason;
 pub use measure::{Trace, energy_trapezoid};
 pub use settings::{Settings, anchor_name};
 
@@ -269,11 +270,7 @@ impl Study for StiffnessLaws {
         let mut sim = scenario.build().map_err(wrap)?;
         let result = sim.run();
         let completed = result.status == aphri_sim::RunStatus::Completed;
-        let reason = result
-            .reason
-            .as_ref()
-            .map(|r| format!("{r} at t = {:.3} s", result.time))
-            .unwrap_or_default();
+        let reason = stop_reason(&result).unwrap_or_default();
         measure::measure(self, unit, &scenario, sim.recording(), completed, reason)
     }
 
