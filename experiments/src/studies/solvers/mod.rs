@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::framework::error::ExperimentError;
 use crate::framework::section::Section;
 use crate::framework::study::Study;
+use crate::shared::verdict::stop_reason;
 pub use settings::{Settings, SolverEntry};
 
 /// The study's name (binary, output folder).
@@ -208,11 +209,7 @@ impl Solvers {
             .map(|k| (ee[k] - Vector3::new(dx[k], dy[k], dz[k])).norm())
             .fold(0.0, f64::max);
         let completed = result.status == RunStatus::Completed;
-        let reason = result
-            .reason
-            .as_ref()
-            .map(|r| format!("{r} at t = {:.3} s", result.time))
-            .unwrap_or_default();
+        let reason = stop_reason(&result).unwrap_or_default();
         Ok(LoopRun {
             ee,
             max_error,

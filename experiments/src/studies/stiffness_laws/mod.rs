@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::framework::error::ExperimentError;
 use crate::framework::section::Section;
 use crate::framework::study::Study;
+use crate::shared::verdict::stop_reason;
 pub use run::{Trace, energy_trapezoid};
 pub use settings::{Settings, anchor_name};
 
@@ -268,11 +269,7 @@ impl Study for StiffnessLaws {
         let mut sim = scenario.build().map_err(wrap)?;
         let result = sim.run();
         let completed = result.status == aphri_sim::RunStatus::Completed;
-        let reason = result
-            .reason
-            .as_ref()
-            .map(|r| format!("{r} at t = {:.3} s", result.time))
-            .unwrap_or_default();
+        let reason = stop_reason(&result).unwrap_or_default();
         run::measure(self, unit, &scenario, sim.recording(), completed, reason)
     }
 
