@@ -3,11 +3,11 @@
 
 use std::path::PathBuf;
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::Limits;
 use crate::error::ModelError;
-use crate::model::{Body, Frame, JointKind, Model, Rotor, RotorParams, Spin};
+use crate::model::{Body, Frame, JointKind, Model, Rotor, RotorParams, Spin, check_inertia};
 use crate::spatial::{Inertia, Transform};
 
 /// One moving joint and the body it carries.
@@ -48,54 +48,6 @@ pub struct ModelBuilder {
     params: RotorParams,
     home: Option<DVector<f64>>,
     urdf_path: Option<PathBuf>,
-}
-
-/// Relative tolerance for the triangle inequality and positive definiteness.
-const INERTIA_TOL: f64 = 1e-9;
-
-/// Checks that a rotational inertia about the centre of mass is symmetric
-/// positive definite and satisfies the triangle inequality.
-pub(crate) fn check_inertia(
-    link: &str,
-    mass: f64,
-    inertia_com: &nalgebra::Matrix3<f64>,
-) -> Result<(), ModelError> {
-    if !mass.is_finite() || mass <= 0.0 {
-        return Err(ModelError::NonPositiveMass {
-            link: link.to_owned(),
-            mass,
-        });
-    }
-    if inertia_com.iter().any(|x| !x.is_finite()) {
-        return Err(ModelError::NonFiniteValue {
-            element: format!("link `{link}`"),
-            attribute: "inertia".into(),
-        });
-    }
-    let sym = (inertia_com + inertia_com.transpose()) * 0.5;
-    let eig = SymmetricEigen::new(sym).eigenvalues;
-    let mut e = [eig[0], eig[1], eig[2]];
-    e.sort_by(f64::total_cmp);
-    let scale = e[2].abs().max(f64::MIN_POSITIVE);
-    if e[0] <= INERTIA_TOL * scale {
-        return Err(ModelError::InvalidInertia {
-            link: link.to_owned(),
-            reason: format!(
-                "principal moments {:.3e}, {:.3e}, {:.3e} are not all positive",
-                e[0], e[1], e[2]
-            ),
-        });
-    }
-    if e[0] + e[1] < e[2] * (1.0 - INERTIA_TOL) {
-        return Err(ModelError::InvalidInertia {
-            link: link.to_owned(),
-            reason: format!(
-                "principal moments {:.3e} + {:.3e} < {:.3e} violate the triangle inequality",
-                e[0], e[1], e[2]
-            ),
-        });
-    }
-    Ok(())
 }
 
 fn finite_transform(t: &Transform) -> bool {

@@ -2,10 +2,10 @@
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DMatrix, DVector, SymmetricEigen, Vector3};
 
 use crate::spatial::{Inertia, Transform};
-use crate::{Dims, Limits};
+use crate::{Dims, Limits, ModelError};
 
 /// Gravity acceleration along `-z_W`, m/s^2.
 pub const GRAVITY: f64 = 9.81;
@@ -290,7 +290,7 @@ impl Model {
                 attribute: "first moment of mass".into(),
             });
         }
-        crate::builder::check_inertia(&b.link, inertia.mass, &ic)?;
+        check_inertia(&b.link, inertia.mass, &ic)?;
         b.inertia = inertia;
         self.total_mass = self.bodies.iter().map(|b| b.inertia.mass).sum();
         Ok(())
@@ -300,4 +300,52 @@ impl Model {
     pub fn gravity(&self) -> Vector3<f64> {
         Vector3::new(0.0, 0.0, -GRAVITY)
     }
+}
+
+/// Relative tolerance for the triangle inequality and positive definiteness.
+const INERTIA_TOL: f64 = 1e-9;
+
+/// Checks that a rotational inertia about the centre of mass is symmetric
+/// positive definite and satisfies the triangle inequality.
+pub(crate) fn check_inertia(
+    link: &str,
+    mass: f64,
+    inertia_com: &nalgebra::Matrix3<f64>,
+) -> Result<(), ModelError> {
+    if !mass.is_finite() || mass <= 0.0 {
+        return Err(ModelError::NonPositiveMass {
+            link: link.to_owned(),
+            mass,
+        });
+    }
+    if inertia_com.iter().any(|x| !x.is_finite()) {
+        return Err(ModelError::NonFiniteValue {
+            element: format!("link `{link}`"),
+            attribute: "inertia".into(),
+        });
+    }
+    let sym = (inertia_com + inertia_com.transpose()) * 0.5;
+    let eig = SymmetricEigen::new(sym).eigenvalues;
+    let mut e = [eig[0], eig[1], eig[2]];
+    e.sort_by(f64::total_cmp);
+    let scale = e[2].abs().max(f64::MIN_POSITIVE);
+    if e[0] <= INERTIA_TOL * scale {
+        return Err(ModelError::InvalidInertia {
+            link: link.to_owned(),
+            reason: format!(
+                "principal moments {:.3e}, {:.3e}, {:.3e} are not all positive",
+                e[0], e[1], e[2]
+            ),
+        });
+    }
+    if e[0] + e[1] < e[2] * (1.0 - INERTIA_TOL) {
+        return Err(ModelError::InvalidInertia {
+            link: link.to_owned(),
+            reason: format!(
+                "principal moments {:.3e} + {:.3e} < {:.3e} violate the triangle inequality",
+                e[0], e[1], e[2]
+            ),
+        });
+    }
+    Ok(())
 }

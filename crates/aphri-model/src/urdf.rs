@@ -19,10 +19,10 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use crate::builder::{JointSpec, ModelBuilder, check_inertia};
+use crate::builder::{JointSpec, ModelBuilder};
 use crate::error::ModelError;
 use crate::manifest::Manifest;
-use crate::model::{JointKind, Model};
+use crate::model::{JointKind, Model, check_inertia};
 use crate::spatial::{Inertia, Transform};
 
 /// What the raw XML says about one joint.

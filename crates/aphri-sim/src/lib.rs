@@ -14,6 +14,7 @@ pub mod integrator;
 pub mod joint_stops;
 pub mod mismatch;
 pub mod noise;
+pub mod outcome;
 pub mod plant;
 pub mod record;
 pub mod rotors;
@@ -30,9 +31,10 @@ pub use human::{
     ReplaySettings, Sum, SumSettings,
 };
 pub use integrator::{Integrator, IntegratorChoice, IntegratorKind, Rk4, SemiImplicitEuler};
+pub use outcome::{RunResult, RunStatus, StopReason};
 pub use plant::{Plant, PlantSettings, PlantState};
 pub use record::{CsvLog, RecordSettings, Recording};
 pub use scenario::{Desired, Scenario, ScenarioSpec};
-pub use simulation::{RunResult, RunSettings, RunStatus, Simulation, StopReason, StopSettings};
+pub use simulation::{RunSettings, Simulation, StopSettings};
 pub use summary::{Stats, Summary, Timing};
 pub use waypoints::{Waypoint, WaypointSettings, Waypoints};

@@ -5,7 +5,7 @@ use aphri_control::StepReport;
 use serde::{Deserialize, Serialize};
 
 use crate::histogram::DurationHistogram;
-use crate::simulation::{RunResult, RunStatus};
+use crate::outcome::{RunResult, RunStatus};
 
 /// The figures of one run (`summary.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -99,8 +99,8 @@ impl Stats {
     }
 
     /// Counts the base tilt of a state the divergence checks saw, deg.
-    pub fn observe_tilt(&mut self, tilt_deg: f64) {
-        self.peak_tilt = self.peak_tilt.max(tilt_deg);
+    pub fn observe_tilt(&mut self, deg: f64) {
+        self.peak_tilt = self.peak_tilt.max(deg);
     }
 
     /// Adds one control step.
