@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 use aphri::sim::Scenario;
+use aphri_testkit::svg;
 use serde_json::Value;
 
 /// An empty directory of its own for the test `name`.
@@ -245,35 +246,6 @@ fn an_unstable_run_is_a_result() {
     );
 }
 
-/// Elements of an SVG file by `class`, parsed as XML (an error fails).
-fn svg_classes(path: &Path) -> Vec<(String, Option<String>, Option<String>)> {
-    use quick_xml::events::Event;
-    let svg = std::fs::read_to_string(path).unwrap();
-    assert!(
-        !svg.contains("NaN") && !svg.contains("inf"),
-        "{}",
-        path.display()
-    );
-    let mut reader = quick_xml::Reader::from_str(&svg);
-    let mut out = Vec::new();
-    loop {
-        match reader.read_event().unwrap() {
-            Event::Start(e) | Event::Empty(e) => {
-                let get = |key: &str| {
-                    e.try_get_attribute(key)
-                        .unwrap()
-                        .map(|a| a.unescape_value().unwrap().into_owned())
-                };
-                let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
-                out.push((name, get("class"), get("data-name")));
-            }
-            Event::Eof => break,
-            _ => {}
-        }
-    }
-    out
-}
-
 #[test]
 fn writes_the_default_plots_each_a_parsable_svg() {
     let dir = temp_dir("plots");
@@ -304,24 +276,23 @@ fn writes_the_default_plots_each_a_parsable_svg() {
     names.sort();
     assert_eq!(written, names);
     for (name, series, panels) in expected {
-        let el = svg_classes(&out.join("plots").join(name));
-        assert_eq!(el.first().map(|e| e.0.as_str()), Some("svg"), "{name}");
-        let of = |class: &'static str| el.iter().filter(move |e| e.1.as_deref() == Some(class));
+        let el = svg::read(&out.join("plots").join(name));
+        assert_eq!(el.first().map(|e| e.name.as_str()), Some("svg"), "{name}");
+        let of = |class: &'static str| el.iter().filter(move |e| e.is(class));
         assert_eq!(of("series").count(), series, "{name}");
         // Both phases shaded in every panel.
         for phase in ["rest", "push"] {
             let shaded = of("phase")
-                .filter(|e| e.0 == "rect" && e.2.as_deref() == Some(phase))
+                .filter(|e| e.name == "rect" && e.data_name() == Some(phase))
                 .count();
             assert_eq!(shaded, panels, "{name}: {phase}");
         }
     }
     // The bounds: the controller's thrusts, the model's rotor speeds.
     let limits = |name: &str| -> Vec<String> {
-        let mut l: Vec<String> = svg_classes(&out.join("plots").join(name))
+        let mut l: Vec<String> = svg::of_class(&svg::read(&out.join("plots").join(name)), "limit")
             .into_iter()
-            .filter(|e| e.1.as_deref() == Some("limit"))
-            .filter_map(|e| e.2)
+            .filter_map(|e| e.data_name().map(str::to_owned))
             .collect();
         l.dedup();
         l

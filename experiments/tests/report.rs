@@ -8,7 +8,6 @@
 
 mod common;
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -16,7 +15,8 @@ use aphri_experiments::report::{RunInfo, StudyReport, report};
 use aphri_experiments::study::{run_units, write_all};
 use aphri_experiments::tables::limit_text;
 use aphri_experiments::{ColumnResult, Section, Study, Table1Study};
-use common::{out_dir, svg_attributes};
+use aphri_testkit::svg::{self, Element};
+use common::out_dir;
 
 /// The quick Table I run, once for every test: its folder's parent, the
 /// study, its results and its section.
@@ -153,31 +153,25 @@ fn the_report_opens_with_the_key_results_and_the_glossary() {
     );
 }
 
-type Element = (String, BTreeMap<String, String>);
-
-fn attr<'a>(e: &'a Element, key: &str) -> Option<&'a str> {
-    e.1.get(key).map(String::as_str)
-}
-
 fn num(e: &Element, key: &str) -> f64 {
-    attr(e, key).unwrap().parse().unwrap()
+    e.attr(key).unwrap().parse().unwrap()
 }
 
 #[test]
 fn the_max_error_figure_has_a_panel_per_family_its_legends_inside_and_ticks_over_the_range() {
     let (root, _, results, _) = quick();
     let path = root.join("table1").join("max_error_ideal.svg");
-    let el = svg_attributes(&path);
+    let el = svg::read(&path);
     let (w, h) = (num(&el[0], "width"), num(&el[0], "height"));
     let family = |name: &str| name.split(['+', ' ']).next().unwrap().to_owned();
     // The series drawn, with their strokes, grouped by family.
     let mut families: Vec<(String, Vec<(String, String)>)> = Vec::new();
-    for e in el.iter().filter(|e| attr(e, "class") == Some("series")) {
-        let name = attr(e, "data-name").unwrap().to_owned();
+    for e in el.iter().filter(|e| e.attr("class") == Some("series")) {
+        let name = e.attr("data-name").unwrap().to_owned();
         // A line's colour is its stroke, a single point's dot its fill.
-        let stroke = match e.0.as_str() {
-            "circle" => attr(e, "fill"),
-            _ => attr(e, "stroke"),
+        let stroke = match e.name.as_str() {
+            "circle" => e.attr("fill"),
+            _ => e.attr("stroke"),
         };
         let stroke = stroke.unwrap().to_owned();
         match families.iter_mut().find(|(f, _)| *f == family(&name)) {
@@ -204,7 +198,7 @@ fn the_max_error_figure_has_a_panel_per_family_its_legends_inside_and_ticks_over
     // A legend box per panel, inside the figure, its labels inside it.
     let boxes: Vec<_> = el
         .iter()
-        .filter(|e| attr(e, "class") == Some("legend") && e.0 == "rect")
+        .filter(|e| e.attr("class") == Some("legend") && e.name == "rect")
         .collect();
     assert_eq!(boxes.len(), families.len());
     for b in &boxes {
@@ -212,14 +206,19 @@ fn the_max_error_figure_has_a_panel_per_family_its_legends_inside_and_ticks_over
         assert!(x >= 0.0 && y >= 0.0 && x + bw <= w && y + bh <= h);
         for t in el
             .iter()
-            .filter(|e| attr(e, "class") == Some("legend") && e.0 == "text")
+            .filter(|e| e.attr("class") == Some("legend") && e.name == "text")
         {
             let (tx, ty) = (num(t, "x"), num(t, "y"));
             if ty < y || ty > y + bh {
                 continue;
             }
-            let chars = attr(t, "#text").unwrap().chars().count() as f64;
-            assert!(tx + 0.62 * 14.0 * chars <= x + bw, "{:?} overflows", t.1);
+            assert!(!t.text.is_empty(), "{:?} has no text", t.attributes);
+            let chars = t.text.chars().count() as f64;
+            assert!(
+                tx + 0.62 * 14.0 * chars <= x + bw,
+                "{:?} overflows",
+                t.attributes
+            );
         }
     }
     // The log ticks reach within 5 decades (the figure's tick step at
@@ -231,8 +230,8 @@ fn the_max_error_figure_has_a_panel_per_family_its_legends_inside_and_ticks_over
         .collect();
     let ticks: Vec<f64> = el
         .iter()
-        .filter(|e| e.0 == "text" && attr(e, "class").is_none())
-        .filter_map(|e| attr(e, "#text"))
+        .filter(|e| e.name == "text" && e.attr("class").is_none())
+        .map(|e| e.text.as_str())
         .filter(|t| t.contains('e'))
         .filter_map(|t| t.parse::<f64>().ok())
         .collect();

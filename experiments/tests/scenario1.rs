@@ -11,7 +11,8 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
 
-use common::{assert_figure, csv, out_dir, svg_elements};
+use aphri_testkit::svg;
+use common::{assert_figure, csv, out_dir};
 
 const SCHEMES: [&str; 3] = ["psfl", "joint-space", "joint-space+tv"];
 const PHASES: [&str; 3] = ["navigation", "interaction", "collision"];
@@ -133,8 +134,8 @@ fn quick_scenario1_writes_its_outputs_and_the_vectoring_qp_survives_both_pushes(
         ] {
             let path = out.join(format!("{s}_{figure}.svg"));
             assert_figure(&path, series);
-            let elements = svg_elements(&path);
-            let has = |class: &str| elements.iter().any(|(_, c, _)| c.as_deref() == Some(class));
+            let elements = svg::read(&path);
+            let has = |class: &str| elements.iter().any(|e| e.is(class));
             if figure == "path" {
                 assert!(has("region"), "{}: no region", path.display());
             } else {

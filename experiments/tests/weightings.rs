@@ -17,7 +17,8 @@ use std::process::{Command, Output};
 use aphri_experiments::run::run;
 use aphri_experiments::studies::weightings::{LIMITS_HEADER, RUNS_HEADER};
 use aphri_experiments::{Table1Settings, columns};
-use common::{csv, out_dir, svg_elements};
+use aphri_testkit::svg;
+use common::{csv, out_dir};
 
 const BIN: &str = env!("CARGO_BIN_EXE_weightings");
 
@@ -103,11 +104,11 @@ fn quick_outputs_cross_every_weighting_with_every_formulation() {
         }
     }
     // The heat map: a cell per pair, named by both.
-    let cells: BTreeSet<String> = svg_elements(&out.join("weightings_limits.svg"))
-        .into_iter()
-        .filter(|(_, class, _)| class.as_deref() == Some("cell"))
-        .filter_map(|(_, _, name)| name)
-        .collect();
+    let cells: BTreeSet<String> =
+        svg::of_class(&svg::read(&out.join("weightings_limits.svg")), "cell")
+            .into_iter()
+            .filter_map(|e| e.data_name().map(str::to_owned))
+            .collect();
     let expected: BTreeSet<String> = weights
         .iter()
         .flat_map(|w| formulations.iter().map(move |f| format!("{w} / {f}")))

@@ -5,63 +5,12 @@
 //! group is an error naming it.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-use std::collections::BTreeMap;
-
 use aphri_plot::{Axis, BoxGroup, BoxPlot, Figure, PlotError, Quartiles, style};
-use quick_xml::Reader;
-use quick_xml::events::Event;
+use aphri_testkit::svg::{Element, parse};
 
-#[derive(Debug, Default)]
-struct Element {
-    name: String,
-    attributes: BTreeMap<String, String>,
-    text: String,
-}
-
-impl Element {
-    fn attr(&self, key: &str) -> Option<&str> {
-        self.attributes.get(key).map(String::as_str)
-    }
-
-    fn num(&self, key: &str) -> f64 {
-        self.attr(key).unwrap().parse().unwrap()
-    }
-}
-
-fn parse(svg: &str) -> Vec<Element> {
-    assert!(!svg.contains("NaN") && !svg.contains("inf"), "non-finite");
-    let mut reader = Reader::from_str(svg);
-    let mut out: Vec<Element> = Vec::new();
-    loop {
-        match reader.read_event().unwrap() {
-            Event::Start(e) | Event::Empty(e) => {
-                let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
-                let attributes = e
-                    .attributes()
-                    .map(|a| {
-                        let a = a.unwrap();
-                        (
-                            String::from_utf8(a.key.as_ref().to_vec()).unwrap(),
-                            a.unescape_value().unwrap().into_owned(),
-                        )
-                    })
-                    .collect();
-                out.push(Element {
-                    name,
-                    attributes,
-                    text: String::new(),
-                });
-            }
-            Event::Text(t) => {
-                if let Some(last) = out.last_mut() {
-                    last.text.push_str(t.decode().unwrap().trim());
-                }
-            }
-            Event::Eof => break,
-            _ => {}
-        }
-    }
-    out
+/// The number in the attribute `key` of `e`.
+fn num(e: &Element, key: &str) -> f64 {
+    e.attr(key).unwrap().parse().unwrap()
 }
 
 fn figure() -> BoxPlot {
@@ -105,8 +54,8 @@ fn every_group_draws_its_box_median_whiskers_and_dots_in_its_colour() {
         // inside the box (pixel y grows downward).
         let q = Quartiles::of(&g.values).unwrap();
         let (top, bottom) = (
-            rects[1].num("y"),
-            rects[1].num("y") + rects[1].num("height"),
+            num(rects[1], "y"),
+            num(rects[1], "y") + num(rects[1], "height"),
         );
         let median_y: f64 = lines[0]
             .attr("points")
@@ -121,7 +70,7 @@ fn every_group_draws_its_box_median_whiskers_and_dots_in_its_colour() {
             "{}",
             g.name
         );
-        let ys: Vec<f64> = dots.iter().map(|d| d.num("cy")).collect();
+        let ys: Vec<f64> = dots.iter().map(|d| num(d, "cy")).collect();
         let (lo, hi) = ys
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| {

@@ -4,84 +4,12 @@
 //! a scheme has the same colour in two different figures.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use aphri_plot::{
     Axis, EePath, Figure, Panel, PathView, Phase, PlotError, Region, Series, TimeSeries, style,
 };
-use quick_xml::Reader;
-use quick_xml::events::Event;
-
-/// One element of a document: its name, attributes and text.
-#[derive(Debug, Default)]
-struct Element {
-    name: String,
-    attributes: BTreeMap<String, String>,
-    text: String,
-}
-
-impl Element {
-    fn attr(&self, key: &str) -> Option<&str> {
-        self.attributes.get(key).map(String::as_str)
-    }
-
-    fn is(&self, class: &str) -> bool {
-        self.attr("class") == Some(class)
-    }
-}
-
-/// Fails when a token of `s` reads as a number that is not finite (`NaN`,
-/// `inf`, `infinity`, in any case).
-fn assert_finite(s: &str, what: &str) {
-    for token in s.split(|c: char| c.is_whitespace() || ",()\"=;:".contains(c)) {
-        if let Ok(v) = token.parse::<f64>() {
-            assert!(v.is_finite(), "{what}: `{token}` in {s:?}");
-        }
-    }
-}
-
-/// Parses `svg` as XML (any error fails the test), into its elements; every
-/// attribute value and text checked for non-finite numbers.
-fn parse(svg: &str) -> Vec<Element> {
-    assert!(!svg.contains("NaN"), "NaN in the document");
-    let mut reader = Reader::from_str(svg);
-    let mut elements: Vec<Element> = Vec::new();
-    loop {
-        match reader.read_event().unwrap() {
-            Event::Start(e) | Event::Empty(e) => {
-                let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
-                let attributes: BTreeMap<String, String> = e
-                    .attributes()
-                    .map(|a| {
-                        let a = a.unwrap();
-                        let key = String::from_utf8(a.key.as_ref().to_vec()).unwrap();
-                        (key, a.unescape_value().unwrap().into_owned())
-                    })
-                    .collect();
-                for (k, v) in &attributes {
-                    assert_finite(v, &format!("<{name} {k}>"));
-                }
-                elements.push(Element {
-                    name,
-                    attributes,
-                    text: String::new(),
-                });
-            }
-            Event::Text(t) => {
-                let text = t.decode().unwrap().into_owned();
-                assert_finite(&text, "text");
-                if let Some(last) = elements.last_mut() {
-                    last.text.push_str(text.trim());
-                }
-            }
-            Event::Eof => break,
-            _ => {}
-        }
-    }
-    assert_eq!(elements.first().map(|e| e.name.as_str()), Some("svg"));
-    elements
-}
+use aphri_testkit::svg::{Element, parse};
 
 /// Writes `fig` into a file of its own, reads it back and parses it.
 fn write_and_parse(fig: &impl Figure, name: &str) -> Vec<Element> {

@@ -4,10 +4,8 @@
 //! or a NaN.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-mod parsed;
-
 use aphri_plot::{Axis, Figure, HeatMap, PlotError};
-use parsed::{of_class, parse};
+use aphri_testkit::svg::{of_class, parse};
 
 fn map() -> HeatMap {
     HeatMap::new(
@@ -31,7 +29,7 @@ fn every_cell_is_drawn_named_and_written() {
     let svg = fig.to_svg().unwrap();
     let elements = parse(&svg);
     let cells = of_class(&elements, "cell");
-    let names: Vec<&str> = cells.iter().map(|e| e.name.as_deref().unwrap()).collect();
+    let names: Vec<&str> = cells.iter().map(|e| e.data_name().unwrap()).collect();
     assert_eq!(
         names,
         [
@@ -45,9 +43,9 @@ fn every_cell_is_drawn_named_and_written() {
     );
     // The smallest value has the scale's first colour, the largest its last,
     // the missing one grey.
-    assert_eq!(cells[0].fill.as_deref(), Some("#440154"));
-    assert_eq!(cells[5].fill.as_deref(), Some("#FDE725"));
-    assert_eq!(cells[4].fill.as_deref(), Some("#C8C8C8"));
+    assert_eq!(cells[0].attr("fill"), Some("#440154"));
+    assert_eq!(cells[5].attr("fill"), Some("#FDE725"));
+    assert_eq!(cells[4].attr("fill"), Some("#C8C8C8"));
     let texts: Vec<&str> = elements.iter().map(|e| e.text.as_str()).collect();
     for t in [
         "6.3",

@@ -7,30 +7,15 @@
 use std::collections::BTreeSet;
 
 use aphri_plot::{Axis, Figure, Histogram, PlotError, Samples};
-use quick_xml::Reader;
-use quick_xml::events::Event;
+use aphri_testkit::svg;
 
 /// (class, data-name) of every element of `svg`, parsed as XML.
 fn tagged(svg: &str) -> Vec<(String, String)> {
-    assert!(!svg.contains("NaN") && !svg.contains("inf"));
-    let mut reader = Reader::from_str(svg);
-    let mut out = Vec::new();
-    loop {
-        match reader.read_event().unwrap() {
-            Event::Start(e) | Event::Empty(e) => {
-                let get = |k: &str| {
-                    e.try_get_attribute(k)
-                        .unwrap()
-                        .map(|a| a.unescape_value().unwrap().into_owned())
-                        .unwrap_or_default()
-                };
-                out.push((get("class"), get("data-name")));
-            }
-            Event::Eof => break,
-            _ => {}
-        }
-    }
-    out
+    let tag = |v: Option<&str>| v.unwrap_or_default().to_owned();
+    svg::parse(svg)
+        .iter()
+        .map(|e| (tag(e.class()), tag(e.data_name())))
+        .collect()
 }
 
 fn sets() -> (Samples, Samples) {

@@ -3,10 +3,8 @@
 //! refuses what it cannot show (a negative radius, a NaN, a bad sector).
 #![allow(clippy::unwrap_used, missing_docs)]
 
-mod parsed;
-
 use aphri_plot::{Axis, Figure, PlotError, Polar, Series, style};
-use parsed::{of_class, parse};
+use aphri_testkit::svg::{of_class, parse};
 
 fn circle() -> Polar {
     let angles: Vec<f64> = (0..24).map(|k| 15.0 * f64::from(k)).collect();
@@ -30,10 +28,10 @@ fn a_full_circle_draws_a_closed_line_per_series_over_rings_and_spokes() {
     let svg = fig.to_svg().unwrap();
     let elements = parse(&svg);
     let series = of_class(&elements, "series");
-    let names: Vec<&str> = series.iter().map(|e| e.name.as_deref().unwrap()).collect();
+    let names: Vec<&str> = series.iter().map(|e| e.data_name().unwrap()).collect();
     assert_eq!(names, ["psfl", "joint-space+tv"]);
     for e in &series {
-        assert_eq!(e.tag, "polyline");
+        assert_eq!(e.name, "polyline");
     }
     // 24 points and the first again: a closed curve.
     let line = svg
@@ -62,7 +60,7 @@ fn a_full_circle_draws_a_closed_line_per_series_over_rings_and_spokes() {
     assert!(texts.iter().any(|t| t.contains("limit [N]")));
     let legend: Vec<&str> = of_class(&elements, "legend")
         .iter()
-        .filter(|e| e.tag == "text")
+        .filter(|e| e.name == "text")
         .map(|e| e.text.as_str())
         .collect();
     assert_eq!(legend, ["psfl", "joint-space+tv"]);

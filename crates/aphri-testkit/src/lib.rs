@@ -19,14 +19,19 @@
 //! # }
 //! ```
 //!
-//! [`plant`] is the test plant of the controller's tests and benches.
+//! [`svg`] reads the figures aphri-plot writes, as the tests check them.
+//! [`plant`] (feature `plant`, on by default) is the test plant of the
+//! controller's tests and benches.
 //!
 //! Without the `#[global_allocator]` line the counter stays at zero, and
 //! [`allocations_in`] would prove nothing: [`counting_is_installed`] tells.
 
 // Test support: a failed set-up is the test's failure report.
+#[cfg(feature = "plant")]
 #[allow(clippy::unwrap_used, missing_docs)]
 pub mod plant;
+#[allow(clippy::unwrap_used)]
+pub mod svg;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
