@@ -4,29 +4,16 @@
 //! validation.
 #![allow(clippy::unwrap_used)]
 
+mod common;
+
 use aphri_control::interaction::admittance::{
     Admittance, AdmittanceSettings, Matrix6Config, Spring, StepError,
 };
 use aphri_control::so3;
 use aphri_control::{ConfigError, TrajectorySample};
+use common::Lcg;
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 use proptest::prelude::*;
-
-/// A small deterministic generator for long runs.
-struct Lcg(u64);
-
-impl Lcg {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
-    fn vector(&mut self) -> Vector3<f64> {
-        Vector3::new(self.uniform(), self.uniform(), self.uniform())
-    }
-}
 
 fn settings(mass: [f64; 6], damping: [f64; 6], k_rot: [f64; 3]) -> AdmittanceSettings {
     AdmittanceSettings {

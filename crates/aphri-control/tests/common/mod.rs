@@ -4,7 +4,7 @@
 
 use aphri_model::{Dims, Limits, Terms};
 use aphri_qp::{Active, InputQp, InputSolver, QpError, Solution, Status};
-use nalgebra::{DMatrix, DVector, Vector6};
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
 pub const DIMS: Dims = Dims { n_a: 3, n_p: 6 };
 
@@ -73,19 +73,32 @@ impl InputSolver for Unconstrained {
     }
 }
 
-/// 97 deterministic pseudo-random numbers in [-1, 1) from `seed` (an LCG).
+/// A small deterministic generator (Knuth's MMIX LCG) for synthetic data
+/// and long runs.
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    /// Uniform in `[-1, 1)`.
+    pub fn uniform(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+
+    /// Three uniforms in `[-1, 1)`.
+    pub fn vector(&mut self) -> Vector3<f64> {
+        Vector3::new(self.uniform(), self.uniform(), self.uniform())
+    }
+}
+
+/// 97 deterministic pseudo-random numbers in [-1, 1) from `seed` (the
+/// [`Lcg`] one step past `seed`).
 pub fn seeded(seed: u64) -> Vec<f64> {
-    let mut state = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    (0..97)
-        .map(|_| {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        })
-        .collect()
+    let mut rng = Lcg(seed);
+    rng.uniform();
+    (0..97).map(|_| rng.uniform()).collect()
 }
 
 /// `G^-1 (M a_q + c + g - J' w_h)`, by an LU solve (an independent route to

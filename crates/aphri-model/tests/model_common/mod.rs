@@ -19,30 +19,22 @@ pub fn bundled() -> Model {
     Model::from_manifest(bundled_manifest()).unwrap()
 }
 
-/// SplitMix64: a tiny deterministic generator (no dependency).
-pub struct Rng(u64);
+/// Random models and states, drawn from the test problems' generator
+/// (`aphri_qp::testing::Rng`, SplitMix64).
+pub struct Rng(aphri_qp::testing::Rng);
 
 impl Rng {
     pub fn new(seed: u64) -> Self {
-        Self(seed ^ 0x9E37_79B9_7F4A_7C15)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        Self(aphri_qp::testing::Rng(seed ^ 0x9E37_79B9_7F4A_7C15))
     }
 
     /// Uniform in `[lo, hi)`.
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let u = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * u
+        self.0.range(lo, hi)
     }
 
     pub fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
+        self.0.below(n)
     }
 
     pub fn vector3(&mut self, s: f64) -> Vector3<f64> {
