@@ -9,7 +9,8 @@ use nalgebra::{DVector, Matrix3, Vector3, Vector6};
 
 use crate::TrajectorySample;
 use crate::config::ControllerConfig;
-use crate::error::{ConfigError, ControlError};
+use crate::config_error::ConfigError;
+use crate::error::ControlError;
 use crate::inner::Prediction;
 use crate::inner::feedback_linearization::FeedbackLinearization;
 use crate::inner::{
@@ -19,7 +20,8 @@ use crate::inner::{
 use crate::interaction::admittance::Admittance;
 use crate::interaction::supervisor::{Supervisor, SupervisorOutput};
 use crate::linalg::copy_into;
-use crate::motion::objectives::{NullSpace, Objective, ObjectiveContext};
+use crate::motion::null_space::NullSpace;
+use crate::motion::objective::{Objective, ObjectiveContext};
 use crate::motion::outer_loop::{EeMeasurement, OuterLoop};
 use crate::motion::redundancy::{Redundancy, RedundancyReport};
 use crate::motion::weighting::{JointWeighting, WeightingContext};

@@ -1,104 +1,11 @@
-//! Configuration errors (with the key path of the offending value) and run-time errors.
+//! Run-time errors of a control step, and the configuration errors (with
+//! the key path of the offending value) re-exported from their module.
 
 use thiserror::Error;
 
-/// A configuration value that cannot be used; `path` is its key path
-/// (for example `admittance.stiffness_rot[2]`).
-#[derive(Debug, Error, Clone, PartialEq)]
-pub enum ConfigError {
-    /// A number is NaN or infinite.
-    #[error("{path}: {value} is not finite")]
-    NotFinite {
-        /// Key path.
-        path: String,
-        /// The value.
-        value: f64,
-    },
-    /// A number must be strictly positive.
-    #[error("{path}: {value} must be positive")]
-    NotPositive {
-        /// Key path.
-        path: String,
-        /// The value.
-        value: f64,
-    },
-    /// A number must not be negative.
-    #[error("{path}: {value} must not be negative")]
-    Negative {
-        /// Key path.
-        path: String,
-        /// The value.
-        value: f64,
-    },
-    /// A list has the wrong length.
-    #[error("{path}: expected {expected} entries, got {got}")]
-    Length {
-        /// Key path.
-        path: String,
-        /// Expected length.
-        expected: usize,
-        /// Given length.
-        got: usize,
-    },
-    /// Any other invalid value.
-    #[error("{path}: {reason}")]
-    Invalid {
-        /// Key path.
-        path: String,
-        /// What is wrong.
-        reason: String,
-    },
-}
-
-/// Checks that `value` is finite and strictly positive.
-pub fn check_positive(path: &str, value: f64) -> Result<(), ConfigError> {
-    check_finite(path, value)?;
-    if value > 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError::NotPositive {
-            path: path.to_owned(),
-            value,
-        })
-    }
-}
-
-/// Checks that `value` is finite and not negative.
-pub fn check_non_negative(path: &str, value: f64) -> Result<(), ConfigError> {
-    check_finite(path, value)?;
-    if value >= 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError::Negative {
-            path: path.to_owned(),
-            value,
-        })
-    }
-}
-
-/// Checks that `value` is finite.
-pub fn check_finite(path: &str, value: f64) -> Result<(), ConfigError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(ConfigError::NotFinite {
-            path: path.to_owned(),
-            value,
-        })
-    }
-}
-
-/// Checks each entry of `values` with `check`, naming the entry `path[i]`.
-pub fn check_each(
-    path: &str,
-    values: &[f64],
-    check: fn(&str, f64) -> Result<(), ConfigError>,
-) -> Result<(), ConfigError> {
-    values
-        .iter()
-        .enumerate()
-        .try_for_each(|(i, &v)| check(&format!("{path}[{i}]"), v))
-}
+pub use crate::config_error::{
+    ConfigError, check_each, check_finite, check_non_negative, check_positive,
+};
 
 /// Run-time failures of a control step. Solver outcomes such as an iteration
 /// limit are not errors: they are reported in the step's diagnostics.
@@ -151,7 +58,7 @@ pub enum ControlError {
     Admittance(#[from] crate::interaction::admittance::StepError),
     /// The supervisor refused its inputs.
     #[error("{0}")]
-    Supervisor(#[from] crate::interaction::supervisor::SupervisorError),
+    Supervisor(#[from] SupervisorError),
     /// A quantity computed during the step came out NaN or infinite.
     #[error("{what} became non-finite during the step")]
     Diverged {
@@ -184,4 +91,18 @@ impl ControlError {
             e => Self::Linalg(e),
         }
     }
+}
+
+/// Why the supervisor refused an evaluation (`Supervisor::evaluate`).
+#[derive(Debug, Error, Clone, Copy, PartialEq)]
+pub enum SupervisorError {
+    /// A position or velocity given to the supervisor is not finite.
+    #[error("supervisor: the evaluated point, its velocity or the desired position is not finite")]
+    Input,
+    /// The region returned a non-finite distance, point or normal.
+    #[error("supervisor: the region returned a non-finite projection")]
+    Region,
+    /// The stiffness law returned a negative or non-finite value.
+    #[error("supervisor: the stiffness law returned a negative or non-finite stiffness")]
+    Stiffness,
 }

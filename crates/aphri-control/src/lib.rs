@@ -6,7 +6,9 @@
 //! Data flow of one step: supervisor -> admittance -> outer loop -> redundancy
 //! resolution -> formulation -> inner solver.
 
+pub mod choice;
 pub mod config;
+pub mod config_error;
 pub mod controller;
 pub mod error;
 pub mod inner;

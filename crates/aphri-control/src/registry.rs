@@ -31,15 +31,15 @@ use std::fmt;
 
 use aphri_model::{Dims, Limits};
 use aphri_qp::{QpError, Solver, SolverRegistry, SolverSettings};
-use serde::de::DeserializeOwned;
-use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use thiserror::Error;
 
-use crate::config::SolverConfig;
-use crate::error::ConfigError;
-use crate::interaction::stiffness::StiffnessLaw;
-use crate::motion::objectives::NullSpaceObjective;
-use crate::motion::weighting::JointWeighting;
+pub(crate) use crate::choice::parse_builtin;
+pub use crate::choice::{BuiltinKinds, Choice, SolverConfig, parse_params};
+use crate::config_error::ConfigError;
+pub use crate::interaction::stiffness::BoxedLaw;
+use crate::interaction::stiffness::{StiffnessChoice, StiffnessConfig};
+use crate::motion::objectives::{NullSpaceObjective, ObjectiveChoice, ObjectiveConfig};
+use crate::motion::weighting::{JointWeighting, WeightingChoice, WeightingConfig};
 
 /// What an objective's builder is given besides its parameters.
 #[derive(Debug, Clone, Copy)]
@@ -60,9 +60,6 @@ pub struct WeightingBuild<'a> {
     /// Key path of the entry (`redundancy.weighting`), for errors.
     pub path: &'a str,
 }
-
-/// A stiffness law as the supervisor holds it.
-pub type BoxedLaw = Box<dyn StiffnessLaw + Send + Sync>;
 
 /// Builds an objective from the entry's keys (without `kind`).
 pub type ObjectiveBuilder = Box<
@@ -130,6 +127,18 @@ impl<B> Builders<B> {
         Ok(())
     }
 
+    /// Inserts a built-in: its names are distinct and inserted into an empty
+    /// map first, so a clash is a programming error (the tests build the
+    /// built-ins' registry).
+    fn insert_builtin(&mut self, name: &str, builder: B) {
+        let previous = self.map.insert(name.to_owned(), builder);
+        debug_assert!(
+            previous.is_none(),
+            "built-in {} {name:?} registered twice",
+            self.what
+        );
+    }
+
     fn names(&self) -> impl Iterator<Item = &str> {
         self.map.keys().map(String::as_str)
     }
@@ -194,9 +203,33 @@ impl Registry {
     pub fn with_builtins() -> Self {
         let mut registry = Self::new();
         registry.solvers = SolverRegistry::with_builtins();
-        crate::motion::objectives::register(&mut registry);
-        crate::motion::weighting::register(&mut registry);
-        crate::interaction::stiffness::register(&mut registry);
+        for kind in ObjectiveConfig::KINDS {
+            registry.objectives.insert_builtin(
+                kind,
+                Box::new(move |params, ctx: &ObjectiveBuild<'_>| {
+                    let config: ObjectiveConfig = parse_builtin(kind, params, ctx.path)?;
+                    NullSpaceObjective::from_config(&config, ctx.dims, ctx.limits, ctx.path)
+                }),
+            );
+        }
+        for kind in WeightingConfig::KINDS {
+            registry.weightings.insert_builtin(
+                kind,
+                Box::new(move |params, ctx: &WeightingBuild<'_>| {
+                    let config: WeightingConfig = parse_builtin(kind, params, ctx.path)?;
+                    JointWeighting::from_config_at(&config, ctx.dims, ctx.path)
+                }),
+            );
+        }
+        for kind in StiffnessConfig::KINDS {
+            registry.stiffness.insert_builtin(
+                kind,
+                Box::new(move |params, path: &str| {
+                    let config: StiffnessConfig = parse_builtin(kind, params, path)?;
+                    config.build_at(path)
+                }),
+            );
+        }
         registry
     }
 
@@ -325,138 +358,47 @@ impl Registry {
     ) -> Result<BoxedLaw, ConfigError> {
         self.stiffness.get(kind, path)?(params, path)
     }
-}
 
-/// Reads an entry's parameters as `T` (use `#[serde(deny_unknown_fields)]`
-/// on `T` to refuse unknown keys); an error names `path`.
-pub fn parse_params<T: DeserializeOwned>(
-    params: &toml::Table,
-    path: &str,
-) -> Result<T, ConfigError> {
-    toml::Value::Table(params.clone())
-        .try_into()
-        .map_err(|e: toml::de::Error| ConfigError::Invalid {
-            path: path.to_owned(),
-            reason: e.message().trim_end().to_owned(),
-        })
-}
-
-/// Reads a built-in's typed configuration `C` (tagged by `kind`) from an
-/// entry's parameters, as the built-ins' registered builders do.
-pub(crate) fn parse_builtin<C: DeserializeOwned>(
-    kind: &str,
-    params: &toml::Table,
-    path: &str,
-) -> Result<C, ConfigError> {
-    let mut table = params.clone();
-    table.insert("kind".into(), toml::Value::String(kind.to_owned()));
-    parse_params(&table, path)
-}
-
-/// The built-in kinds of a typed configuration `C`.
-pub trait BuiltinKinds {
-    /// What the part is, for messages ("objective").
-    const WHAT: &'static str;
-    /// Its built-in `kind` names.
-    const KINDS: &'static [&'static str];
-}
-
-/// A part in configuration: a built-in's typed configuration, or a kind
-/// resolved by name against a [`Registry`] when the controller is built.
-///
-/// Serde form: a table with a string `kind`; the other keys are the
-/// built-in's fields (strictly checked) or the named part's parameters.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Choice<C> {
-    /// A built-in, typed.
-    Builtin(C),
-    /// Any other kind, with the entry's other keys.
-    Named {
-        /// The registered name.
-        kind: String,
-        /// The entry's keys other than `kind`.
-        params: toml::Table,
-    },
-}
-
-impl<C> From<C> for Choice<C> {
-    fn from(config: C) -> Self {
-        Self::Builtin(config)
-    }
-}
-
-impl<C: Default> Default for Choice<C> {
-    fn default() -> Self {
-        Self::Builtin(C::default())
-    }
-}
-
-impl<C> Choice<C> {
-    /// A named part with its parameters.
-    pub fn named(kind: impl Into<String>, params: toml::Table) -> Self {
-        Self::Named {
-            kind: kind.into(),
-            params,
-        }
-    }
-
-    /// The typed configuration of a built-in, `None` for a named part.
-    pub fn builtin(&self) -> Option<&C> {
-        match self {
-            Self::Builtin(c) => Some(c),
-            Self::Named { .. } => None,
-        }
-    }
-}
-
-impl<C: BuiltinKinds + DeserializeOwned> Choice<C> {
-    /// Reads a table: a built-in kind strictly into `C`, any other kind as
-    /// [`Choice::Named`]. The message of an error names the part and kind.
-    pub fn from_table(mut table: toml::Table) -> Result<Self, String> {
-        let kind = match table.get("kind") {
-            Some(toml::Value::String(kind)) => kind.clone(),
-            Some(other) => {
-                return Err(format!(
-                    "{}: `kind` must be a string, not {}",
-                    C::WHAT,
-                    other.type_str()
-                ));
+    /// Builds a built-in objective or a named one; `path` names it in errors.
+    pub fn resolve_objective(
+        &self,
+        choice: &ObjectiveChoice,
+        dims: Dims,
+        limits: &Limits,
+        path: &str,
+    ) -> Result<NullSpaceObjective, ConfigError> {
+        match choice {
+            Choice::Builtin(config) => NullSpaceObjective::from_config(config, dims, limits, path),
+            Choice::Named { kind, params } => {
+                self.build_objective(kind, params, &ObjectiveBuild { dims, limits, path })
             }
-            None => return Err(format!("{}: missing `kind`", C::WHAT)),
-        };
-        if C::KINDS.contains(&kind.as_str()) {
-            toml::Value::Table(table)
-                .try_into()
-                .map(Self::Builtin)
-                .map_err(|e: toml::de::Error| {
-                    format!("{} {kind:?}: {}", C::WHAT, e.message().trim_end())
-                })
-        } else {
-            table.remove("kind");
-            Ok(Self::Named {
-                kind,
-                params: table,
-            })
         }
     }
-}
 
-impl<'de, C: BuiltinKinds + DeserializeOwned> Deserialize<'de> for Choice<C> {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let table = toml::Table::deserialize(deserializer)?;
-        Self::from_table(table).map_err(serde::de::Error::custom)
-    }
-}
-
-impl<C: Serialize> Serialize for Choice<C> {
-    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        match self {
-            Self::Builtin(c) => c.serialize(serializer),
-            Self::Named { kind, params } => {
-                let mut table = params.clone();
-                table.insert("kind".into(), toml::Value::String(kind.clone()));
-                table.serialize(serializer)
+    /// Builds a built-in weighting or a named one; `path` names it in errors.
+    pub fn resolve_weighting(
+        &self,
+        choice: &WeightingChoice,
+        dims: Dims,
+        path: &str,
+    ) -> Result<JointWeighting, ConfigError> {
+        match choice {
+            Choice::Builtin(config) => JointWeighting::from_config_at(config, dims, path),
+            Choice::Named { kind, params } => {
+                self.build_weighting(kind, params, &WeightingBuild { dims, path })
             }
+        }
+    }
+
+    /// Builds a built-in stiffness law or a named one at key path `path`.
+    pub fn resolve_stiffness(
+        &self,
+        choice: &StiffnessChoice,
+        path: &str,
+    ) -> Result<BoxedLaw, ConfigError> {
+        match choice {
+            Choice::Builtin(config) => config.build_at(path),
+            Choice::Named { kind, params } => self.build_stiffness(kind, params, path),
         }
     }
 }

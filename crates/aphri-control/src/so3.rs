@@ -1,5 +1,6 @@
 //! SO(3) helpers: hat and vee, the exponential and logarithm maps, and
-//! re-orthonormalization of a drifting rotation matrix.
+//! re-orthonormalization of a drifting rotation matrix, and the ZYX roll and
+//! pitch of a rotation with the rows of their rates.
 //!
 //! The logarithm is written here rather than taken from nalgebra because
 //! `Rotation3::scaled_axis` takes the axis from the skew part alone and returns
@@ -142,6 +143,27 @@ pub fn orthonormalize(r: &Rotation3<f64>) -> Rotation3<f64> {
 pub fn orthonormality_error(r: &Rotation3<f64>) -> f64 {
     let m = r.matrix();
     (m.transpose() * m - Matrix3::identity()).amax()
+}
+
+/// Roll and pitch (ZYX Euler angles, `R_b = Rz(psi) Ry(theta) Rx(phi)`) of the base.
+pub fn roll_pitch(r: &Matrix3<f64>) -> (f64, f64) {
+    let roll = r[(2, 1)].atan2(r[(2, 2)]);
+    let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
+    (roll, pitch)
+}
+
+/// Rows of the map from body angular velocity to the ZYX Euler rates:
+/// `phi_dot = a . omega_b`, `theta_dot = b . omega_b` (the first two rows of `E^-1`).
+///
+/// Singular at `|theta| = pi/2`; `cos(theta)` is kept away from zero there.
+pub fn roll_pitch_rate_rows(roll: f64, pitch: f64) -> (Vector3<f64>, Vector3<f64>) {
+    let (sr, cr) = roll.sin_cos();
+    let cp = pitch.cos().max(1e-6);
+    let tp = pitch.sin() / cp;
+    (
+        Vector3::new(1.0, sr * tp, cr * tp),
+        Vector3::new(0.0, cr, -sr),
+    )
 }
 
 #[cfg(test)]

@@ -23,7 +23,7 @@ use aphri_model::{Dynamics, ModelError, State};
 use nalgebra::DVector;
 use thiserror::Error;
 
-use crate::motion::objectives::{Objective, ObjectiveContext};
+use crate::motion::objective::{Objective, ObjectiveContext};
 
 /// What [`check_objective_gradient`] measured.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,7 +6,8 @@
 
 use aphri_control::inner::feedback_linearization::ShortcutSettings;
 use aphri_control::inner::{FormulationConfig, TiltGuardSettings};
-use aphri_control::motion::objectives::{Gains, NullSpaceSettings, ObjectiveConfig, roll_pitch};
+use aphri_control::motion::null_space::NullSpaceSettings;
+use aphri_control::motion::objectives::{Gains, ObjectiveConfig, roll_pitch};
 use aphri_control::{Controller, ControllerConfig, SolverConfig};
 use aphri_model::{
     Configuration, Dims, Dynamics, Limits, ModelError, RigidBodyDynamics, State, Terms,

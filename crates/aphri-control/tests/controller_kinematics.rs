@@ -4,9 +4,8 @@
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use aphri_control::inner::Prediction;
-use aphri_control::motion::objectives::{
-    Gains, NullSpace, NullSpaceSettings, Objective, ObjectiveConfig, ObjectiveContext,
-};
+use aphri_control::motion::null_space::{NullSpace, NullSpaceSettings};
+use aphri_control::motion::objectives::{Gains, Objective, ObjectiveConfig, ObjectiveContext};
 use aphri_control::motion::redundancy::{Redundancy, RedundancySettings};
 use aphri_control::motion::weighting::{WeightingConfig, WeightingContext};
 use aphri_control::testing::{GradientMismatch, check_objective_gradient};

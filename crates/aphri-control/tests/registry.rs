@@ -7,10 +7,14 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use aphri_control::error::ControlError;
-use aphri_control::interaction::stiffness::{StiffnessLaw, StiffnessValue};
-use aphri_control::motion::objectives::{NullSpaceObjective, Objective, ObjectiveContext};
-use aphri_control::motion::weighting::{JointWeighting, Weighting, WeightingContext};
-use aphri_control::registry::{Choice, Registry, RegistryError, parse_params};
+use aphri_control::interaction::stiffness::{StiffnessConfig, StiffnessLaw, StiffnessValue};
+use aphri_control::motion::objectives::{
+    NullSpaceObjective, Objective, ObjectiveConfig, ObjectiveContext,
+};
+use aphri_control::motion::weighting::{
+    JointWeighting, Weighting, WeightingConfig, WeightingContext,
+};
+use aphri_control::registry::{BuiltinKinds, Choice, Registry, RegistryError, parse_params};
 use aphri_control::{ConfigError, Controller, ControllerConfig, TrajectorySample};
 use aphri_model::{Configuration, Dynamics, Model, RigidBodyDynamics, State};
 use aphri_qp::{ActiveSet, InputQp, InputSolver, QpError, Solution, Solver, SolverSettings};
@@ -247,6 +251,34 @@ fn a_users_parts_selected_from_toml_are_the_ones_used() {
         controller.null_space().objectives()[0].name(),
         "push-first-joint"
     );
+}
+
+/// The built-ins are inserted without a check of their own: each kind of
+/// each part's `KINDS` is there once, and nothing else.
+#[test]
+fn the_builtins_registry_holds_every_builtin_kind_once() {
+    fn sorted(kinds: &[&str]) -> Vec<String> {
+        let mut v: Vec<String> = kinds.iter().map(|k| (*k).to_owned()).collect();
+        v.sort();
+        v
+    }
+    let registry = Registry::with_builtins();
+    let names = |it: &mut dyn Iterator<Item = &str>| it.map(str::to_owned).collect::<Vec<_>>();
+    assert_eq!(
+        names(&mut registry.objective_names()),
+        sorted(ObjectiveConfig::KINDS)
+    );
+    assert_eq!(
+        names(&mut registry.weighting_names()),
+        sorted(WeightingConfig::KINDS)
+    );
+    assert_eq!(
+        names(&mut registry.stiffness_names()),
+        sorted(StiffnessConfig::KINDS)
+    );
+    assert_eq!(ObjectiveConfig::KINDS.len(), 4);
+    assert_eq!(WeightingConfig::KINDS.len(), 3);
+    assert_eq!(StiffnessConfig::KINDS.len(), 4);
 }
 
 #[test]

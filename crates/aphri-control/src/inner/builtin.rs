@@ -10,7 +10,8 @@ use super::prioritized::Prioritized;
 use super::qp_builder::QpBuilder;
 use super::single_stage::{SingleObjective, SingleStage};
 use super::{Formulation, FormulationConfig, FormulationInput, InnerSolution, ShortcutContext};
-use crate::error::{ConfigError, ControlError, check_each, check_non_negative, check_positive};
+use crate::config_error::{ConfigError, check_each, check_non_negative, check_positive};
+use crate::error::ControlError;
 
 /// The built-in formulations, dispatched statically.
 // One per controller, kept inline: no indirection on the hot path.

@@ -19,7 +19,8 @@ use serde::{Deserialize, Serialize};
 
 use super::InnerSolution;
 use super::feedback_linearization::FeedbackLinearization;
-use crate::error::{ConfigError, ControlError, check_non_negative};
+use crate::config_error::{ConfigError, check_non_negative};
+use crate::error::ControlError;
 use crate::linalg::copy_into;
 
 /// What replaces an unusable inner-loop answer.

@@ -15,7 +15,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use super::FormulationInput;
-use crate::error::{ConfigError, check_positive};
+use crate::config_error::{ConfigError, check_positive};
 
 /// `[formulation.joint_limits]`: off by default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -11,7 +11,8 @@ use nalgebra::{DMatrix, DVector, Vector6};
 use super::joint_limits::{JointLimitRows, JointLimitSettings};
 use super::tilt_guard::TiltGuard;
 use super::{FormulationInput, InnerSolution, TiltGuardSettings};
-use crate::error::{ConfigError, ControlError, check_non_negative};
+use crate::config_error::{ConfigError, check_non_negative};
+use crate::error::ControlError;
 use crate::linalg::{add_gram, copy_into, matmul_into};
 
 /// The QP of one stage and the buffers that build it; allocation-free after

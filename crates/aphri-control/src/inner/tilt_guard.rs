@@ -7,8 +7,8 @@ use aphri_model::Configuration;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use super::{FormulationInput, TiltGuardSettings};
-use crate::error::{ConfigError, check_non_negative, check_positive};
-use crate::motion::objectives::{roll_pitch, roll_pitch_rate_rows};
+use crate::config_error::{ConfigError, check_non_negative, check_positive};
+use crate::so3::{roll_pitch, roll_pitch_rate_rows};
 
 /// A validated tilt guard.
 #[derive(Debug, Clone)]

@@ -49,7 +49,9 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::TrajectorySample;
-use crate::error::{ConfigError, check_each, check_finite, check_non_negative, check_positive};
+use crate::config_error::{
+    ConfigError, check_each, check_finite, check_non_negative, check_positive,
+};
 use crate::so3;
 
 /// Relative tolerance on the symmetry of configured and per-step matrices.

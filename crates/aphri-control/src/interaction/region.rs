@@ -10,7 +10,7 @@
 use nalgebra::{Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ConfigError, check_each, check_finite, check_positive};
+use crate::config_error::{ConfigError, check_each, check_finite, check_positive};
 use crate::so3;
 
 /// Where a point is with respect to a region's boundary.

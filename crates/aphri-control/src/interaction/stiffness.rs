@@ -2,15 +2,18 @@
 //! translational stiffness `K(d) >= 0` of the admittance spring as a function
 //! of the signed distance `d` of the EE to the region boundary (negative
 //! inside), and its slope `dK/dd` (for the power that stiffness variation
-//! injects, see [`crate::interaction::supervisor`]).
+//! injects, see the supervisor).
 //!
 //! Every built-in is constant inside (`k_in`), continuous at the boundary, and
 //! non-decreasing outside.
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ConfigError, check_finite, check_non_negative, check_positive};
-use crate::registry::{BoxedLaw, BuiltinKinds, Choice, Registry, parse_builtin};
+use crate::choice::{BuiltinKinds, Choice};
+use crate::config_error::{ConfigError, check_finite, check_non_negative, check_positive};
+
+/// A stiffness law as the supervisor holds it.
+pub type BoxedLaw = Box<dyn StiffnessLaw + Send + Sync>;
 
 /// The stiffness and its slope at one signed distance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -309,7 +312,7 @@ impl BuiltinKinds for StiffnessConfig {
 }
 
 /// `supervisor.stiffness`: a built-in law ([`StiffnessConfig`]) or a
-/// user's law registered by name ([`Registry::register_stiffness`]).
+/// user's law registered by name (`Registry::register_stiffness`).
 pub type StiffnessChoice = Choice<StiffnessConfig>;
 
 impl StiffnessChoice {
@@ -319,24 +322,5 @@ impl StiffnessChoice {
             Choice::Builtin(config) => config.validate_at(path),
             Choice::Named { .. } => Ok(()),
         }
-    }
-
-    /// Builds a built-in law or resolves a named one against `registry`.
-    pub fn build_in(&self, path: &str, registry: &Registry) -> Result<BoxedLaw, ConfigError> {
-        match self {
-            Choice::Builtin(config) => config.build_at(path),
-            Choice::Named { kind, params } => registry.build_stiffness(kind, params, path),
-        }
-    }
-}
-
-/// Registers the built-in laws (see [`Registry::with_builtins`]).
-pub(crate) fn register(registry: &mut Registry) {
-    for kind in StiffnessConfig::KINDS {
-        // The built-in names are distinct and registered first.
-        let _ = registry.register_stiffness(*kind, move |params, path: &str| {
-            let config: StiffnessConfig = parse_builtin(kind, params, path)?;
-            config.build_at(path)
-        });
     }
 }

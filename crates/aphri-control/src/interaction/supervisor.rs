@@ -43,9 +43,9 @@
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
-use crate::error::ConfigError;
+use crate::config_error::ConfigError;
+pub use crate::error::SupervisorError;
 use crate::interaction::admittance::Spring;
 use crate::interaction::region::{Region, RegionConfig};
 use crate::interaction::stiffness::{StiffnessChoice, StiffnessLaw};
@@ -106,20 +106,6 @@ impl SupervisorSettings {
         self.region.validate_at(&format!("{path}.region"))?;
         self.stiffness.validate_at(&format!("{path}.stiffness"))
     }
-}
-
-/// Why an evaluation was refused.
-#[derive(Debug, Error, Clone, Copy, PartialEq)]
-pub enum SupervisorError {
-    /// A position or velocity given to the supervisor is not finite.
-    #[error("supervisor: the evaluated point, its velocity or the desired position is not finite")]
-    Input,
-    /// The region returned a non-finite distance, point or normal.
-    #[error("supervisor: the region returned a non-finite projection")]
-    Region,
-    /// The stiffness law returned a negative or non-finite value.
-    #[error("supervisor: the stiffness law returned a negative or non-finite stiffness")]
-    Stiffness,
 }
 
 /// What the supervisor gives the admittance filter, with diagnostics.
@@ -212,9 +198,7 @@ impl Supervisor {
         registry: &Registry,
     ) -> Result<Self, ConfigError> {
         let region = settings.region.build_at(&format!("{path}.region"))?;
-        let law = settings
-            .stiffness
-            .build_in(&format!("{path}.stiffness"), registry)?;
+        let law = registry.resolve_stiffness(&settings.stiffness, &format!("{path}.stiffness"))?;
         Ok(Self::from_parts(region, law, settings.anchor))
     }
 

@@ -6,50 +6,17 @@
 //! `a_z` is an acceleration of the same coordinates as `nu`. The scale `s`
 //! defaults to the paper's `1 / (2 + n_a)`.
 
-use aphri_model::{Configuration, Dims, Limits, Terms};
-use nalgebra::{DVector, Matrix3, Vector3, Vector6};
+use aphri_model::{Dims, Limits};
+use nalgebra::{DVector, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ConfigError, check_each, check_non_negative, check_positive};
+use crate::choice::{BuiltinKinds, Choice};
+use crate::config_error::{
+    ConfigError, check_each, check_finite, check_non_negative, check_positive,
+};
+pub use crate::motion::objective::{Objective, ObjectiveContext};
 pub use crate::motion::thrust_vectoring::{ThrustVectoring, ThrustVectoringSettings};
-use crate::registry::{BuiltinKinds, Choice, ObjectiveBuild, Registry, parse_builtin};
-
-/// What an objective may look at.
-#[derive(Debug, Clone, Copy)]
-pub struct ObjectiveContext<'a> {
-    /// Configuration.
-    pub q: &'a Configuration,
-    /// Velocity `nu`.
-    pub nu: &'a DVector<f64>,
-    /// Dynamics terms at `(q, nu)` (Jacobian, EE pose, ...).
-    pub terms: &'a Terms,
-    /// Joint limits and input bounds of the model.
-    pub limits: &'a Limits,
-    /// The measured human wrench at the EE (force, torque; world frame).
-    pub w_h: &'a Vector6<f64>,
-    /// The control period, s.
-    pub dt: f64,
-}
-
-/// A scalar objective `H(q)` to minimize in the null space of the EE task;
-/// implement this to plug in your own. Gains are part of the objective.
-pub trait Objective: Send {
-    /// Short name for diagnostics.
-    fn name(&self) -> &str;
-
-    /// The weighted value `k H(q)`.
-    fn value(&self, ctx: &ObjectiveContext<'_>) -> f64;
-
-    /// Adds `scale * grad (k H)` in velocity coordinates to `grad` (length
-    /// `nv`) and returns `k H`, so that one evaluation serves both. Must not
-    /// allocate.
-    fn add_gradient(&self, ctx: &ObjectiveContext<'_>, scale: f64, grad: &mut DVector<f64>) -> f64;
-
-    /// Called once per control step before the gradients, for an objective
-    /// with state (a rate-limited target, a held value). Default: nothing.
-    /// Must not allocate.
-    fn update(&mut self, _ctx: &ObjectiveContext<'_>) {}
-}
+pub use crate::so3::{roll_pitch, roll_pitch_rate_rows};
 
 /// `H_r(x) = 1/2 ((x - xbar) / (x_u - x_l))^2` of eq. (15) and its derivative.
 pub fn mid_range(x: f64, lower: f64, upper: f64) -> (f64, f64) {
@@ -72,7 +39,7 @@ pub enum Gains {
 }
 
 impl Gains {
-    fn expand(&self, path: &str, n: usize) -> Result<DVector<f64>, ConfigError> {
+    pub(crate) fn expand(&self, path: &str, n: usize) -> Result<DVector<f64>, ConfigError> {
         let values = match self {
             Self::Scalar(k) => vec![*k; n],
             Self::PerJoint(v) if v.len() == n => v.clone(),
@@ -157,53 +124,8 @@ impl BuiltinKinds for ObjectiveConfig {
 
 /// An entry of `[[null_space.objectives]]`: a built-in
 /// ([`ObjectiveConfig`]) or a user's objective registered by name
-/// ([`Registry::register_objective`]).
+/// (`Registry::register_objective`).
 pub type ObjectiveChoice = Choice<ObjectiveConfig>;
-
-/// Registers the built-in objectives (see [`Registry::with_builtins`]).
-pub(crate) fn register(registry: &mut Registry) {
-    for kind in ObjectiveConfig::KINDS {
-        // The built-in names are distinct and registered first.
-        let _ = registry.register_objective(*kind, move |params, ctx: &ObjectiveBuild<'_>| {
-            let config: ObjectiveConfig = parse_builtin(kind, params, ctx.path)?;
-            NullSpaceObjective::from_config(&config, ctx.dims, ctx.limits, ctx.path)
-        });
-    }
-}
-
-/// Null-space settings: the objectives, the scale of their gradient and the damping `K_n`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct NullSpaceSettings {
-    /// Scale `s` of `grad H` in eq. (16). Default (`None`): `1 / (2 + n_a)`.
-    pub gradient_scale: Option<f64>,
-    /// Diagonal of `K_n` (length `nv`) or one value for all. Default 2.
-    pub damping: Gains,
-    /// The objectives, built-in or registered by name. Default: joint
-    /// mid-range (gain 1) and base tilt (gains 1, range +-0.5 rad).
-    pub objectives: Vec<ObjectiveChoice>,
-}
-
-impl Default for NullSpaceSettings {
-    fn default() -> Self {
-        Self {
-            gradient_scale: None,
-            damping: Gains::Scalar(2.0),
-            objectives: vec![
-                ObjectiveConfig::JointMidRange {
-                    gain: Gains::Scalar(1.0),
-                }
-                .into(),
-                ObjectiveConfig::BaseTilt {
-                    gain_roll: 1.0,
-                    gain_pitch: 1.0,
-                    range: [-0.5, 0.5],
-                }
-                .into(),
-            ],
-        }
-    }
-}
 
 /// Joint mid-range objective, eq. (15) on each joint.
 #[derive(Debug, Clone, PartialEq)]
@@ -262,27 +184,6 @@ impl Objective for JointMidRange {
         }
         value
     }
-}
-
-/// Roll and pitch (ZYX Euler angles, `R_b = Rz(psi) Ry(theta) Rx(phi)`) of the base.
-pub fn roll_pitch(r: &Matrix3<f64>) -> (f64, f64) {
-    let roll = r[(2, 1)].atan2(r[(2, 2)]);
-    let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
-    (roll, pitch)
-}
-
-/// Rows of the map from body angular velocity to the ZYX Euler rates:
-/// `phi_dot = a . omega_b`, `theta_dot = b . omega_b` (the first two rows of `E^-1`).
-///
-/// Singular at `|theta| = pi/2`; `cos(theta)` is kept away from zero there.
-pub fn roll_pitch_rate_rows(roll: f64, pitch: f64) -> (Vector3<f64>, Vector3<f64>) {
-    let (sr, cr) = roll.sin_cos();
-    let cp = pitch.cos().max(1e-6);
-    let tp = pitch.sin() / cp;
-    (
-        Vector3::new(1.0, sr * tp, cr * tp),
-        Vector3::new(0.0, cr, -sr),
-    )
 }
 
 /// Base tilt objective: eq. (15) on roll and pitch.
@@ -431,7 +332,7 @@ impl std::fmt::Debug for NullSpaceObjective {
 
 impl NullSpaceObjective {
     /// Whether [`Objective::update`] may do something.
-    fn may_update(&self) -> bool {
+    pub(crate) fn may_update(&self) -> bool {
         matches!(self, Self::ThrustVectoring(_) | Self::Custom(_))
     }
 
@@ -442,23 +343,6 @@ impl NullSpaceObjective {
             Self::RotorClearance(o) => o,
             Self::ThrustVectoring(o) => o,
             Self::Custom(o) => o.as_ref(),
-        }
-    }
-
-    /// Builds a built-in objective or resolves a named one against
-    /// `registry`; `path` names it in errors.
-    pub fn from_choice(
-        choice: &ObjectiveChoice,
-        dims: Dims,
-        limits: &Limits,
-        path: &str,
-        registry: &Registry,
-    ) -> Result<Self, ConfigError> {
-        match choice {
-            Choice::Builtin(config) => Self::from_config(config, dims, limits, path),
-            Choice::Named { kind, params } => {
-                registry.build_objective(kind, params, &ObjectiveBuild { dims, limits, path })
-            }
         }
     }
 
@@ -481,7 +365,7 @@ impl NullSpaceObjective {
             } => {
                 check_non_negative(&format!("{path}.gain_roll"), *gain_roll)?;
                 check_non_negative(&format!("{path}.gain_pitch"), *gain_pitch)?;
-                check_each(&format!("{path}.range"), range, crate::error::check_finite)?;
+                check_each(&format!("{path}.range"), range, check_finite)?;
                 if range[1] <= range[0] {
                     return Err(ConfigError::Invalid {
                         path: format!("{path}.range"),
@@ -531,11 +415,7 @@ impl NullSpaceObjective {
                 check_non_negative(&format!("{path}.gain"), *gain)?;
                 check_positive(&format!("{path}.radius"), *radius)?;
                 for (i, c) in centres.iter().enumerate() {
-                    check_each(
-                        &format!("{path}.centres[{i}]"),
-                        c,
-                        crate::error::check_finite,
-                    )?;
+                    check_each(&format!("{path}.centres[{i}]"), c, check_finite)?;
                 }
                 Self::RotorClearance(RotorClearance::new(
                     *gain,
@@ -577,132 +457,6 @@ impl Objective for NullSpaceObjective {
             Self::ThrustVectoring(o) => o.update(ctx),
             Self::Custom(o) => o.update(ctx),
             _ => {}
-        }
-    }
-}
-
-/// The null-space acceleration of eq. (16).
-#[derive(Debug)]
-pub struct NullSpace {
-    objectives: Vec<NullSpaceObjective>,
-    scale: f64,
-    damping: DVector<f64>,
-    /// Some objective may keep state ([`Objective::update`]): a built-in
-    /// that does, or a user's, which might.
-    stateful: bool,
-}
-
-impl NullSpace {
-    /// Builds the objectives of `settings` for a model, named ones from the
-    /// built-ins' registry ([`Registry::with_builtins`]).
-    pub fn new(
-        settings: &NullSpaceSettings,
-        dims: Dims,
-        limits: &Limits,
-    ) -> Result<Self, ConfigError> {
-        Self::with_registry(settings, dims, limits, &Registry::with_builtins())
-    }
-
-    /// Builds the objectives of `settings` for a model, resolving named
-    /// ones against `registry`.
-    pub fn with_registry(
-        settings: &NullSpaceSettings,
-        dims: Dims,
-        limits: &Limits,
-        registry: &Registry,
-    ) -> Result<Self, ConfigError> {
-        let scale = match settings.gradient_scale {
-            Some(s) => {
-                check_non_negative("null_space.gradient_scale", s)?;
-                s
-            }
-            None => 1.0 / (2.0 + dims.n_a as f64),
-        };
-        let damping = match &settings.damping {
-            Gains::Scalar(k) => {
-                check_non_negative("null_space.damping", *k)?;
-                DVector::from_element(dims.nv(), *k)
-            }
-            gains => gains.expand("null_space.damping", dims.nv())?,
-        };
-        let objectives: Vec<NullSpaceObjective> = settings
-            .objectives
-            .iter()
-            .enumerate()
-            .map(|(i, o)| {
-                NullSpaceObjective::from_choice(
-                    o,
-                    dims,
-                    limits,
-                    &format!("null_space.objectives[{i}]"),
-                    registry,
-                )
-            })
-            .collect::<Result<_, _>>()?;
-        let stateful = objectives.iter().any(NullSpaceObjective::may_update);
-        Ok(Self {
-            objectives,
-            scale,
-            damping,
-            stateful,
-        })
-    }
-
-    /// Adds a user objective.
-    pub fn push(&mut self, objective: Box<dyn Objective>) {
-        self.objectives.push(NullSpaceObjective::Custom(objective));
-        self.stateful = true;
-    }
-
-    /// The objectives in evaluation order.
-    pub fn objectives(&self) -> &[NullSpaceObjective] {
-        &self.objectives
-    }
-
-    /// The gradient scale `s`.
-    pub fn scale(&self) -> f64 {
-        self.scale
-    }
-
-    /// Total weighted objective `sum_i k_i H_i`.
-    pub fn value(&self, ctx: &ObjectiveContext<'_>) -> f64 {
-        self.objectives.iter().map(|o| o.value(ctx)).sum()
-    }
-
-    /// Lets every objective update its state for this step ([`Objective::update`]).
-    #[inline]
-    pub fn update(&mut self, ctx: &ObjectiveContext<'_>) {
-        if self.stateful {
-            for o in &mut self.objectives {
-                o.update(ctx);
-            }
-        }
-    }
-
-    /// `a_z = -s sum_i grad (k_i H_i) - K_n nu` (eq. 16), into `a_z`;
-    /// returns the total weighted objective `sum_i k_i H_i`.
-    pub fn acceleration(&self, ctx: &ObjectiveContext<'_>, a_z: &mut DVector<f64>) -> f64 {
-        a_z.as_mut_slice().fill(0.0);
-        let mut value = 0.0;
-        for o in &self.objectives {
-            value += o.add_gradient(ctx, -self.scale, a_z);
-        }
-        self.subtract_damping(ctx.nu, a_z);
-        value
-    }
-
-    /// `a_z = -K_n nu`: eq. (16) without the objectives, which the
-    /// controller uses for a step at which an objective's gradient or value
-    /// was not finite.
-    pub fn damping_acceleration(&self, nu: &DVector<f64>, a_z: &mut DVector<f64>) {
-        a_z.as_mut_slice().fill(0.0);
-        self.subtract_damping(nu, a_z);
-    }
-
-    fn subtract_damping(&self, nu: &DVector<f64>, a_z: &mut DVector<f64>) {
-        let (damping, nu) = (self.damping.as_slice(), nu.as_slice());
-        for ((a, k), v) in a_z.as_mut_slice().iter_mut().zip(damping).zip(nu) {
-            *a -= k * v;
         }
     }
 }

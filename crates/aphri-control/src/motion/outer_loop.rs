@@ -9,7 +9,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::TrajectorySample;
-use crate::error::{ConfigError, check_each, check_non_negative, check_positive};
+use crate::config_error::{ConfigError, check_each, check_non_negative, check_positive};
 use crate::so3;
 
 /// Gains of eqs. (11)-(12), diagonal, in the world frame.

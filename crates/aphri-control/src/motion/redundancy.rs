@@ -13,7 +13,8 @@ use aphri_model::Dims;
 use nalgebra::{DMatrix, DVector, Vector6};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ConfigError, ControlError, check_non_negative, check_positive};
+use crate::config_error::{ConfigError, check_non_negative, check_positive};
+use crate::error::ControlError;
 use crate::linalg::{copy_into, matmul_into};
 use crate::motion::weighting::{
     JointWeighting, Weighting, WeightingChoice, WeightingConfig, WeightingContext,
@@ -100,12 +101,8 @@ impl Redundancy {
         registry: &Registry,
     ) -> Result<Self, ConfigError> {
         settings.validate("redundancy")?;
-        let weighting = JointWeighting::from_choice(
-            &settings.weighting,
-            dims,
-            "redundancy.weighting",
-            registry,
-        )?;
+        let weighting =
+            registry.resolve_weighting(&settings.weighting, dims, "redundancy.weighting")?;
         Self::with_weighting(settings, weighting, dims)
     }
 

@@ -23,7 +23,8 @@
 use aphri_model::Dims;
 use nalgebra::{DVector, Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 
-use crate::motion::objectives::{Objective, ObjectiveContext, roll_pitch, roll_pitch_rate_rows};
+use crate::motion::objective::{Objective, ObjectiveContext};
+use crate::so3::{roll_pitch, roll_pitch_rate_rows};
 
 /// Settings of [`ThrustVectoring`] (`kind = "thrust-vectoring"`).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -9,9 +9,10 @@ use aphri_model::{Dims, Terms};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ConfigError, ControlError, check_positive};
-use crate::inner::Prediction;
-use crate::registry::{BuiltinKinds, Choice, Registry, WeightingBuild, parse_builtin};
+use crate::choice::{BuiltinKinds, Choice};
+use crate::config_error::{ConfigError, check_positive};
+use crate::error::ControlError;
+use crate::inner::prediction::Prediction;
 
 /// What a weighting may look at: the dynamics terms and the factor of `M`.
 #[derive(Debug, Clone, Copy)]
@@ -79,7 +80,7 @@ impl BuiltinKinds for WeightingConfig {
 }
 
 /// `redundancy.weighting`: a built-in ([`WeightingConfig`]) or a user's
-/// weighting registered by name ([`Registry::register_weighting`]).
+/// weighting registered by name (`Registry::register_weighting`).
 pub type WeightingChoice = Choice<WeightingConfig>;
 
 impl WeightingChoice {
@@ -90,17 +91,6 @@ impl WeightingChoice {
             Choice::Builtin(config) => config.validate(path),
             Choice::Named { .. } => Ok(()),
         }
-    }
-}
-
-/// Registers the built-in weightings (see [`Registry::with_builtins`]).
-pub(crate) fn register(registry: &mut Registry) {
-    for kind in WeightingConfig::KINDS {
-        // The built-in names are distinct and registered first.
-        let _ = registry.register_weighting(*kind, move |params, ctx: &WeightingBuild<'_>| {
-            let config: WeightingConfig = parse_builtin(kind, params, ctx.path)?;
-            JointWeighting::from_config_at(&config, ctx.dims, ctx.path)
-        });
     }
 }
 
@@ -137,22 +127,6 @@ impl JointWeighting {
     /// Builds a built-in weighting for a model of size `dims`.
     pub fn from_config(config: &WeightingConfig, dims: Dims) -> Result<Self, ConfigError> {
         Self::from_config_at(config, dims, "redundancy.weighting")
-    }
-
-    /// Builds a built-in weighting or resolves a named one against
-    /// `registry`; `path` names it in errors.
-    pub fn from_choice(
-        choice: &WeightingChoice,
-        dims: Dims,
-        path: &str,
-        registry: &Registry,
-    ) -> Result<Self, ConfigError> {
-        match choice {
-            Choice::Builtin(config) => Self::from_config_at(config, dims, path),
-            Choice::Named { kind, params } => {
-                registry.build_weighting(kind, params, &WeightingBuild { dims, path })
-            }
-        }
     }
 
     /// As [`JointWeighting::from_config`], with key paths rooted at `path`.
