@@ -311,6 +311,9 @@ impl Objective for RotorClearance {
 }
 
 /// A null-space objective: a built-in (static dispatch) or your own.
+// Built once, kept inline: no indirection on the hot path (thrust vectoring
+// holds the LU of its allocation).
+#[allow(clippy::large_enum_variant)]
 pub enum NullSpaceObjective {
     /// Joint mid-range.
     JointMidRange(JointMidRange),

@@ -20,8 +20,8 @@
 //! on the ZYX Euler angles, with the yaw held at its first value: left free,
 //! the base yaws under the held EE until the arm's first joint meets its stop.
 
-use aphri_model::Dims;
-use nalgebra::{DVector, Matrix3, Matrix6, Rotation3, Vector3, Vector6};
+use aphri_model::{Dims, Terms};
+use nalgebra::{DVector, LU, Matrix3, Matrix6, Rotation3, U6, Vector3, Vector6};
 
 use crate::motion::objective::{Objective, ObjectiveContext};
 use crate::so3::{roll_pitch, roll_pitch_rate_rows};
@@ -48,10 +48,13 @@ pub struct ThrustVectoringSettings {
 
 /// The thrust-vectoring objective (stateful: its rate-limited target and the
 /// held yaw are updated once per step by [`Objective::update`]).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct ThrustVectoring {
     settings: ThrustVectoringSettings,
     n_p: usize,
+    /// LU of the constant allocation `G_w` (eq. 4, body frame); read from
+    /// the dynamics terms at the first update.
+    allocation: Option<LU<f64, U6, U6>>,
     /// Roll and pitch targets, rad.
     target: [f64; 2],
     /// The held yaw; `None` until the first update.
@@ -81,6 +84,7 @@ impl ThrustVectoring {
         Self {
             settings,
             n_p: dims.n_p,
+            allocation: None,
             target: [0.0; 2],
             yaw: None,
             margin: f64::NAN,
@@ -99,10 +103,12 @@ impl ThrustVectoring {
     }
 
     /// The quasi-static best attitude: `(roll, pitch, margin)`.
-    fn best_attitude(&self, ctx: &ObjectiveContext<'_>, yaw: f64) -> Option<(f64, f64, f64)> {
-        if self.n_p != 6 {
-            return None;
-        }
+    fn best_attitude(
+        &self,
+        ctx: &ObjectiveContext<'_>,
+        lu: &LU<f64, U6, U6>,
+        yaw: f64,
+    ) -> Option<(f64, f64, f64)> {
         let t = ctx.terms;
         let r = ctx.q.quat_b.to_rotation_matrix().into_inner();
         // Base rows of g - J' w_h: world force, body torque.
@@ -113,20 +119,6 @@ impl ThrustVectoring {
         }
         let f = Vector3::new(need[0], need[1], need[2]);
         let n_world = r * Vector3::new(need[3], need[4], need[5]);
-        // G_w (body) from the base block of G = [R G_wf; G_wt].
-        let mut gw = Matrix6::zeros();
-        for c in 0..6 {
-            let col_f = r.tr_mul(&Vector3::new(
-                t.input_map[(0, c)],
-                t.input_map[(1, c)],
-                t.input_map[(2, c)],
-            ));
-            for k in 0..3 {
-                gw[(k, c)] = col_f[k];
-                gw[(3 + k, c)] = t.input_map[(3 + k, c)];
-            }
-        }
-        let lu = gw.lu();
         let (lower, upper) = (&ctx.limits.input_lower, &ctx.limits.input_upper);
         // Tilt direction: z_b toward f, in the yawed frame.
         let horizontal = Vector3::new(f.x, f.y, 0.0);
@@ -169,6 +161,23 @@ impl ThrustVectoring {
     }
 }
 
+/// `G_w` (body) from the base block of `G = [R G_wf; G_wt]` at the rotation `r`.
+fn body_allocation(t: &Terms, r: &Matrix3<f64>) -> Matrix6<f64> {
+    let mut gw = Matrix6::zeros();
+    for c in 0..6 {
+        let col_f = r.tr_mul(&Vector3::new(
+            t.input_map[(0, c)],
+            t.input_map[(1, c)],
+            t.input_map[(2, c)],
+        ));
+        for k in 0..3 {
+            gw[(k, c)] = col_f[k];
+            gw[(3 + k, c)] = t.input_map[(3 + k, c)];
+        }
+    }
+    gw
+}
+
 impl Objective for ThrustVectoring {
     fn name(&self) -> &str {
         "thrust-vectoring"
@@ -177,7 +186,16 @@ impl Objective for ThrustVectoring {
     fn update(&mut self, ctx: &ObjectiveContext<'_>) {
         let r = ctx.q.quat_b.to_rotation_matrix().into_inner();
         let yaw = *self.yaw.get_or_insert_with(|| yaw_of(&r));
-        let Some((roll, pitch, margin)) = self.best_attitude(ctx, yaw) else {
+        if self.n_p != 6 {
+            return;
+        }
+        if self.allocation.is_none() {
+            self.allocation = Some(body_allocation(ctx.terms, &r).lu());
+        }
+        let Some(lu) = &self.allocation else {
+            return;
+        };
+        let Some((roll, pitch, margin)) = self.best_attitude(ctx, lu, yaw) else {
             return;
         };
         self.margin = margin;
