@@ -11,10 +11,11 @@
 //! limits keeps its box-only form (and its speed).
 
 use aphri_model::Limits;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
 use super::FormulationInput;
+use super::rows::RowWriter;
 use crate::config_error::{ConfigError, check_positive};
 
 /// `[formulation.joint_limits]`: off by default.
@@ -88,26 +89,17 @@ impl JointLimitRows {
         self.settings.enabled && (0..q_a.len()).any(|k| self.acts(limits, k, q_a[k], nu[6 + k]))
     }
 
-    /// Writes the rows of the joints that need one into `rows`, `lower`,
-    /// `upper` from row `start` (as many as fit) and returns how many.
-    pub(super) fn write_rows(
-        &self,
-        input: &FormulationInput<'_>,
-        rows: &mut DMatrix<f64>,
-        lower: &mut DVector<f64>,
-        upper: &mut DVector<f64>,
-        start: usize,
-    ) -> usize {
+    /// Writes the rows of the joints that need one (as many as fit).
+    pub(super) fn write_rows(&self, input: &FormulationInput<'_>, out: &mut RowWriter<'_>) {
         if !self.settings.enabled {
-            return 0;
+            return;
         }
         let t = self.settings.horizon;
         let pred = input.prediction;
         let l = input.limits;
-        let mut count = 0;
         for k in 0..input.q.q_a.len() {
             let (q, dq) = (input.q.q_a[k], input.nu[6 + k]);
-            if !self.acts(l, k, q, dq) || start + count >= rows.nrows() {
+            if !self.acts(l, k, q, dq) || out.is_full() {
                 continue;
             }
             let v = l.joint_velocity.get(k).copied().unwrap_or(f64::INFINITY);
@@ -120,15 +112,8 @@ impl JointLimitRows {
                 lo = stop;
                 hi = stop;
             }
-            let i = start + count;
             let r = 6 + k;
-            for c in 0..rows.ncols() {
-                rows[(i, c)] = pred.b[(r, c)];
-            }
-            lower[i] = lo - pred.h[r];
-            upper[i] = hi - pred.h[r];
-            count += 1;
+            out.push(|c| pred.b[(r, c)], lo - pred.h[r], hi - pred.h[r]);
         }
-        count
     }
 }

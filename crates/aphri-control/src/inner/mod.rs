@@ -25,6 +25,7 @@ mod joint_limits;
 pub(crate) mod prediction;
 mod prioritized;
 mod qp_builder;
+mod rows;
 mod single_stage;
 mod tilt_guard;
 

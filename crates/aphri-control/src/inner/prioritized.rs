@@ -6,6 +6,7 @@ use aphri_qp::{InputSolver, Status};
 
 use super::fallback::{Fallback, FallbackInput, FallbackReason, succeeded};
 use super::qp_builder::QpBuilder;
+use super::rows::RowSource;
 use super::{FormulationInput, InnerSolution};
 use crate::error::ControlError;
 use crate::linalg::copy_into;
@@ -47,8 +48,8 @@ impl Prioritized {
         c.add_least_squares(6, 1.0)?;
         c.add_joint_space(input, self.mu1)?;
         c.add_regularization();
-        let joints = c.write_joint_limit_rows(input, 0);
-        let guard = c.write_guard_rows(input, joints);
+        let joints = c.write_rows(RowSource::JointLimits, input, 0);
+        let guard = c.write_rows(RowSource::TiltGuard, input, joints);
         let (status1, dropped1) = c.solve_stage(&mut solver1[0], joints + guard, guard)?;
         out.stats.stage_status = [status1, Status::Unsolved];
         out.stats.iterations = c.solution.iterations;
@@ -84,11 +85,11 @@ impl Prioritized {
                 m += 1;
             }
         }
-        m += c2.write_joint_limit_rows(input, m);
+        m += c2.write_rows(RowSource::JointLimits, input, m);
         let guard2 = if dropped1 {
             0
         } else {
-            c2.write_guard_rows(input, m)
+            c2.write_rows(RowSource::TiltGuard, input, m)
         };
         // Stage 2 should not fail (u_1 is feasible); if it does, with a
         // status or an error, out keeps stage 1's input, which stage 1 solved.

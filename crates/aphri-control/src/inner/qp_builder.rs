@@ -9,6 +9,7 @@ use aphri_qp::{InputQp, InputSolver, Solution, Status};
 use nalgebra::{DMatrix, DVector, Vector6};
 
 use super::joint_limits::{JointLimitRows, JointLimitSettings};
+use super::rows::{RowSource, RowWriter};
 use super::tilt_guard::TiltGuard;
 use super::{FormulationInput, InnerSolution, TiltGuardSettings};
 use crate::config_error::{ConfigError, check_non_negative};
@@ -189,32 +190,26 @@ impl QpBuilder {
             && !self.joint_limits.acts_at(&self.limits, &q.q_a, nu)
     }
 
-    /// Writes the joint-limit rows (from row `start`) and returns how many.
-    pub(super) fn write_joint_limit_rows(
+    /// Writes the rows of `source` (from row `start`, as many as fit) and
+    /// returns how many.
+    pub(super) fn write_rows(
         &mut self,
+        source: RowSource,
         input: &FormulationInput<'_>,
         start: usize,
     ) -> usize {
-        self.joint_limits.write_rows(
-            input,
+        let mut out = RowWriter::new(
             &mut self.rows,
             &mut self.rows_lower,
             &mut self.rows_upper,
             start,
-        )
+        );
+        match source {
+            RowSource::JointLimits => self.joint_limits.write_rows(input, &mut out),
+            RowSource::TiltGuard => self.guard.write_rows(input, &mut out),
+        }
+        out.written()
     }
-
-    /// Writes the tilt-guard rows (from row `start`) and returns how many.
-    pub(super) fn write_guard_rows(&mut self, input: &FormulationInput<'_>, start: usize) -> usize {
-        self.guard.write_rows(
-            input,
-            &mut self.rows,
-            &mut self.rows_lower,
-            &mut self.rows_upper,
-            start,
-        )
-    }
-
     /// Loads `P`, `f` and the first `m` rows into the QP and solves it with
     /// `solver`; if the guard rows (the last `guard` of the `m`) make it
     /// infeasible, solves again without them.

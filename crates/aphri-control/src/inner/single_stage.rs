@@ -4,6 +4,7 @@ use aphri_qp::{InputSolver, Status};
 use nalgebra::DVector;
 
 use super::qp_builder::QpBuilder;
+use super::rows::RowSource;
 use super::{FormulationInput, InnerSolution};
 use crate::error::ControlError;
 use crate::linalg::copy_into;
@@ -61,8 +62,8 @@ impl SingleStage {
         c.add_regularization();
         // Joint-limit rows first, the tilt guard's last (it is dropped if it
         // makes the stage infeasible).
-        let joints = c.write_joint_limit_rows(input, 0);
-        let guard = c.write_guard_rows(input, joints);
+        let joints = c.write_rows(RowSource::JointLimits, input, 0);
+        let guard = c.write_rows(RowSource::TiltGuard, input, joints);
         let (status, dropped) = c.solve_stage(solver, joints + guard, guard)?;
         out.stats.status = status;
         out.stats.stage_status = [status, Status::Unsolved];

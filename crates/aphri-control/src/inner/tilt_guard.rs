@@ -4,8 +4,9 @@
 //! pitch, with `xdd` affine in `u` through `qdd = B u + h`.
 
 use aphri_model::Configuration;
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::Vector3;
 
+use super::rows::RowWriter;
 use super::{FormulationInput, TiltGuardSettings};
 use crate::config_error::{ConfigError, check_non_negative, check_positive};
 use crate::so3::{roll_pitch, roll_pitch_rate_rows};
@@ -43,18 +44,10 @@ impl TiltGuard {
         angle.abs() > self.settings.threshold
     }
 
-    /// Writes the rows of the angles past the threshold into `rows`,
-    /// `lower`, `upper` from row `start` (as many as fit) and returns how many.
-    pub(super) fn write_rows(
-        &self,
-        input: &FormulationInput<'_>,
-        rows: &mut DMatrix<f64>,
-        lower: &mut DVector<f64>,
-        upper: &mut DVector<f64>,
-        start: usize,
-    ) -> usize {
+    /// Writes the rows of the angles past the threshold (as many as fit).
+    pub(super) fn write_rows(&self, input: &FormulationInput<'_>, out: &mut RowWriter<'_>) {
         if !self.settings.enabled {
-            return 0;
+            return;
         }
         let g = &self.settings;
         let (roll, pitch) = base_roll_pitch(input.q);
@@ -73,11 +66,10 @@ impl TiltGuard {
         );
         let b_dot = Vector3::new(0.0, -sr * roll_rate, -cr * roll_rate);
         let pred = input.prediction;
-        let mut count = 0;
         for (angle, rate, row, row_dot) in
             [(roll, roll_rate, a, a_dot), (pitch, pitch_rate, b, b_dot)]
         {
-            if !self.acts_on(angle) || start + count >= rows.nrows() {
+            if !self.acts_on(angle) || out.is_full() {
                 continue;
             }
             let sign = angle.signum();
@@ -87,19 +79,15 @@ impl TiltGuard {
             for k in 0..3 {
                 constant += row[k] * pred.h[3 + k];
             }
-            let i = start + count;
-            for c in 0..rows.ncols() {
+            let coefficient = |c| {
                 let mut coeff = 0.0;
                 for k in 0..3 {
                     coeff += row[k] * pred.b[(3 + k, c)];
                 }
-                rows[(i, c)] = sign * coeff;
-            }
-            lower[i] = f64::NEG_INFINITY;
-            upper[i] = limit - sign * constant;
-            count += 1;
+                sign * coeff
+            };
+            out.push(coefficient, f64::NEG_INFINITY, limit - sign * constant);
         }
-        count
     }
 }
 
