@@ -4,35 +4,24 @@
 //! report which input it applied and why, and allocates nothing doing so.
 #![allow(clippy::unwrap_used, missing_docs)]
 
-use aphri_testkit::{CountingAllocator, allocations_in};
+mod common;
+
+use aphri_testkit::CountingAllocator;
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
-use aphri_control::inner::feedback_linearization::ShortcutSettings;
 use aphri_control::{
     ControlError, Controller, ControllerConfig, Fallback, FallbackInput, FallbackPolicy,
-    FallbackReason, FallbackSettings, Formulation, FormulationConfig, FormulationInput,
-    InnerSolution, SolverConfig, StepReport, TiltGuardSettings,
+    FallbackReason, Formulation, FormulationConfig, FormulationInput, InnerSolution, SolverConfig,
+    StepReport, TiltGuardSettings,
 };
-use aphri_model::{Limits, RigidBodyDynamics, State};
+use aphri_model::RigidBodyDynamics;
 use aphri_qp::{
     ActiveSet, ActiveSetSettings, InputQp, InputSolver, QpError, Solution, Solver, SolverKind,
     SolverSettings, Status,
 };
 use aphri_testkit::plant::{Plant, ee_sample, hover_state, model};
 use nalgebra::{DVector, UnitQuaternion, Vector3, Vector6};
-
-/// Every entry of `u` finite and inside `[lower, upper]`, exactly.
-fn assert_inside(u: &DVector<f64>, limits: &Limits, what: &str) {
-    for i in 0..u.len() {
-        let (lo, hi) = (limits.input_lower[i], limits.input_upper[i]);
-        assert!(
-            u[i].is_finite() && lo <= u[i] && u[i] <= hi,
-            "{what}: u[{i}] = {} outside [{lo}, {hi}]",
-            u[i]
-        );
-    }
-}
 
 /// A saturating push along +x at the EE: beyond the 6.4 N at which holding
 /// the home pose against it takes the first rotor to its bound on the
@@ -42,15 +31,7 @@ fn assert_inside(u: &DVector<f64>, limits: &Limits, what: &str) {
 const PUSH: f64 = 8.0;
 
 fn config(formulation: FormulationConfig, policy: FallbackPolicy) -> ControllerConfig {
-    ControllerConfig {
-        formulation,
-        shortcut: ShortcutSettings { enabled: false },
-        fallback: FallbackSettings {
-            policy,
-            ..Default::default()
-        },
-        ..Default::default()
-    }
+    common::qp_config(formulation, policy)
 }
 
 /// Runs `steps` closed-loop steps under the push; calls `check` on every
@@ -61,35 +42,15 @@ fn run(
     steps: usize,
     mut check: impl FnMut(&StepReport),
 ) -> (usize, usize) {
-    let m = model();
-    let mut plant = Plant::new(m.clone());
-    let mut state: State = hover_state(&m);
-    let desired = ee_sample(&mut plant.dynamics, &state);
     let push = Vector6::new(PUSH, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let limits = controller.limits().clone();
-    let (mut fallbacks, mut allocations) = (0, 0);
-    for k in 0..steps {
-        let mut outcome = Ok(());
-        let n = allocations_in(|| {
-            outcome = controller
-                .step(&state, &Vector6::zeros(), &desired, 1e-3)
-                .map(|_| ());
+    let mut fallbacks = 0;
+    let allocations =
+        common::run_closed_loop(controller, steps, &push, &Vector6::zeros(), |_, report| {
+            if report.inner.fallback.is_some() {
+                fallbacks += 1;
+            }
+            check(report);
         });
-        if let Err(e) = outcome {
-            panic!("step {k} returned Err: {e}");
-        }
-        if k > 0 {
-            allocations += n;
-        }
-        let report = controller.report();
-        assert_inside(&report.u, &limits, &format!("step {k}"));
-        if report.inner.fallback.is_some() {
-            fallbacks += 1;
-        }
-        check(report);
-        let u = report.u.clone();
-        state = plant.step(&state, &u, &push, 1e-3);
-    }
     (fallbacks, allocations)
 }
 
@@ -411,7 +372,7 @@ fn an_infeasible_tilt_guard_is_dropped_and_the_input_stays_in_the_box() {
             report.inner
         );
         assert!(report.inner.fallback.is_none(), "{:?}", report.inner);
-        assert_inside(&report.u, &limits, &format!("{formulation:?}"));
+        common::assert_inside(&report.u, &limits, &format!("{formulation:?}"));
     }
 }
 

@@ -6,19 +6,20 @@
 //! nothing.
 #![allow(clippy::unwrap_used, missing_docs)]
 
+mod common;
+
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use aphri_control::error::ControlError;
-use aphri_control::inner::feedback_linearization::ShortcutSettings;
 use aphri_control::interaction::stiffness::{StiffnessLaw, StiffnessValue};
 use aphri_control::interaction::supervisor::SupervisorError;
 use aphri_control::motion::objectives::{Objective, ObjectiveContext};
 use aphri_control::motion::redundancy::RedundancySettings;
 use aphri_control::motion::weighting::{JointWeighting, Weighting, WeightingContext};
 use aphri_control::{
-    Controller, ControllerConfig, FallbackPolicy, FallbackSettings, Registry, StepReport,
+    Controller, ControllerConfig, FallbackPolicy, FormulationConfig, Registry, StepReport,
 };
-use aphri_model::{Limits, RigidBodyDynamics, State};
+use aphri_model::RigidBodyDynamics;
 use aphri_qp::Solver;
 use aphri_testkit::plant::{Plant, ee_sample, hover_state, model};
 use aphri_testkit::{CountingAllocator, allocations_in};
@@ -40,56 +41,20 @@ fn fails(k: usize) -> bool {
 }
 
 fn config(policy: FallbackPolicy) -> ControllerConfig {
-    ControllerConfig {
-        shortcut: ShortcutSettings { enabled: false },
-        fallback: FallbackSettings {
-            policy,
-            ..Default::default()
-        },
-        ..Default::default()
-    }
+    common::qp_config(FormulationConfig::default(), policy)
 }
 
-/// Runs `steps` closed-loop steps pushed along +x, asserting that each
-/// returns `Ok` with a finite input inside the bounds; calls `check` with
-/// the step index and the report; returns the allocations after step 0.
+/// Runs `steps` closed-loop steps pushed along +x (the push measured),
+/// asserting that each returns `Ok` with a finite input inside the bounds;
+/// calls `check` with the step index and the report; returns the
+/// allocations after step 0.
 fn run(
     controller: &mut Controller<RigidBodyDynamics, Solver>,
     steps: usize,
-    mut check: impl FnMut(usize, &StepReport),
+    check: impl FnMut(usize, &StepReport),
 ) -> usize {
-    let m = model();
-    let mut plant = Plant::new(m.clone());
-    let mut state: State = hover_state(&m);
-    let desired = ee_sample(&mut plant.dynamics, &state);
     let push = Vector6::new(3.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let limits: Limits = controller.limits().clone();
-    let mut allocations = 0;
-    for k in 0..steps {
-        let mut outcome = Ok(());
-        let n = allocations_in(|| {
-            outcome = controller.step(&state, &push, &desired, 1e-3).map(|_| ());
-        });
-        if let Err(e) = outcome {
-            panic!("step {k} returned Err: {e}");
-        }
-        if k > 0 {
-            allocations += n;
-        }
-        let r = controller.report();
-        for i in 0..r.u.len() {
-            let (lo, hi) = (limits.input_lower[i], limits.input_upper[i]);
-            assert!(
-                r.u[i].is_finite() && lo <= r.u[i] && r.u[i] <= hi,
-                "step {k}: u[{i}] = {} outside [{lo}, {hi}]",
-                r.u[i]
-            );
-        }
-        check(k, r);
-        let u = r.u.clone();
-        state = plant.step(&state, &u, &push, 1e-3);
-    }
-    allocations
+    common::run_closed_loop(controller, steps, &push, &push, check)
 }
 
 /// `K = 50` N/m, NaN at every other evaluation (one per step).

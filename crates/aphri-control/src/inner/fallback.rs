@@ -391,10 +391,63 @@ fn clamp(u: &mut [f64], lower: &[f64], upper: &[f64]) {
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
-    use aphri_model::RigidBodyDynamics;
+    use aphri_model::{RigidBodyDynamics, State};
     use aphri_testkit::plant::{hover_state, model};
 
     use super::*;
+
+    /// The bundled model at hover, with what a fallback is handed.
+    struct Hover {
+        dynamics: RigidBodyDynamics,
+        feedback: FeedbackLinearization,
+        state: State,
+        terms: Terms,
+        limits: Limits,
+    }
+
+    impl Hover {
+        /// At hover, under the model's limits changed by `edit`.
+        fn new(edit: impl FnOnce(&mut Limits)) -> Self {
+            let m = model();
+            let mut dynamics = RigidBodyDynamics::new(m.clone());
+            let mut limits = dynamics.limits().clone();
+            edit(&mut limits);
+            let state = hover_state(&m);
+            let mut terms = dynamics.new_terms();
+            dynamics.terms(&state.q, &state.nu, &mut terms).unwrap();
+            let feedback = FeedbackLinearization::new(m.nv(), limits.input_lower.len());
+            Self {
+                dynamics,
+                feedback,
+                state,
+                terms,
+                limits,
+            }
+        }
+
+        /// A safeguard of `policy` (other settings default) for these limits.
+        fn safeguard(&self, policy: FallbackPolicy) -> Safeguard {
+            let settings = FallbackSettings {
+                policy,
+                ..Default::default()
+            };
+            Safeguard::new(&settings, &self.limits, self.state.nu.len()).unwrap()
+        }
+
+        /// `guard.enforce` on `out` with the desired acceleration `a_q` and no push.
+        fn enforce(&mut self, guard: &mut Safeguard, out: &mut InnerSolution, a_q: &DVector<f64>) {
+            let ctx = FallbackContext {
+                dynamics: &mut self.dynamics,
+                feedback: &mut self.feedback,
+                q: &self.state.q,
+                terms: &self.terms,
+                w_h: &Vector6::zeros(),
+                a_q,
+                limits: &self.limits,
+            };
+            guard.enforce(out, None, ctx).unwrap();
+        }
+    }
 
     /// A candidate that is not an input inside the bounds is not applied:
     /// `hold` with a previous input that is NaN (which the controller never
@@ -402,19 +455,9 @@ mod tests {
     /// clipped, and with no `u_fl` (a non-finite `a_q`) to the box midpoint.
     #[test]
     fn a_replacement_that_is_not_inside_the_bounds_is_replaced_in_turn() {
-        let m = model();
-        let mut dynamics = RigidBodyDynamics::new(m.clone());
-        let limits = dynamics.limits().clone();
-        let state = hover_state(&m);
-        let mut terms = dynamics.new_terms();
-        dynamics.terms(&state.q, &state.nu, &mut terms).unwrap();
-        let (nv, n_u) = (m.nv(), limits.input_lower.len());
-        let mut feedback = FeedbackLinearization::new(nv, n_u);
-        let settings = FallbackSettings {
-            policy: FallbackPolicy::Hold,
-            ..Default::default()
-        };
-        let mut guard = Safeguard::new(&settings, &limits, nv).unwrap();
+        let mut hover = Hover::new(|_| {});
+        let (nv, n_u) = (hover.state.nu.len(), hover.limits.input_lower.len());
+        let mut guard = hover.safeguard(FallbackPolicy::Hold);
         guard.applied(&DVector::from_element(n_u, f64::NAN));
         for (a_q, expected) in [
             (
@@ -428,17 +471,9 @@ mod tests {
         ] {
             let mut out = InnerSolution::new(n_u);
             out.stats.status = Status::NumericalFailure;
-            let ctx = FallbackContext {
-                dynamics: &mut dynamics,
-                feedback: &mut feedback,
-                q: &state.q,
-                terms: &terms,
-                w_h: &Vector6::zeros(),
-                a_q: &a_q,
-                limits: &limits,
-            };
-            guard.enforce(&mut out, None, ctx).unwrap();
+            hover.enforce(&mut guard, &mut out, &a_q);
             assert_eq!(out.stats.fallback.unwrap().input, expected);
+            let limits = &hover.limits;
             assert!(inside(
                 out.u.as_slice(),
                 limits.input_lower.as_slice(),
@@ -452,36 +487,17 @@ mod tests {
     /// solver never chose.
     #[test]
     fn project_does_not_clamp_a_nan_iterate() {
-        let m = model();
-        let mut dynamics = RigidBodyDynamics::new(m.clone());
-        let mut limits = dynamics.limits().clone();
-        let n_u = limits.input_lower.len();
         // One input unbounded below: f64::max(NaN, -inf) is -inf.
-        limits.input_lower[n_u - 1] = f64::NEG_INFINITY;
-        let state = hover_state(&m);
-        let mut terms = dynamics.new_terms();
-        dynamics.terms(&state.q, &state.nu, &mut terms).unwrap();
-        let nv = m.nv();
-        let mut feedback = FeedbackLinearization::new(nv, n_u);
-        let settings = FallbackSettings {
-            policy: FallbackPolicy::Project,
-            ..Default::default()
-        };
-        let mut guard = Safeguard::new(&settings, &limits, nv).unwrap();
+        let mut hover = Hover::new(|limits| {
+            let n_u = limits.input_lower.len();
+            limits.input_lower[n_u - 1] = f64::NEG_INFINITY;
+        });
+        let (nv, n_u) = (hover.state.nu.len(), hover.limits.input_lower.len());
+        let mut guard = hover.safeguard(FallbackPolicy::Project);
         let mut out = InnerSolution::new(n_u);
         out.u.fill(f64::NAN);
         out.stats.status = Status::IterationLimit;
-        let a_q = DVector::zeros(nv);
-        let ctx = FallbackContext {
-            dynamics: &mut dynamics,
-            feedback: &mut feedback,
-            q: &state.q,
-            terms: &terms,
-            w_h: &Vector6::zeros(),
-            a_q: &a_q,
-            limits: &limits,
-        };
-        guard.enforce(&mut out, None, ctx).unwrap();
+        hover.enforce(&mut guard, &mut out, &DVector::zeros(nv));
         assert_eq!(
             out.stats.fallback.unwrap().input,
             FallbackInput::ClippedFeedbackLinearization

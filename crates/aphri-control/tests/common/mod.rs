@@ -1,10 +1,83 @@
 //! Shared fixtures of the aphri-control integration tests: synthetic dynamics
-//! terms and a reference solver.
+//! terms, a reference solver, and the closed loop of the fault tests.
 #![allow(dead_code, clippy::unwrap_used)]
 
-use aphri_model::{Dims, Limits, Terms};
-use aphri_qp::{Active, InputQp, InputSolver, QpError, Solution, Status};
+use aphri_control::inner::feedback_linearization::ShortcutSettings;
+use aphri_control::{
+    Controller, ControllerConfig, FallbackPolicy, FallbackSettings, FormulationConfig, StepReport,
+};
+use aphri_model::{Dims, Limits, RigidBodyDynamics, State, Terms};
+use aphri_qp::{Active, InputQp, InputSolver, QpError, Solution, Solver, Status};
+use aphri_testkit::allocations_in;
+use aphri_testkit::plant::{Plant, ee_sample, hover_state, model};
 use nalgebra::{DMatrix, DVector, Vector6};
+
+/// `formulation` with the shortcut off (every step solves its QP) and the
+/// fallback `policy`; the rest default.
+pub fn qp_config(formulation: FormulationConfig, policy: FallbackPolicy) -> ControllerConfig {
+    ControllerConfig {
+        formulation,
+        shortcut: ShortcutSettings { enabled: false },
+        fallback: FallbackSettings {
+            policy,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+/// Every entry of `u` finite and inside `[lower, upper]`, exactly.
+pub fn assert_inside(u: &DVector<f64>, limits: &Limits, what: &str) {
+    for i in 0..u.len() {
+        let (lo, hi) = (limits.input_lower[i], limits.input_upper[i]);
+        assert!(
+            u[i].is_finite() && lo <= u[i] && u[i] <= hi,
+            "{what}: u[{i}] = {} outside [{lo}, {hi}]",
+            u[i]
+        );
+    }
+}
+
+/// Runs `steps` closed-loop steps of the bundled model from hover, holding
+/// the EE where it starts: the plant is pushed at the EE by `push` and the
+/// controller is told `measured`. Asserts that each step returns `Ok` with
+/// a finite input inside the bounds, calls `check` with the step index and
+/// the report, and returns the allocations counted after step 0 (the test
+/// binary's global allocator must count).
+pub fn run_closed_loop(
+    controller: &mut Controller<RigidBodyDynamics, Solver>,
+    steps: usize,
+    push: &Vector6<f64>,
+    measured: &Vector6<f64>,
+    mut check: impl FnMut(usize, &StepReport),
+) -> usize {
+    let m = model();
+    let mut plant = Plant::new(m.clone());
+    let mut state: State = hover_state(&m);
+    let desired = ee_sample(&mut plant.dynamics, &state);
+    let limits = controller.limits().clone();
+    let mut allocations = 0;
+    for k in 0..steps {
+        let mut outcome = Ok(());
+        let n = allocations_in(|| {
+            outcome = controller
+                .step(&state, measured, &desired, 1e-3)
+                .map(|_| ());
+        });
+        if let Err(e) = outcome {
+            panic!("step {k} returned Err: {e}");
+        }
+        if k > 0 {
+            allocations += n;
+        }
+        let report = controller.report();
+        assert_inside(&report.u, &limits, &format!("step {k}"));
+        check(k, report);
+        let u = report.u.clone();
+        state = plant.step(&state, &u, push, 1e-3);
+    }
+    allocations
+}
 
 pub const DIMS: Dims = Dims { n_a: 3, n_p: 6 };
 
