@@ -12,20 +12,16 @@
 // would obscure the equations.
 #![allow(clippy::needless_range_loop)]
 
-mod active_set;
-mod clarabel;
-mod error;
-mod kkt;
-mod osqp;
-mod problem;
-mod psfl;
+mod core;
 mod record;
 mod registry;
 mod replay;
-mod select;
-mod solution;
-mod solver;
+mod solvers;
 pub mod testing;
+
+// The modules' former paths, until their users move to the new ones.
+use crate::core::{error, kkt, problem, solution, solver};
+use solvers::{active_set, builtin as select, clarabel, osqp, psfl};
 
 pub use active_set::{ActiveSet, ActiveSetSettings};
 pub use clarabel::{Clarabel, ClarabelSettings};

@@ -1,0 +1,8 @@
+//! The problem, the solution and its status, the KKT check, the solver
+//! contract and the errors: what every solver shares.
+
+pub(crate) mod error;
+pub(crate) mod kkt;
+pub(crate) mod problem;
+pub(crate) mod solution;
+pub(crate) mod solver;
