@@ -7,6 +7,15 @@
 //! optionally `lower_a <= A u <= upper_a`. Multipliers are signed, with the
 //! stationarity condition `P u + f + y_box + A' y_rows = 0`: a multiplier is
 //! positive at an upper bound and negative at a lower bound.
+//!
+//! The crate is a core and the solvers around it. `core` holds the problem
+//! ([`InputQp`]), the [`Solution`] and its [`Status`], the KKT check
+//! ([`kkt_residual`]), the solver contract ([`InputSolver`]), the errors and
+//! what every solver's `solve` shares; `solvers` holds one module per
+//! built-in solver and the list that registers them ([`Solver`],
+//! [`SolverKind`], [`SolverSettings`]). Around them: selection by name
+//! ([`SolverRegistry`]), recording and replaying sequences of problems, and
+//! the conformance harness ([`testing`]).
 
 // Dense kernels index several parallel arrays in one loop; iterator chains
 // would obscure the equations.
@@ -19,38 +28,17 @@ mod replay;
 mod solvers;
 pub mod testing;
 
-// The modules' former paths, until their users move to the new ones.
-use crate::core::{error, kkt, problem, solution, solver};
-use solvers::{active_set, builtin as select, clarabel, osqp, psfl};
-
-pub use active_set::{ActiveSet, ActiveSetSettings};
-pub use clarabel::{Clarabel, ClarabelSettings};
-pub use error::QpError;
-pub use kkt::{KktResidual, KktWorkspace, kkt_residual, kkt_residual_with};
-#[cfg(feature = "osqp")]
-pub use osqp::Osqp;
-pub use osqp::OsqpSettings;
-pub use problem::InputQp;
-pub use psfl::{Psfl, PsflSettings};
+pub use crate::core::error::QpError;
+pub use crate::core::kkt::{KktResidual, KktWorkspace, kkt_residual, kkt_residual_with};
+pub use crate::core::problem::InputQp;
+pub use crate::core::solution::{Active, Solution};
+pub use crate::core::solver::InputSolver;
+pub use crate::core::status::Status;
 pub use record::{
     QpRecorder, RecordError, parse_line, read_sequence, read_sequence_from, to_json_line,
 };
 pub use registry::{SolverBuilder, SolverRegistry};
 pub use replay::{ReplayReport, replay, replay_repeated};
-pub use select::{Solver, SolverKind, SolverSettings};
-pub use solution::{Active, Solution, Status};
-pub use solver::InputSolver;
-
-use aphri_linalg::LinalgError;
-
-/// A kernel's result as "positive definite or not": `Ok(false)` for
-/// [`LinalgError::NotPositiveDefinite`] (a property of the data, which the
-/// solvers report in their status), every other error passed on.
-#[inline]
-fn definite(r: Result<(), LinalgError>) -> Result<bool, LinalgError> {
-    match r {
-        Ok(()) => Ok(true),
-        Err(LinalgError::NotPositiveDefinite { .. }) => Ok(false),
-        Err(e) => Err(e),
-    }
-}
+// The built-in solvers and their settings (`ActiveSet`, `ActiveSetSettings`,
+// ...) and the enums over them (`Solver`, `SolverKind`, `SolverSettings`).
+pub use solvers::*;

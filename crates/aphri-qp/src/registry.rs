@@ -1,8 +1,8 @@
 //! Solvers by name: a [`SolverRegistry`] maps a configuration name to a
 //! builder that makes a [`Solver`] from the [`SolverSettings`].
 //!
-//! The built-in solvers register themselves here, each from its own file
-//! ([`SolverRegistry::with_builtins`]); a user registers theirs the same way
+//! The built-in solvers are registered here, each under its name in the
+//! list of [`SolverKind`] ([`SolverRegistry::with_builtins`]); a user registers theirs the same way
 //! and a configuration then selects it by its name, like a built-in. A
 //! user's solver comes back as [`Solver::Custom`]; its settings, if any, are
 //! the section of its own name ([`SolverSettings::section`]).
@@ -29,7 +29,7 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use crate::{QpError, Solver, SolverSettings};
+use crate::{QpError, Solver, SolverKind, SolverSettings};
 
 /// Makes a solver (not yet set up) from the settings; validates its section.
 pub type SolverBuilder = Box<dyn Fn(&SolverSettings) -> Result<Solver, QpError> + Send + Sync>;
@@ -57,10 +57,9 @@ impl SolverRegistry {
     /// [`QpError::Unavailable`]) and `psfl`.
     pub fn with_builtins() -> Self {
         let mut registry = Self::new();
-        crate::active_set::register(&mut registry);
-        crate::clarabel::register(&mut registry);
-        crate::osqp::register(&mut registry);
-        crate::psfl::register(&mut registry);
+        for kind in SolverKind::ALL {
+            registry.insert_builtin(kind.name(), move |settings| Solver::new(kind, settings));
+        }
         registry
     }
 

@@ -6,8 +6,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::kkt::{KktWorkspace, kkt_residual_with};
-use crate::{InputQp, InputSolver, QpError, Solution};
+use crate::{InputQp, InputSolver, KktWorkspace, QpError, Solution, kkt_residual_with};
 
 /// What `aphri qp replay` prints (one JSON object).
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -34,6 +34,16 @@ fn all_solvers(qp: &InputQp) -> Vec<Solver> {
         .collect()
 }
 
+/// Every available solver on the problem of `seed` and `shape`, against the
+/// active set's cold answer.
+fn all_conform(seed: u64, shape: Shape) {
+    let qp = random_qp(&mut Rng(seed), shape);
+    let reference = solve_cold(ActiveSet::default(), &qp);
+    for mut s in all_solvers(&qp) {
+        conform(&mut s, &qp, &reference, shape.log_cond);
+    }
+}
+
 /// The generic conformance check of one solver on one feasible problem,
 /// against the active-set reference solution where the solver claims exactness.
 fn conform(solver: &mut Solver, qp: &InputQp, reference: &Solution, log_cond: f64) {
@@ -238,21 +248,13 @@ proptest! {
     /// Box-only problems (eq. 9): all solvers agree; PSFL is exact when nothing clips.
     #[test]
     fn box_only((seed, shape) in shape_strategy(0)) {
-        let qp = random_qp(&mut Rng(seed), shape);
-        let reference = solve_cold(ActiveSet::default(), &qp);
-        for mut s in all_solvers(&qp) {
-            conform(&mut s, &qp, &reference, shape.log_cond);
-        }
+        all_conform(seed, shape);
     }
 
     /// Box plus general rows, some equalities.
     #[test]
     fn with_rows((seed, shape) in shape_strategy(6)) {
-        let qp = random_qp(&mut Rng(seed), shape);
-        let reference = solve_cold(ActiveSet::default(), &qp);
-        for mut s in all_solvers(&qp) {
-            conform(&mut s, &qp, &reference, shape.log_cond);
-        }
+        all_conform(seed, shape);
     }
 
     /// The unconstrained optimum inside the box: PSFL returns it, unclipped.

@@ -88,19 +88,7 @@ fn make_custom() -> Solver {
 
 #[test]
 fn a_custom_solver_plugs_in_and_agrees_with_active_set() {
-    let qp = random_qp(
-        &mut Rng(1),
-        Shape {
-            n: 9,
-            m: 0,
-            log_cond: 1.0,
-            inside: false,
-            fixed: 0.0,
-            infinite: 0.0,
-            equal_rows: 0.0,
-            infeasible: false,
-        },
-    );
+    let qp = random_qp(&mut Rng(1), Shape::box_only(9));
     let mut solver = make_custom();
     solver.setup(9, 0).unwrap();
     assert_eq!(solver.name(), "projected-gradient");

@@ -27,6 +27,11 @@ fn built_ins_register_under_their_configuration_names() {
                 assert!(!kind.available());
                 assert_eq!(b, d);
                 assert!(matches!(b, QpError::Unavailable { solver: "osqp", .. }));
+                assert_eq!(
+                    b.to_string(),
+                    "solver osqp is unavailable: built without the cargo feature `osqp` \
+                     (cargo build --features osqp)"
+                );
             }
             (b, d) => panic!("{kind}: registry {b:?}, Solver::new {d:?}"),
         }
@@ -41,6 +46,26 @@ fn built_ins_register_under_their_configuration_names() {
             ..
         })
     ));
+}
+
+/// The list of built-ins gives each its section of the settings, under its
+/// name, in every build.
+#[test]
+fn every_built_in_has_its_settings_section_under_its_name() {
+    let value = serde_json::to_value(SolverSettings::default()).unwrap();
+    let mut sections: Vec<&str> = value
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
+    sections.sort_unstable();
+    let mut names = SolverKind::ALL.map(SolverKind::name).to_vec();
+    names.sort_unstable();
+    assert_eq!(sections, names);
+    let read: SolverSettings =
+        serde_json::from_str(r#"{"osqp": {"max_iter": 3}, "psfl": {}}"#).unwrap();
+    assert_eq!(read.osqp.max_iter, 3);
 }
 
 #[test]

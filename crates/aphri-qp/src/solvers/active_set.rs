@@ -34,6 +34,7 @@ use serde::{Deserialize, Serialize};
 
 use aphri_linalg::{LinalgError, axpy, cholesky, dot, mul_add, same_bits};
 
+use crate::core::shared::{all_finite, check_sizes, objective};
 use crate::{Active, InputQp, InputSolver, QpError, Solution, Status};
 
 /// Passes a kernel's `Ok` value through; records its error in `fault`
@@ -264,19 +265,6 @@ impl ActiveSet {
     /// The settings in use.
     pub fn settings(&self) -> &ActiveSetSettings {
         &self.settings
-    }
-
-    fn check(&self, qp: &InputQp, sol: &Solution) -> Result<(), QpError> {
-        if qp.n() != self.n {
-            return Err(QpError::dimension("active-set: n", self.n, qp.n()));
-        }
-        if qp.m() > self.cap {
-            return Err(QpError::RowCapacity {
-                m: qp.m(),
-                capacity: self.cap,
-            });
-        }
-        check_solution(sol, self.n, qp.m())
     }
 
     /// Compares `P` and the rows with the cached copies; copies what changed.
@@ -1038,48 +1026,43 @@ impl ActiveSet {
     /// the inequality members' multipliers of the right sign, and the member
     /// that blocks it; `None` if `lam_star` is dual feasible.
     fn blocking(&self) -> Option<(usize, f64)> {
-        let n = self.n;
         let tol = self.settings.dual_tol;
-        let mut best: Option<(usize, f64)> = None;
-        let mut consider = |id: usize, side: Active| {
-            if side == Active::Equal {
-                return;
-            }
-            let s = sign(side);
+        self.first_blocking(|id, s| {
             let star = s * self.lam_star[id];
-            if star < -tol {
+            (star < -tol).then(|| {
                 let now = (s * self.lam[id]).max(0.0);
-                let alpha = now / (now - star);
-                if best.is_none_or(|(_, a)| alpha < a) {
-                    best = Some((id, alpha));
-                }
-            }
-        };
-        for &j in &self.fixed {
-            consider(j, self.bound[j]);
-        }
-        for &i in &self.rows_w {
-            consider(n + i, self.row[i]);
-        }
-        best
+                now / (now - star)
+            })
+        })
     }
 
     /// Like [`Self::blocking`] for a step along `dir` (unbounded: `None`).
     fn blocking_ray(&self) -> Option<(usize, f64)> {
+        self.first_blocking(|id, s| {
+            let rate = s * self.dir[id];
+            (rate < 0.0).then(|| {
+                let now = (s * self.lam[id]).max(0.0);
+                now / -rate
+            })
+        })
+    }
+
+    /// The inequality member that blocks first and its step: `step(id, s)`
+    /// is the step at which the multiplier of member `id` (sign `s` at its
+    /// side) reaches zero, `None` if it does not; ties go to the first
+    /// member (variables, then rows, each ascending).
+    #[inline(always)]
+    fn first_blocking(&self, step: impl Fn(usize, f64) -> Option<f64>) -> Option<(usize, f64)> {
         let n = self.n;
         let mut best: Option<(usize, f64)> = None;
         let mut consider = |id: usize, side: Active| {
             if side == Active::Equal {
                 return;
             }
-            let s = sign(side);
-            let rate = s * self.dir[id];
-            if rate < 0.0 {
-                let now = (s * self.lam[id]).max(0.0);
-                let alpha = now / -rate;
-                if best.is_none_or(|(_, a)| alpha < a) {
-                    best = Some((id, alpha));
-                }
+            if let Some(alpha) = step(id, sign(side))
+                && best.is_none_or(|(_, a)| alpha < a)
+            {
+                best = Some((id, alpha));
             }
         };
         for &j in &self.fixed {
@@ -1360,48 +1343,6 @@ fn sign(side: Active) -> f64 {
     }
 }
 
-/// `1/2 u'Pu + f'u` with `P` column-major.
-pub(crate) fn objective(p: &[f64], f: &[f64], u: &[f64]) -> f64 {
-    let n = u.len();
-    let mut quad = 0.0;
-    for (j, &uj) in u.iter().enumerate() {
-        quad += uj * dot(&p[j * n..j * n + n], u);
-    }
-    0.5 * quad + dot(f, u)
-}
-
-/// Checks that `sol` was made by `Solution::new(n, capacity)` with room for `m` rows.
-pub(crate) fn check_solution(sol: &Solution, n: usize, m: usize) -> Result<(), QpError> {
-    if sol.u.len() != n || sol.y_box.len() != n || sol.box_active.len() != n {
-        return Err(QpError::dimension("solution: n", n, sol.u.len()));
-    }
-    if sol.y_rows.len() < m || sol.rows_active.len() != sol.y_rows.len() {
-        return Err(row_capacity_error(m, sol.y_rows.len()));
-    }
-    Ok(())
-}
-
-/// The error of a solution with too little room for the rows (out of line,
-/// as [`QpError::dimension`]).
-#[cold]
-#[inline(never)]
-fn row_capacity_error(m: usize, got: usize) -> QpError {
-    QpError::Dimension {
-        what: "solution: row capacity",
-        expected: format!(">= {m}"),
-        got: got.to_string(),
-    }
-}
-
-/// True when `u` and every multiplier are finite.
-pub(crate) fn all_finite(sol: &Solution) -> bool {
-    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-    sol.objective.is_finite()
-        && finite(sol.u.as_slice())
-        && finite(sol.y_box.as_slice())
-        && finite(sol.y_rows.as_slice())
-}
-
 impl InputSolver for ActiveSet {
     fn name(&self) -> &str {
         "active-set"
@@ -1454,7 +1395,7 @@ impl InputSolver for ActiveSet {
     }
 
     fn solve(&mut self, qp: &InputQp, solution: &mut Solution) -> Result<(), QpError> {
-        self.check(qp, solution)?;
+        check_sizes("active-set: n", self.n, self.cap, qp, solution)?;
         self.refresh_cache(qp);
         self.prepare_working_set(qp);
         let mut iterations = 0;
@@ -1492,17 +1433,4 @@ impl InputSolver for ActiveSet {
         self.bounds_valid = false;
         self.factor_valid = false;
     }
-}
-
-/// Registers `active-set` (see [`crate::SolverRegistry::with_builtins`]).
-pub(crate) fn register(registry: &mut crate::SolverRegistry) {
-    registry.insert_builtin("active-set", build);
-}
-
-/// `active-set` from its section of `settings`, validated.
-pub(crate) fn build(settings: &crate::SolverSettings) -> Result<crate::Solver, QpError> {
-    settings.active_set.validate()?;
-    Ok(crate::Solver::ActiveSet(ActiveSet::new(
-        settings.active_set.clone(),
-    )))
 }

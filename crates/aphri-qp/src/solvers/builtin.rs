@@ -1,59 +1,215 @@
-//! Run-time choice of a solver by name: [`SolverKind`], [`SolverSettings`]
-//! and the [`Solver`] enum that dispatches statically over the built-in
-//! solvers (plus a boxed user solver).
+//! The built-in solvers as one enum: [`builtin_solvers!`] makes
+//! [`SolverKind`] (their names), [`SolverSettings`] (a section each) and
+//! [`Solver`] (static dispatch over them, plus a boxed user solver) from the
+//! list in [`crate::solvers`]; below it, the methods that do not depend on
+//! the list.
 
-use std::collections::BTreeMap;
 use std::fmt;
 use std::str::FromStr;
 
 use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
 
-use crate::clarabel::{Clarabel, ClarabelSettings};
-#[cfg(feature = "osqp")]
-use crate::osqp::Osqp;
-use crate::osqp::OsqpSettings;
-use crate::{
-    ActiveSet, ActiveSetSettings, InputQp, InputSolver, Psfl, PsflSettings, QpError, Solution,
-};
+use super::{Solver, SolverKind, SolverSettings};
+use crate::{InputSolver, QpError};
 
-/// The built-in solvers, by their configuration names.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SolverKind {
-    /// `active-set`: the project's own dual active-set method.
-    ActiveSet,
-    /// `clarabel`: the Clarabel interior-point solver.
-    Clarabel,
-    /// `osqp`: the OSQP ADMM solver (cargo feature `osqp`).
-    Osqp,
-    /// `psfl`: post-saturated feedback linearization (unconstrained optimum, clipped).
-    Psfl,
-}
+/// Makes the built-in solvers from their list, one entry each:
+///
+/// ```text
+/// /// Doc comment of the solver.
+/// #[cfg(feature = "feature")]        (optional: compiled only with this cargo feature)
+/// "name" => module::Type(TypeSettings),          (held inline in `Solver`)
+/// "name" => module::Type(TypeSettings), boxed,   (held in a `Box`)
+/// ```
+///
+/// An entry declares `mod module;` (the file `solvers/module.rs`) and
+/// re-exports `Type` and `TypeSettings`. The module defines `Type`, which
+/// implements [`InputSolver`] and has `Type::new(TypeSettings)` (not yet set
+/// up), and `TypeSettings` (serde, `Default`, `Clone`, `Debug`, `PartialEq`),
+/// whose `validate(&self) -> Result<(), QpError>` checks the values. From the
+/// list come `SolverKind::Type` (configuration name `name`),
+/// `SolverSettings::module` (the section `[name]`), `Solver::Type` and their
+/// match arms. A feature-gated solver keeps its kind and settings in every
+/// build (configurations parse alike); without the feature, building it is
+/// [`QpError::Unavailable`].
+macro_rules! builtin_solvers {
+    ($(
+        $(#[doc = $doc:literal])*
+        $(#[cfg(feature = $feature:literal)])?
+        $name:literal => $module:ident :: $Solver:ident ($Settings:ident) $(, $boxed:ident)?
+    ),* $(,)?) => {
+        $(
+            mod $module;
+            pub use $module::$Settings;
+            $(#[cfg(feature = $feature)])?
+            pub use $module::$Solver;
+        )*
 
-impl SolverKind {
-    /// Every kind, in a fixed order.
-    pub const ALL: [SolverKind; 4] = [
-        SolverKind::ActiveSet,
-        SolverKind::Clarabel,
-        SolverKind::Osqp,
-        SolverKind::Psfl,
-    ];
-
-    /// The configuration name.
-    pub fn name(self) -> &'static str {
-        match self {
-            SolverKind::ActiveSet => "active-set",
-            SolverKind::Clarabel => "clarabel",
-            SolverKind::Osqp => "osqp",
-            SolverKind::Psfl => "psfl",
+        /// The built-in solvers, by their configuration names.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+        pub enum SolverKind {
+            $(
+                #[doc = concat!("`", $name, "`:")]
+                $(#[doc = $doc])*
+                $(#[doc = concat!("(Cargo feature `", $feature, "`.)")])?
+                #[serde(rename = $name)]
+                $Solver,
+            )*
         }
-    }
 
-    /// Whether this build can construct the solver (`osqp` needs the feature).
-    pub fn available(self) -> bool {
-        self != SolverKind::Osqp || cfg!(feature = "osqp")
-    }
+        impl SolverKind {
+            /// Every kind, in a fixed order.
+            pub const ALL: [SolverKind; [$($name),*].len()] = [$(SolverKind::$Solver),*];
+
+            /// The configuration name.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(SolverKind::$Solver => $name,)*
+                }
+            }
+
+            /// Whether this build can construct the solver (a feature-gated
+            /// one needs its cargo feature).
+            pub fn available(self) -> bool {
+                match self {
+                    $(SolverKind::$Solver => true $(&& cfg!(feature = $feature))?,)*
+                }
+            }
+        }
+
+        /// Settings of every built-in solver, as read from configuration;
+        /// each section and field is optional and defaults as documented on
+        /// its type.
+        ///
+        /// A section named after any other solver (a user's, see
+        /// [`SolverRegistry`](crate::SolverRegistry)) is kept as TOML in
+        /// [`SolverSettings::custom`] for that solver's builder to read;
+        /// whoever builds from a registry checks that each such section
+        /// names a registered solver
+        /// ([`SolverRegistry::unknown_section`](crate::SolverRegistry::unknown_section)).
+        #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+        #[serde(default)]
+        pub struct SolverSettings {
+            $(
+                #[doc = concat!(
+                    "Settings of `", $name, "`",
+                    $(" (accepted even without the cargo feature `", $feature, "`)",)?
+                    "."
+                )]
+                #[serde(rename = $name)]
+                pub $module: $Settings,
+            )*
+            /// Sections of users' solvers, by solver name.
+            #[serde(flatten)]
+            pub custom: std::collections::BTreeMap<String, toml::Value>,
+        }
+
+        impl SolverSettings {
+            /// Validates every built-in section.
+            pub fn validate(&self) -> Result<(), $crate::QpError> {
+                $(self.$module.validate()?;)*
+                Ok(())
+            }
+        }
+
+        /// A solver chosen at run time. Built-in solvers are dispatched
+        /// statically; [`Solver::Custom`] holds a user's own [`InputSolver`](crate::InputSolver).
+        // A solver held inline is one not worth an indirection on the hot path.
+        #[allow(clippy::large_enum_variant)]
+        pub enum Solver {
+            $(
+                $(#[doc = $doc])*
+                $(#[cfg(feature = $feature)])?
+                $Solver(builtin_solvers!(@held $Solver $($boxed)?)),
+            )*
+            /// A user's solver.
+            Custom(Box<dyn $crate::InputSolver + Send>),
+        }
+
+        impl Solver {
+            /// The solver `kind` with its section of `settings` (validated),
+            /// not yet set up; the builder of each kind in
+            /// [`SolverRegistry::with_builtins`](crate::SolverRegistry::with_builtins).
+            /// A feature-gated solver without its cargo feature is
+            /// [`QpError::Unavailable`](crate::QpError::Unavailable).
+            pub fn new(kind: SolverKind, settings: &SolverSettings) -> Result<Self, $crate::QpError> {
+                match kind {
+                    $(
+                        $(#[cfg(feature = $feature)])?
+                        SolverKind::$Solver => {
+                            settings.$module.validate()?;
+                            Ok(Solver::$Solver($Solver::new(settings.$module.clone()).into()))
+                        }
+                        $(
+                            #[cfg(not(feature = $feature))]
+                            SolverKind::$Solver => {
+                                settings.$module.validate()?;
+                                Err($crate::QpError::Unavailable {
+                                    solver: $name,
+                                    reason: concat!(
+                                        "built without the cargo feature `", $feature,
+                                        "` (cargo build --features ", $feature, ")"
+                                    ),
+                                })
+                            }
+                        )?
+                    )*
+                }
+            }
+
+            /// The built-in kind, or `None` for a custom solver.
+            pub fn kind(&self) -> Option<SolverKind> {
+                match self {
+                    $(
+                        $(#[cfg(feature = $feature)])?
+                        Solver::$Solver(_) => Some(SolverKind::$Solver),
+                    )*
+                    Solver::Custom(_) => None,
+                }
+            }
+        }
+
+        impl $crate::InputSolver for Solver {
+            fn name(&self) -> &str {
+                builtin_solvers!(@dispatch self, s => s.name(), $($Solver $($feature)?),*)
+            }
+
+            fn setup(&mut self, n: usize, row_capacity: usize) -> Result<(), $crate::QpError> {
+                builtin_solvers!(
+                    @dispatch self, s => s.setup(n, row_capacity), $($Solver $($feature)?),*
+                )
+            }
+
+            #[inline]
+            fn solve(
+                &mut self,
+                qp: &$crate::InputQp,
+                solution: &mut $crate::Solution,
+            ) -> Result<(), $crate::QpError> {
+                builtin_solvers!(
+                    @dispatch self, s => s.solve(qp, solution), $($Solver $($feature)?),*
+                )
+            }
+
+            fn reset(&mut self) {
+                builtin_solvers!(@dispatch self, s => s.reset(), $($Solver $($feature)?),*)
+            }
+        }
+    };
+
+    // How `Solver` holds a built-in: inline, or boxed.
+    (@held $Solver:ident) => { $Solver };
+    (@held $Solver:ident boxed) => { Box<$Solver> };
+
+    // `$call` on the solver `$s` that `$self` holds, whichever it is.
+    (@dispatch $self:ident, $s:ident => $call:expr, $($Solver:ident $($feature:literal)?),*) => {
+        match $self {
+            $(
+                $(#[cfg(feature = $feature)])?
+                Solver::$Solver($s) => $call,
+            )*
+            Solver::Custom($s) => $call,
+        }
+    };
 }
 
 impl fmt::Display for SolverKind {
@@ -84,39 +240,7 @@ impl FromStr for SolverKind {
     }
 }
 
-/// Settings of every built-in solver, as read from configuration; each
-/// section and field is optional and defaults as documented on its type.
-///
-/// A section named after any other solver (a user's, see
-/// [`SolverRegistry`](crate::SolverRegistry)) is kept as TOML in
-/// [`SolverSettings::custom`] for that solver's builder to read; whoever
-/// builds from a registry checks that each such section names a registered
-/// solver ([`SolverRegistry::unknown_section`](crate::SolverRegistry::unknown_section)).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, rename_all = "kebab-case")]
-pub struct SolverSettings {
-    /// Settings of `active-set`.
-    pub active_set: ActiveSetSettings,
-    /// Settings of `clarabel`.
-    pub clarabel: ClarabelSettings,
-    /// Settings of `osqp` (accepted even when the feature is off).
-    pub osqp: OsqpSettings,
-    /// Settings of `psfl`.
-    pub psfl: PsflSettings,
-    /// Sections of users' solvers, by solver name.
-    #[serde(flatten)]
-    pub custom: BTreeMap<String, toml::Value>,
-}
-
 impl SolverSettings {
-    /// Validates every built-in section.
-    pub fn validate(&self) -> Result<(), QpError> {
-        self.active_set.validate()?;
-        self.clarabel.validate()?;
-        self.osqp.validate()?;
-        self.psfl.validate()
-    }
-
     /// The user's section `name` (`[solver.settings.<name>]`), if given.
     pub fn section(&self, name: &str) -> Option<&toml::Value> {
         self.custom.get(name)
@@ -135,24 +259,6 @@ impl SolverSettings {
     }
 }
 
-/// A solver chosen at run time. Built-in solvers are dispatched statically;
-/// [`Solver::Custom`] holds a user's own [`InputSolver`].
-// The active-set solver is kept inline (no indirection on the hot path).
-#[allow(clippy::large_enum_variant)]
-pub enum Solver {
-    /// The project's own dual active-set method.
-    ActiveSet(ActiveSet),
-    /// Clarabel.
-    Clarabel(Box<Clarabel>),
-    /// OSQP.
-    #[cfg(feature = "osqp")]
-    Osqp(Box<Osqp>),
-    /// Post-saturated feedback linearization.
-    Psfl(Psfl),
-    /// A user's solver.
-    Custom(Box<dyn InputSolver + Send>),
-}
-
 impl fmt::Debug for Solver {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "Solver({})", self.name())
@@ -160,19 +266,6 @@ impl fmt::Debug for Solver {
 }
 
 impl Solver {
-    /// The solver `kind` with its section of `settings` (validated), not yet
-    /// set up, built by the builder the kind registers in
-    /// [`SolverRegistry::with_builtins`](crate::SolverRegistry::with_builtins). `osqp` without the cargo feature
-    /// is [`QpError::Unavailable`].
-    pub fn new(kind: SolverKind, settings: &SolverSettings) -> Result<Self, QpError> {
-        match kind {
-            SolverKind::ActiveSet => crate::active_set::build(settings),
-            SolverKind::Clarabel => crate::clarabel::build(settings),
-            SolverKind::Osqp => crate::osqp::build(settings),
-            SolverKind::Psfl => crate::psfl::build(settings),
-        }
-    }
-
     /// [`Solver::new`] followed by [`InputSolver::setup`].
     pub fn with_setup(
         kind: SolverKind,
@@ -188,49 +281,5 @@ impl Solver {
     /// Wraps a user's solver.
     pub fn custom(solver: Box<dyn InputSolver + Send>) -> Self {
         Solver::Custom(solver)
-    }
-
-    /// The built-in kind, or `None` for a custom solver.
-    pub fn kind(&self) -> Option<SolverKind> {
-        match self {
-            Solver::ActiveSet(_) => Some(SolverKind::ActiveSet),
-            Solver::Clarabel(_) => Some(SolverKind::Clarabel),
-            #[cfg(feature = "osqp")]
-            Solver::Osqp(_) => Some(SolverKind::Osqp),
-            Solver::Psfl(_) => Some(SolverKind::Psfl),
-            Solver::Custom(_) => None,
-        }
-    }
-}
-
-macro_rules! dispatch {
-    ($self:ident, $s:ident => $e:expr) => {
-        match $self {
-            Solver::ActiveSet($s) => $e,
-            Solver::Clarabel($s) => $e,
-            #[cfg(feature = "osqp")]
-            Solver::Osqp($s) => $e,
-            Solver::Psfl($s) => $e,
-            Solver::Custom($s) => $e,
-        }
-    };
-}
-
-impl InputSolver for Solver {
-    fn name(&self) -> &str {
-        dispatch!(self, s => s.name())
-    }
-
-    fn setup(&mut self, n: usize, row_capacity: usize) -> Result<(), QpError> {
-        dispatch!(self, s => s.setup(n, row_capacity))
-    }
-
-    #[inline]
-    fn solve(&mut self, qp: &InputQp, solution: &mut Solution) -> Result<(), QpError> {
-        dispatch!(self, s => s.solve(qp, solution))
-    }
-
-    fn reset(&mut self) {
-        dispatch!(self, s => s.reset())
     }
 }

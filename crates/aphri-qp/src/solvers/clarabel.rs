@@ -25,9 +25,8 @@ use ::clarabel::solver::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::active_set::{check_solution, objective};
-use crate::kkt::{KktWorkspace, kkt_residual_with};
-use crate::{InputQp, InputSolver, QpError, Solution, Status};
+use crate::core::shared::{check_sizes, objective};
+use crate::{InputQp, InputSolver, KktWorkspace, QpError, Solution, Status, kkt_residual_with};
 
 /// Settings of [`Clarabel`]. The tolerances are tighter than Clarabel's
 /// defaults (1e-8). Clarabel measures them on its equilibrated data: with
@@ -511,16 +510,7 @@ impl InputSolver for Clarabel {
 
     fn solve(&mut self, qp: &InputQp, sol: &mut Solution) -> Result<(), QpError> {
         let n = self.n;
-        if qp.n() != n {
-            return Err(QpError::dimension("clarabel: n", n, qp.n()));
-        }
-        if qp.m() > self.cap {
-            return Err(QpError::RowCapacity {
-                m: qp.m(),
-                capacity: self.cap,
-            });
-        }
-        check_solution(sol, n, qp.m())?;
+        check_sizes("clarabel: n", n, self.cap, qp, sol)?;
         if !self.structure_matches(qp) {
             self.layout(qp);
             self.solvers = [None, None];
@@ -567,17 +557,4 @@ impl InputSolver for Clarabel {
     }
 
     fn reset(&mut self) {}
-}
-
-/// Registers `clarabel` (see [`crate::SolverRegistry::with_builtins`]).
-pub(crate) fn register(registry: &mut crate::SolverRegistry) {
-    registry.insert_builtin("clarabel", build);
-}
-
-/// `clarabel` from its section of `settings`, validated.
-pub(crate) fn build(settings: &crate::SolverSettings) -> Result<crate::Solver, QpError> {
-    settings.clarabel.validate()?;
-    Ok(crate::Solver::Clarabel(Box::new(Clarabel::new(
-        settings.clarabel.clone(),
-    ))))
 }

@@ -93,7 +93,7 @@ mod solver {
     use ::osqp::{CscMatrix, Problem, Settings, Status as OStatus};
 
     use super::OsqpSettings;
-    use crate::active_set::{check_solution, objective};
+    use crate::core::shared::{check_sizes, objective};
     use crate::{InputQp, InputSolver, QpError, Solution, Status};
 
     /// OSQP's infinity.
@@ -287,16 +287,7 @@ mod solver {
 
         fn solve(&mut self, qp: &InputQp, sol: &mut Solution) -> Result<(), QpError> {
             let n = self.n;
-            if qp.n() != n {
-                return Err(QpError::dimension("osqp: n", n, qp.n()));
-            }
-            if qp.m() > self.cap {
-                return Err(QpError::RowCapacity {
-                    m: qp.m(),
-                    capacity: self.cap,
-                });
-            }
-            check_solution(sol, n, qp.m())?;
+            check_sizes("osqp: n", n, self.cap, qp, sol)?;
             let (p_changed, a_changed) = self.fill(qp);
             let p_csc = CscMatrix {
                 nrows: n,
@@ -382,30 +373,5 @@ mod solver {
                 problem.warm_start(&self.zeros[..self.n], &self.zeros);
             }
         }
-    }
-}
-
-/// Registers `osqp`, with or without the cargo feature (see
-/// [`crate::SolverRegistry::with_builtins`]).
-pub(crate) fn register(registry: &mut crate::SolverRegistry) {
-    registry.insert_builtin("osqp", build);
-}
-
-/// `osqp` from its section of `settings`, validated; without the cargo
-/// feature [`QpError::Unavailable`].
-pub(crate) fn build(settings: &crate::SolverSettings) -> Result<crate::Solver, QpError> {
-    settings.osqp.validate()?;
-    #[cfg(feature = "osqp")]
-    {
-        Ok(crate::Solver::Osqp(Box::new(Osqp::new(
-            settings.osqp.clone(),
-        ))))
-    }
-    #[cfg(not(feature = "osqp"))]
-    {
-        Err(QpError::Unavailable {
-            solver: "osqp",
-            reason: "built without the cargo feature `osqp` (cargo build --features osqp)",
-        })
     }
 }

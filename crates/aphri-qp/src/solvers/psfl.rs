@@ -18,8 +18,8 @@ use serde::{Deserialize, Serialize};
 
 use aphri_linalg::{cholesky, dot, same_bits};
 
-use crate::active_set::{all_finite, check_solution, objective};
-use crate::{Active, InputQp, InputSolver, QpError, Solution, Status, definite};
+use crate::core::shared::{all_finite, check_solution, definite, objective};
+use crate::{Active, InputQp, InputSolver, QpError, Solution, Status};
 
 /// Settings of [`Psfl`] (none yet; kept for a uniform configuration).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -140,15 +140,4 @@ impl InputSolver for Psfl {
     }
 
     fn reset(&mut self) {}
-}
-
-/// Registers `psfl` (see [`crate::SolverRegistry::with_builtins`]).
-pub(crate) fn register(registry: &mut crate::SolverRegistry) {
-    registry.insert_builtin("psfl", build);
-}
-
-/// `psfl` from its section of `settings`, validated.
-pub(crate) fn build(settings: &crate::SolverSettings) -> Result<crate::Solver, QpError> {
-    settings.psfl.validate()?;
-    Ok(crate::Solver::Psfl(Psfl::new(settings.psfl.clone())))
 }
