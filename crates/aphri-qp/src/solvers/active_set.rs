@@ -306,6 +306,20 @@ impl ActiveSet {
         self.cache_valid = true;
     }
 
+    /// `e <- S^{-1} e` on the first `nr` entries, with `S = Ls Ls'` the Schur
+    /// complement of the active rows.
+    #[inline]
+    fn solve_schur(&mut self, nr: usize) {
+        kernel!(
+            self.fault,
+            cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
+        );
+        kernel!(
+            self.fault,
+            cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
+        );
+    }
+
     /// Clears the working set (all variables free, no rows).
     fn clear_working_set(&mut self) {
         self.bound.fill(Active::Inactive);
@@ -356,43 +370,18 @@ impl ActiveSet {
             *vh = hi + tol * (1.0 + hi.abs());
         }
         let mut changed = false;
+        let (lam_box, lam_rows) = self.lam.split_at_mut(n);
         for (j, state) in self.bound.iter_mut().enumerate() {
-            let (lo, hi) = (lower[j], upper[j]);
-            let new = if lo == hi {
-                Active::Equal
-            } else {
-                match *state {
-                    Active::Lower if lo.is_finite() => Active::Lower,
-                    Active::Upper if hi.is_finite() => Active::Upper,
-                    _ => Active::Inactive,
-                }
-            };
-            if (new == Active::Inactive) != (*state == Active::Inactive) {
-                changed = true;
-                self.lam[j] = 0.0;
-            }
-            *state = new;
+            let new = kept_side(*state, lower[j], upper[j]);
+            changed |= set_side(state, new, &mut lam_box[j]);
         }
         for (i, state) in self.row.iter_mut().enumerate() {
             let new = if i >= m {
                 Active::Inactive
             } else {
-                let (lo, hi) = (lower_a[i], upper_a[i]);
-                if lo == hi {
-                    Active::Equal
-                } else {
-                    match *state {
-                        Active::Lower if lo.is_finite() => Active::Lower,
-                        Active::Upper if hi.is_finite() => Active::Upper,
-                        _ => Active::Inactive,
-                    }
-                }
+                kept_side(*state, lower_a[i], upper_a[i])
             };
-            if (new == Active::Inactive) != (*state == Active::Inactive) {
-                changed = true;
-                self.lam[self.n + i] = 0.0;
-            }
-            *state = new;
+            changed |= set_side(state, new, &mut lam_rows[i]);
         }
         if changed {
             self.factor_valid = false;
@@ -695,14 +684,7 @@ impl ActiveSet {
             let a_b = dot(&self.a[i * n..i * n + n], &self.u);
             self.e[c] = b - a_b + dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
         }
-        kernel!(
-            self.fault,
-            cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
-        );
-        kernel!(
-            self.fault,
-            cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
-        );
+        self.solve_schur(nr);
         for c in 0..nr {
             let mu = -self.e[c];
             self.e[c] = mu;
@@ -768,14 +750,7 @@ impl ActiveSet {
         for c in 0..nr {
             self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]) - self.t2[c];
         }
-        kernel!(
-            self.fault,
-            cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
-        );
-        kernel!(
-            self.fault,
-            cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
-        );
+        self.solve_schur(nr);
         for c in 0..nr {
             axpy(-self.e[c], &self.v[c * n..c * n + nf], &mut self.z[..nf]);
             self.lam[n + self.rows_w[c]] += self.e[c];
@@ -1331,6 +1306,33 @@ fn row_bound(side: Active, lower_a: &[f64], upper_a: &[f64], i: usize) -> f64 {
     } else {
         lower_a[i]
     }
+}
+
+/// The side of a bound or row for its new bounds `lo`, `hi`: fixed where
+/// they are equal, kept where its bound is still finite, else out.
+#[inline]
+fn kept_side(side: Active, lo: f64, hi: f64) -> Active {
+    if lo == hi {
+        Active::Equal
+    } else {
+        match side {
+            Active::Lower if lo.is_finite() => Active::Lower,
+            Active::Upper if hi.is_finite() => Active::Upper,
+            _ => Active::Inactive,
+        }
+    }
+}
+
+/// Sets a side to `new`; a constraint that enters or leaves the working set
+/// starts from a zero multiplier `lam`. Whether it entered or left.
+#[inline]
+fn set_side(side: &mut Active, new: Active, lam: &mut f64) -> bool {
+    let moved = (new == Active::Inactive) != (*side == Active::Inactive);
+    if moved {
+        *lam = 0.0;
+    }
+    *side = new;
+    moved
 }
 
 /// `+1` at an upper bound, `-1` at a lower one, `0` for an equality.
