@@ -34,6 +34,7 @@ use serde::{Deserialize, Serialize};
 
 use aphri_linalg::{LinalgError, axpy, cholesky, dot, mul_add, same_bits};
 
+use crate::core::shared::{all_finite, check_sizes, objective};
 use crate::{Active, InputQp, InputSolver, QpError, Solution, Status};
 
 /// Passes a kernel's `Ok` value through; records its error in `fault`
@@ -266,19 +267,6 @@ impl ActiveSet {
         &self.settings
     }
 
-    fn check(&self, qp: &InputQp, sol: &Solution) -> Result<(), QpError> {
-        if qp.n() != self.n {
-            return Err(QpError::dimension("active-set: n", self.n, qp.n()));
-        }
-        if qp.m() > self.cap {
-            return Err(QpError::RowCapacity {
-                m: qp.m(),
-                capacity: self.cap,
-            });
-        }
-        check_solution(sol, self.n, qp.m())
-    }
-
     /// Compares `P` and the rows with the cached copies; copies what changed.
     fn refresh_cache(&mut self, qp: &InputQp) {
         let n = self.n;
@@ -316,6 +304,20 @@ impl ActiveSet {
             self.factor_valid = false;
         }
         self.cache_valid = true;
+    }
+
+    /// `e <- S^{-1} e` on the first `nr` entries, with `S = Ls Ls'` the Schur
+    /// complement of the active rows.
+    #[inline]
+    fn solve_schur(&mut self, nr: usize) {
+        kernel!(
+            self.fault,
+            cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
+        );
+        kernel!(
+            self.fault,
+            cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
+        );
     }
 
     /// Clears the working set (all variables free, no rows).
@@ -368,43 +370,18 @@ impl ActiveSet {
             *vh = hi + tol * (1.0 + hi.abs());
         }
         let mut changed = false;
+        let (lam_box, lam_rows) = self.lam.split_at_mut(n);
         for (j, state) in self.bound.iter_mut().enumerate() {
-            let (lo, hi) = (lower[j], upper[j]);
-            let new = if lo == hi {
-                Active::Equal
-            } else {
-                match *state {
-                    Active::Lower if lo.is_finite() => Active::Lower,
-                    Active::Upper if hi.is_finite() => Active::Upper,
-                    _ => Active::Inactive,
-                }
-            };
-            if (new == Active::Inactive) != (*state == Active::Inactive) {
-                changed = true;
-                self.lam[j] = 0.0;
-            }
-            *state = new;
+            let new = kept_side(*state, lower[j], upper[j]);
+            changed |= set_side(state, new, &mut lam_box[j]);
         }
         for (i, state) in self.row.iter_mut().enumerate() {
             let new = if i >= m {
                 Active::Inactive
             } else {
-                let (lo, hi) = (lower_a[i], upper_a[i]);
-                if lo == hi {
-                    Active::Equal
-                } else {
-                    match *state {
-                        Active::Lower if lo.is_finite() => Active::Lower,
-                        Active::Upper if hi.is_finite() => Active::Upper,
-                        _ => Active::Inactive,
-                    }
-                }
+                kept_side(*state, lower_a[i], upper_a[i])
             };
-            if (new == Active::Inactive) != (*state == Active::Inactive) {
-                changed = true;
-                self.lam[self.n + i] = 0.0;
-            }
-            *state = new;
+            changed |= set_side(state, new, &mut lam_rows[i]);
         }
         if changed {
             self.factor_valid = false;
@@ -707,14 +684,7 @@ impl ActiveSet {
             let a_b = dot(&self.a[i * n..i * n + n], &self.u);
             self.e[c] = b - a_b + dot(&self.v[c * n..c * n + nf], &self.z[..nf]);
         }
-        kernel!(
-            self.fault,
-            cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
-        );
-        kernel!(
-            self.fault,
-            cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
-        );
+        self.solve_schur(nr);
         for c in 0..nr {
             let mu = -self.e[c];
             self.e[c] = mu;
@@ -780,14 +750,7 @@ impl ActiveSet {
         for c in 0..nr {
             self.e[c] = dot(&self.v[c * n..c * n + nf], &self.z[..nf]) - self.t2[c];
         }
-        kernel!(
-            self.fault,
-            cholesky::forward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
-        );
-        kernel!(
-            self.fault,
-            cholesky::backward(&self.ls, self.cap, &self.ls_inv, nr, &mut self.e)
-        );
+        self.solve_schur(nr);
         for c in 0..nr {
             axpy(-self.e[c], &self.v[c * n..c * n + nf], &mut self.z[..nf]);
             self.lam[n + self.rows_w[c]] += self.e[c];
@@ -1038,48 +1001,43 @@ impl ActiveSet {
     /// the inequality members' multipliers of the right sign, and the member
     /// that blocks it; `None` if `lam_star` is dual feasible.
     fn blocking(&self) -> Option<(usize, f64)> {
-        let n = self.n;
         let tol = self.settings.dual_tol;
-        let mut best: Option<(usize, f64)> = None;
-        let mut consider = |id: usize, side: Active| {
-            if side == Active::Equal {
-                return;
-            }
-            let s = sign(side);
+        self.first_blocking(|id, s| {
             let star = s * self.lam_star[id];
-            if star < -tol {
+            (star < -tol).then(|| {
                 let now = (s * self.lam[id]).max(0.0);
-                let alpha = now / (now - star);
-                if best.is_none_or(|(_, a)| alpha < a) {
-                    best = Some((id, alpha));
-                }
-            }
-        };
-        for &j in &self.fixed {
-            consider(j, self.bound[j]);
-        }
-        for &i in &self.rows_w {
-            consider(n + i, self.row[i]);
-        }
-        best
+                now / (now - star)
+            })
+        })
     }
 
     /// Like [`Self::blocking`] for a step along `dir` (unbounded: `None`).
     fn blocking_ray(&self) -> Option<(usize, f64)> {
+        self.first_blocking(|id, s| {
+            let rate = s * self.dir[id];
+            (rate < 0.0).then(|| {
+                let now = (s * self.lam[id]).max(0.0);
+                now / -rate
+            })
+        })
+    }
+
+    /// The inequality member that blocks first and its step: `step(id, s)`
+    /// is the step at which the multiplier of member `id` (sign `s` at its
+    /// side) reaches zero, `None` if it does not; ties go to the first
+    /// member (variables, then rows, each ascending).
+    #[inline(always)]
+    fn first_blocking(&self, step: impl Fn(usize, f64) -> Option<f64>) -> Option<(usize, f64)> {
         let n = self.n;
         let mut best: Option<(usize, f64)> = None;
         let mut consider = |id: usize, side: Active| {
             if side == Active::Equal {
                 return;
             }
-            let s = sign(side);
-            let rate = s * self.dir[id];
-            if rate < 0.0 {
-                let now = (s * self.lam[id]).max(0.0);
-                let alpha = now / -rate;
-                if best.is_none_or(|(_, a)| alpha < a) {
-                    best = Some((id, alpha));
-                }
+            if let Some(alpha) = step(id, sign(side))
+                && best.is_none_or(|(_, a)| alpha < a)
+            {
+                best = Some((id, alpha));
             }
         };
         for &j in &self.fixed {
@@ -1350,6 +1308,33 @@ fn row_bound(side: Active, lower_a: &[f64], upper_a: &[f64], i: usize) -> f64 {
     }
 }
 
+/// The side of a bound or row for its new bounds `lo`, `hi`: fixed where
+/// they are equal, kept where its bound is still finite, else out.
+#[inline]
+fn kept_side(side: Active, lo: f64, hi: f64) -> Active {
+    if lo == hi {
+        Active::Equal
+    } else {
+        match side {
+            Active::Lower if lo.is_finite() => Active::Lower,
+            Active::Upper if hi.is_finite() => Active::Upper,
+            _ => Active::Inactive,
+        }
+    }
+}
+
+/// Sets a side to `new`; a constraint that enters or leaves the working set
+/// starts from a zero multiplier `lam`. Whether it entered or left.
+#[inline]
+fn set_side(side: &mut Active, new: Active, lam: &mut f64) -> bool {
+    let moved = (new == Active::Inactive) != (*side == Active::Inactive);
+    if moved {
+        *lam = 0.0;
+    }
+    *side = new;
+    moved
+}
+
 /// `+1` at an upper bound, `-1` at a lower one, `0` for an equality.
 #[inline]
 fn sign(side: Active) -> f64 {
@@ -1358,48 +1343,6 @@ fn sign(side: Active) -> f64 {
         Active::Lower => -1.0,
         _ => 0.0,
     }
-}
-
-/// `1/2 u'Pu + f'u` with `P` column-major.
-pub(crate) fn objective(p: &[f64], f: &[f64], u: &[f64]) -> f64 {
-    let n = u.len();
-    let mut quad = 0.0;
-    for (j, &uj) in u.iter().enumerate() {
-        quad += uj * dot(&p[j * n..j * n + n], u);
-    }
-    0.5 * quad + dot(f, u)
-}
-
-/// Checks that `sol` was made by `Solution::new(n, capacity)` with room for `m` rows.
-pub(crate) fn check_solution(sol: &Solution, n: usize, m: usize) -> Result<(), QpError> {
-    if sol.u.len() != n || sol.y_box.len() != n || sol.box_active.len() != n {
-        return Err(QpError::dimension("solution: n", n, sol.u.len()));
-    }
-    if sol.y_rows.len() < m || sol.rows_active.len() != sol.y_rows.len() {
-        return Err(row_capacity_error(m, sol.y_rows.len()));
-    }
-    Ok(())
-}
-
-/// The error of a solution with too little room for the rows (out of line,
-/// as [`QpError::dimension`]).
-#[cold]
-#[inline(never)]
-fn row_capacity_error(m: usize, got: usize) -> QpError {
-    QpError::Dimension {
-        what: "solution: row capacity",
-        expected: format!(">= {m}"),
-        got: got.to_string(),
-    }
-}
-
-/// True when `u` and every multiplier are finite.
-pub(crate) fn all_finite(sol: &Solution) -> bool {
-    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-    sol.objective.is_finite()
-        && finite(sol.u.as_slice())
-        && finite(sol.y_box.as_slice())
-        && finite(sol.y_rows.as_slice())
 }
 
 impl InputSolver for ActiveSet {
@@ -1454,7 +1397,7 @@ impl InputSolver for ActiveSet {
     }
 
     fn solve(&mut self, qp: &InputQp, solution: &mut Solution) -> Result<(), QpError> {
-        self.check(qp, solution)?;
+        check_sizes("active-set: n", self.n, self.cap, qp, solution)?;
         self.refresh_cache(qp);
         self.prepare_working_set(qp);
         let mut iterations = 0;
@@ -1492,17 +1435,4 @@ impl InputSolver for ActiveSet {
         self.bounds_valid = false;
         self.factor_valid = false;
     }
-}
-
-/// Registers `active-set` (see [`crate::SolverRegistry::with_builtins`]).
-pub(crate) fn register(registry: &mut crate::SolverRegistry) {
-    registry.insert_builtin("active-set", build);
-}
-
-/// `active-set` from its section of `settings`, validated.
-pub(crate) fn build(settings: &crate::SolverSettings) -> Result<crate::Solver, QpError> {
-    settings.active_set.validate()?;
-    Ok(crate::Solver::ActiveSet(ActiveSet::new(
-        settings.active_set.clone(),
-    )))
 }
