@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 use aphri::sim::Scenario;
+use aphri_testkit::csv::Table;
 use serde_json::Value;
 
 /// An empty directory of its own for the test `name`.
@@ -72,10 +73,9 @@ fn writes_the_log_the_summary_and_the_resolved_scenario() {
     // The progress bar draws only on a terminal: nothing on a pipe.
     assert_eq!(stderr(&o), "");
 
-    let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
-    let mut lines = log.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    for name in &header {
+    let log = Table::read(&out.join("log.csv"));
+    let header = &log.header;
+    for name in header {
         let (base, unit) = name
             .strip_suffix(']')
             .and_then(|n| n.split_once('['))
@@ -83,13 +83,11 @@ fn writes_the_log_the_summary_and_the_resolved_scenario() {
         assert!(!base.is_empty() && !unit.is_empty(), "{name}");
     }
     for column in ["t[s]", "ee_x[m]", "sq_error[1]", "qp_status[code]"] {
-        assert!(header.contains(&column), "{column} in {header:?}");
+        assert!(header.iter().any(|h| h == column), "{column} in {header:?}");
     }
     // Wall times stay out of the log unless asked for.
-    assert!(!header.contains(&"solve_time[ns]"), "{header:?}");
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
-        .collect();
+    assert!(!header.iter().any(|h| h == "solve_time[ns]"), "{header:?}");
+    let rows = log.numbers();
     // One row per control step at 1 kHz: t = 0, 1 ms, ..., 499 ms.
     assert_eq!(rows.len(), 500);
     for (k, row) in rows.iter().enumerate() {
@@ -234,15 +232,9 @@ fn an_unstable_run_is_a_result() {
     let t = s["duration_s"].as_f64().unwrap();
     assert!(t > 0.1 && t < 3.0, "{s}");
     // Everything until the stop is kept, and finite.
-    let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
-    let rows = log.lines().count() - 1;
-    assert_eq!(rows as u64, s["steps"].as_u64().unwrap());
-    assert!(
-        log.lines()
-            .skip(1)
-            .flat_map(|l| l.split(','))
-            .all(|v| v.parse::<f64>().unwrap().is_finite())
-    );
+    let rows = Table::read(&out.join("log.csv")).numbers();
+    assert_eq!(rows.len() as u64, s["steps"].as_u64().unwrap());
+    assert!(rows.iter().flatten().all(|v| v.is_finite()));
 }
 
 /// Elements of an SVG file by `class`, parsed as XML (an error fails).

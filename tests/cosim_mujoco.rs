@@ -15,6 +15,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use aphri_testkit::csv::Table;
 use serde_json::Value;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -137,12 +138,8 @@ fn mujoco_plant_holds_rest_under_the_holding_input() {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    let log = std::fs::read_to_string(dir.join("out/mujoco_log.csv")).unwrap();
-    let mut lines = log.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
+    let log = Table::read(&dir.join("out/mujoco_log.csv"));
+    let (header, rows) = (&log.header, log.numbers());
     assert_eq!(header.len(), 50);
     assert_eq!(
         &header[..5],
@@ -208,17 +205,9 @@ fn mujoco_plant_refuses_what_it_cannot_simulate() {
 
 /// Reads a log's `t[s]` and EE position columns.
 fn ee_track(path: &Path) -> Vec<[f64; 4]> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let cols = [col("t[s]"), col("ee_x[m]"), col("ee_y[m]"), col("ee_z[m]")];
-    lines
-        .map(|l| {
-            let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-            cols.map(|c| f[c])
-        })
-        .collect()
+    let log = Table::read(path);
+    let cols = ["t[s]", "ee_x[m]", "ee_y[m]", "ee_z[m]"].map(|c| log.column(c));
+    log.numbers().iter().map(|f| cols.map(|c| f[c])).collect()
 }
 
 /// Runs `scenario` (TOML; `MODEL` replaced by the bundled manifest) in

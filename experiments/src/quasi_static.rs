@@ -202,15 +202,17 @@ pub fn capacities_md(caps: &[Capacity], direction: [f64; 3], step_deg: f64) -> S
 
 /// The table as CSV: `rule,max_tilt_deg,capacity_n,tilt_deg,binding`.
 pub fn capacities_csv(caps: &[Capacity]) -> String {
-    let mut out = String::from("rule,max_tilt_deg,capacity_n,tilt_deg,binding\n");
+    let mut out = crate::tables::CsvText::new("rule,max_tilt_deg,capacity_n,tilt_deg,binding");
     for c in caps {
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{}",
-            c.rule.name, c.rule.max_tilt_deg, c.capacity_n, c.tilt_deg, c.binding
-        );
+        out.row(&[
+            &c.rule.name,
+            &c.rule.max_tilt_deg,
+            &c.capacity_n,
+            &c.tilt_deg,
+            &c.binding,
+        ]);
     }
-    out
+    out.finish()
 }
 
 #[cfg(test)]

@@ -4,6 +4,8 @@
 
 use std::fmt::Write;
 
+use aphri_sim::record::{CSV_BUFFER, csv_writer};
+
 use crate::campaign::{ColumnResult, Table1Results};
 use crate::run::RunRow;
 
@@ -12,37 +14,64 @@ pub const RUNS_HEADER: &str = "scheme,solver,force_n,max_sq_error,stable,reason"
 /// The header of `limits.csv`.
 pub const LIMITS_HEADER: &str = "scheme,solver,limit_n,first_failure_n";
 
-/// A CSV field, quoted when it holds a comma, a quote or a line break.
-pub fn field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_owned()
-    }
+/// A CSV text being written, in the one dialect of every CSV the project
+/// writes ([`csv_writer`]: comma-separated, a field quoted only when it
+/// holds a comma, a quote or a line break, `\n` line ends). Each field is
+/// formatted by its `Display` into a reused buffer, exactly as `format!`
+/// would, and handed to the `csv` crate as bytes.
+pub struct CsvText {
+    out: csv::Writer<Vec<u8>>,
+    field: String,
+    width: usize,
 }
 
-/// A run's reason as a field of the studies' CSVs, which are read without
-/// quoting: commas become semicolons and line breaks spaces (then [`field`]
-/// quotes what still needs it).
-pub fn reason_field(r: &str) -> String {
-    field(&r.replace(',', ";").replace(['\n', '\r'], " "))
+impl CsvText {
+    /// A text that starts with `header`, column names joined by commas
+    /// (as the `*_HEADER` constants are).
+    pub fn new(header: &str) -> Self {
+        let out = csv_writer(Vec::new(), CSV_BUFFER);
+        let mut text = Self {
+            out,
+            field: String::new(),
+            width: header.split(',').count(),
+        };
+        // Writing to memory cannot fail.
+        let _ = text.out.write_record(header.split(','));
+        text
+    }
+
+    /// Appends a row, as wide as the header.
+    pub fn row(&mut self, fields: &[&dyn std::fmt::Display]) {
+        debug_assert_eq!(fields.len(), self.width, "a row as wide as its header");
+        for f in fields {
+            self.field.clear();
+            let _ = write!(self.field, "{f}");
+            let _ = self.out.write_field(self.field.as_bytes());
+        }
+        let _ = self.out.write_record(None::<&[u8]>);
+    }
+
+    /// The text written.
+    pub fn finish(self) -> String {
+        // Memory takes every byte, and every byte came from a `str`.
+        let bytes = self.out.into_inner().unwrap_or_default();
+        String::from_utf8(bytes).unwrap_or_default()
+    }
 }
 
 fn runs_csv<'a>(rows: impl Iterator<Item = &'a RunRow>) -> String {
-    let mut out = format!("{RUNS_HEADER}\n");
+    let mut out = CsvText::new(RUNS_HEADER);
     for r in rows {
-        let _ = writeln!(
-            out,
-            "{},{},{},{:e},{},{}",
-            field(&r.scheme),
-            field(&r.solver),
-            r.force_n,
-            r.max_sq_error,
-            r.stable,
-            field(&r.reason)
-        );
+        out.row(&[
+            &r.scheme,
+            &r.solver,
+            &r.force_n,
+            &format_args!("{:e}", r.max_sq_error),
+            &r.stable,
+            &r.reason,
+        ]);
     }
-    out
+    out.finish()
 }
 
 /// `table1.csv`: every grid run, columns in the table's order, amplitudes increasing.
@@ -62,18 +91,16 @@ fn opt(v: Option<f64>) -> String {
 /// `limits.csv`: one row per column; `limit_n` empty when the first
 /// amplitude fails, `first_failure_n` empty when none does.
 pub fn limits_csv(results: &Table1Results) -> String {
-    let mut out = format!("{LIMITS_HEADER}\n");
+    let mut out = CsvText::new(LIMITS_HEADER);
     for c in &results.columns {
-        let _ = writeln!(
-            out,
-            "{},{},{},{}",
-            field(&c.scheme),
-            field(&c.solver),
-            opt(c.limit.limit),
-            opt(c.limit.scan.first_failure)
-        );
+        out.row(&[
+            &c.scheme,
+            &c.solver,
+            &opt(c.limit.limit),
+            &opt(c.limit.scan.first_failure),
+        ]);
     }
-    out
+    out.finish()
 }
 
 /// A table cell: max `e_E' e_E` in scientific notation, or `unstable`.
@@ -209,12 +236,48 @@ pub fn table1_md(results: &Table1Results, heading: &str) -> String {
 
 #[cfg(test)]
 mod tests {
+    use aphri_testkit::csv::Table;
+    use proptest::prelude::*;
+
     use super::*;
 
     #[test]
-    fn a_field_with_a_comma_is_quoted() {
-        assert_eq!(field("a,b"), "\"a,b\"");
-        assert_eq!(field("say \"x\""), "\"say \"\"x\"\"\"");
-        assert_eq!(field("plain"), "plain");
+    fn a_field_is_quoted_only_when_it_needs_it() {
+        let mut t = CsvText::new("a,b,c");
+        t.row(&[&"x,y", &"say \"hi\"", &"plain"]);
+        t.row(&[&1.5, &format_args!("{:e}", 0.00025), &"two\nlines"]);
+        assert_eq!(
+            t.finish(),
+            "a,b,c\n\"x,y\",\"say \"\"hi\"\"\",plain\n1.5,2.5e-4,\"two\nlines\"\n"
+        );
+    }
+
+    #[test]
+    fn a_reason_with_a_comma_and_a_quote_reads_back_as_written() {
+        let reason = "tilt 31.2 deg > 30 deg at t = 1.5 s, \"base\" unstable";
+        let mut t = CsvText::new(RUNS_HEADER);
+        t.row(&[
+            &"psfl",
+            &"own",
+            &10.0,
+            &format_args!("{:e}", 0.5),
+            &false,
+            &reason,
+        ]);
+        let read = Table::parse(&t.finish(), "table1.csv");
+        assert_eq!(read.header.join(","), RUNS_HEADER);
+        assert_eq!(read.rows, [["psfl", "own", "10", "5e-1", "false", reason]]);
+    }
+
+    proptest! {
+        #[test]
+        fn any_row_of_text_reads_back_as_written(
+            row in proptest::collection::vec(any::<String>(), 4),
+        ) {
+            let mut t = CsvText::new(LIMITS_HEADER);
+            t.row(&[&row[0], &row[1], &row[2], &row[3]]);
+            let read = Table::parse(&t.finish(), "limits.csv");
+            prop_assert_eq!(read.rows, vec![row]);
+        }
     }
 }

@@ -37,30 +37,11 @@ fn run_table1(out: &Path, threads: Option<usize>) {
     );
 }
 
-/// RFC 4180 records (quoted fields may hold commas and quotes).
+/// The records of a CSV, the header first, read by the project's reader
+/// (quoted fields may hold commas and quotes).
 fn parse_csv(text: &str) -> Vec<Vec<String>> {
-    let mut rows = Vec::new();
-    for line in text.lines() {
-        let mut fields = Vec::new();
-        let mut field = String::new();
-        let mut quoted = false;
-        let mut chars = line.chars().peekable();
-        while let Some(c) = chars.next() {
-            match (c, quoted) {
-                ('"', true) if chars.peek() == Some(&'"') => {
-                    field.push('"');
-                    chars.next();
-                }
-                ('"', _) => quoted = !quoted,
-                (',', false) => fields.push(std::mem::take(&mut field)),
-                _ => field.push(c),
-            }
-        }
-        assert!(!quoted, "unterminated quote in {line}");
-        fields.push(field);
-        rows.push(fields);
-    }
-    rows
+    let t = aphri_testkit::csv::Table::parse(text, "csv");
+    std::iter::once(t.header).chain(t.rows).collect()
 }
 
 fn read(path: &Path) -> String {

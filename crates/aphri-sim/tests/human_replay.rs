@@ -138,13 +138,14 @@ fn a_single_row_is_a_single_instant() {
 }
 
 #[test]
-fn header_spacing_and_line_endings_are_accepted() {
+fn header_spacing_line_endings_and_quotes_are_accepted() {
     for text in [
         " t , fx,fy ,fz,  tx,ty,tz \n0, 1, 2, 3, 4, 5, 6\n",
         "t,fx,fy,fz,tx,ty,tz\r\n0,1,2,3,4,5,6\r\n1,1,2,3,4,5,6",
         "\u{feff}t,fx,fy,fz,tx,ty,tz\n0,1,2,3,4,5,6\n",
         "0,1,2,3,4,5,6\n",
         "0,1e0,2.0,3,4,5,6e+0\n",
+        "\"t\",fx,fy,fz,tx,ty,tz\n\"0\",1,2,3,4,5,\"6\"\n",
     ] {
         let mut r = parse(text).unwrap_or_else(|e| panic!("{e}: {text:?}"));
         assert_eq!(

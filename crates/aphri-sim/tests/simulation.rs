@@ -234,13 +234,12 @@ fn a_run_longer_than_the_memory_streams_every_row_and_keeps_a_bounded_subset() {
     assert_eq!(rec.len(), 500_usize.div_ceil(8));
     let text = std::fs::read_to_string(&path).unwrap();
     let _ = std::fs::remove_file(&path);
-    let lines: Vec<&str> = text.lines().skip(1).collect();
+    let table = aphri_testkit::csv::Table::parse(&text, "stream.csv");
+    assert_eq!(table.header, rec.names());
+    let lines = table.numbers();
     assert_eq!(lines.len(), 500);
     for i in 0..rec.len() {
-        let streamed: Vec<f64> = lines[i * 8]
-            .split(',')
-            .map(|v| v.parse().unwrap())
-            .collect();
+        let streamed = &lines[i * 8];
         assert_eq!(
             streamed,
             rec.row(i),

@@ -19,7 +19,8 @@
 //! # }
 //! ```
 //!
-//! [`plant`] is the test plant of the controller's tests and benches.
+//! [`plant`] is the test plant of the controller's tests and benches;
+//! [`csv::Table`] reads the CSVs the project writes.
 //!
 //! Without the `#[global_allocator]` line the counter stays at zero, and
 //! [`allocations_in`] would prove nothing: [`counting_is_installed`] tells.
@@ -27,6 +28,8 @@
 // Test support: a failed set-up is the test's failure report.
 #[allow(clippy::unwrap_used, missing_docs)]
 pub mod plant;
+
+pub mod csv;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

@@ -26,7 +26,7 @@ use crate::studies::envelope::search::Search;
 use crate::studies::envelope::settings::Bracket;
 use crate::study::{Section, Study};
 use crate::table1::Table1Ref;
-use crate::tables::reason_field;
+use crate::tables::CsvText;
 
 /// The whole `weightings.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -448,8 +448,8 @@ impl Study for Weightings {
         out: &Path,
     ) -> Result<Section, ExperimentError> {
         let from = self.search.from;
-        let mut runs_csv = format!("{RUNS_HEADER}\n");
-        let mut limits_csv = format!("{LIMITS_HEADER}\n");
+        let mut runs_csv = CsvText::new(RUNS_HEADER);
+        let mut limits_csv = CsvText::new(LIMITS_HEADER);
         let n_f = self.settings.formulations.len();
         let n_w = self.settings.weightings.len();
         let mut limits: Vec<Option<&PairLimit>> = vec![None; n_f * n_w];
@@ -458,30 +458,30 @@ impl Study for Weightings {
             let (f, w) = self.pair(u.column());
             match r {
                 Outcome::Run(m) => {
-                    let _ = writeln!(
-                        runs_csv,
-                        "{f},{w},{},{},{},{},{},{},{},{},{}",
-                        m.force_n,
-                        m.stable,
-                        opt(m.rms_position_error_m),
-                        opt(m.base_displacement_m),
-                        opt(m.arm_excursion_rad),
-                        opt(m.saturation_time_s),
-                        opt(m.peak_tilt_deg),
-                        m.time_s,
-                        reason_field(&m.reason)
-                    );
+                    runs_csv.row(&[
+                        &f,
+                        &w,
+                        &m.force_n,
+                        &m.stable,
+                        &opt(m.rms_position_error_m),
+                        &opt(m.base_displacement_m),
+                        &opt(m.arm_excursion_rad),
+                        &opt(m.saturation_time_s),
+                        &opt(m.peak_tilt_deg),
+                        &m.time_s,
+                        &m.reason,
+                    ]);
                     runs.push((u.column(), m));
                 }
                 Outcome::Limit(l) => {
-                    let _ = writeln!(
-                        limits_csv,
-                        "{f},{w},{},{},{},{}",
-                        opt(l.limit_n),
-                        opt(l.failure_n),
-                        l.runs,
-                        reason_field(&l.failure_reason)
-                    );
+                    limits_csv.row(&[
+                        &f,
+                        &w,
+                        &opt(l.limit_n),
+                        &opt(l.failure_n),
+                        &l.runs,
+                        &l.failure_reason,
+                    ]);
                     if let Some(slot) = limits.get_mut(u.column()) {
                         *slot = Some(l);
                     }
@@ -597,8 +597,8 @@ impl Study for Weightings {
             md.push('\n');
         }
         let files = [
-            ("runs.csv", runs_csv),
-            ("limits.csv", limits_csv),
+            ("runs.csv", runs_csv.finish()),
+            ("limits.csv", limits_csv.finish()),
             ("weightings.md", md.clone()),
         ];
         let mut written = Vec::new();

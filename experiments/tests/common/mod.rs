@@ -84,21 +84,9 @@ pub fn assert_figure(path: &Path, expected: usize) {
     );
 }
 
-/// A CSV as its header and rows of fields (no quoting: the studies write none).
+/// A CSV as its header and rows of fields, read by the project's reader
+/// (quoted fields unquoted; every row as wide as the header).
 pub fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .unwrap_or_else(|| panic!("{}: empty", path.display()))
-        .split(',')
-        .map(str::to_owned)
-        .collect::<Vec<_>>();
-    let rows: Vec<Vec<String>> = lines
-        .map(|l| l.split(',').map(str::to_owned).collect())
-        .collect();
-    for (i, r) in rows.iter().enumerate() {
-        assert_eq!(r.len(), header.len(), "{} row {}", path.display(), i + 2);
-    }
-    (header, rows)
+    let t = aphri_testkit::csv::Table::read(path);
+    (t.header, t.rows)
 }

@@ -1,11 +1,12 @@
 //! Replay of a recorded wrench from a CSV file.
 //!
-//! The file: an optional header line `t,fx,fy,fz,tx,ty,tz` (spaces around
-//! the commas allowed), then one row of 7 finite numbers per sample, `t`
-//! (s) strictly increasing, force (N) and torque (N m) in the world frame;
-//! at least one row. Parsing is strict: a blank line, a wrong column count,
-//! a field that is not a number or not finite, or a time that does not
-//! increase is an error naming its line.
+//! The file: CSV (read by the `csv` crate: fields may be quoted), an
+//! optional header line `t,fx,fy,fz,tx,ty,tz` (spaces around the commas
+//! allowed), then one row of 7 finite numbers per sample, `t` (s) strictly
+//! increasing, force (N) and torque (N m) in the world frame; at least one
+//! row. Parsing is strict: a blank line, a wrong column count, a field that
+//! is not a number or not finite, or a time that does not increase is an
+//! error naming its line.
 //!
 //! Between samples the wrench is interpolated linearly; before the first
 //! and after the last sample it is zero. Lookups move a cursor from the
@@ -94,18 +95,38 @@ impl Replay {
             ));
         }
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        // The `csv` crate skips blank lines: find the first one here.
+        let blank = text
+            .lines()
+            .position(|l| l.trim().is_empty())
+            .map(|i| i + 1);
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
         let mut times = Vec::new();
         let mut wrenches = Vec::new();
         let mut last_line = 0;
-        for (index, line) in text.lines().enumerate() {
-            let number = index + 1;
+        let mut record = csv::StringRecord::new();
+        loop {
+            let more = reader.read_record(&mut record).map_err(|e| {
+                let line = e.position().map_or(last_line + 1, |p| p.line() as usize);
+                error(line, e.to_string())
+            })?;
+            if !more {
+                break;
+            }
+            let number = record
+                .position()
+                .map_or(last_line + 1, |p| p.line() as usize);
+            if let Some(b) = blank.filter(|&b| b < number) {
+                return Err(error(b, "empty line".into()));
+            }
             last_line = number;
-            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+            let fields: Vec<&str> = record.iter().collect();
             if number == 1 && fields == HEADER {
                 continue;
-            }
-            if line.trim().is_empty() {
-                return Err(error(number, "empty line".into()));
             }
             if fields.len() != HEADER.len() {
                 return Err(error(
@@ -157,6 +178,9 @@ impl Replay {
             }
             times.push(row[0]);
             wrenches.push(Vector6::from_column_slice(&row[1..]) * scale);
+        }
+        if let Some(b) = blank {
+            return Err(error(b, "empty line".into()));
         }
         if times.is_empty() {
             return Err(error(

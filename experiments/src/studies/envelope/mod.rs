@@ -21,7 +21,7 @@ use crate::run::run;
 use crate::settings::{Criteria, Plan};
 use crate::study::{Section, Study};
 use crate::table1::Table1Ref;
-use crate::tables::reason_field;
+use crate::tables::CsvText;
 use search::Search;
 use settings::EnvelopeSettings;
 
@@ -273,29 +273,27 @@ impl Study for Envelope {
         let from = self.search.from;
         let pairs: Vec<(&Unit, &DirectionLimit)> = units.iter().zip(results).collect();
         // envelope.csv
-        let mut csv = format!("{ENVELOPE_HEADER}\n");
+        let mut csv = CsvText::new(ENVELOPE_HEADER);
         for (u, r) in &pairs {
             let d = u.direction;
-            let _ = writeln!(
-                csv,
-                "{},{},{:.6},{:.6},{:.6},{},{},{},{},{}",
-                u.plane.name(),
-                u.angle_deg,
-                d[0],
-                d[1],
-                d[2],
-                schemes[u.scheme],
-                opt(r.limit_n),
-                opt(r.failure_n),
-                r.probes.len(),
-                reason_field(r.failure_reason())
-            );
+            csv.row(&[
+                &u.plane.name(),
+                &u.angle_deg,
+                &format_args!("{:.6}", d[0]),
+                &format_args!("{:.6}", d[1]),
+                &format_args!("{:.6}", d[2]),
+                &schemes[u.scheme],
+                &opt(r.limit_n),
+                &opt(r.failure_n),
+                &r.probes.len(),
+                &r.failure_reason(),
+            ]);
         }
         // The weakest and the strongest directions per scheme. A missing
         // limit (no stable amplitude) counts as below every found one.
         let value = |r: &DirectionLimit| r.limit_n.unwrap_or(f64::NEG_INFINITY);
         let tie = 0.5 * self.search.resolution;
-        let mut weakest_csv = format!("{WEAKEST_HEADER}\n");
+        let mut weakest_csv = CsvText::new(WEAKEST_HEADER);
         let mut summary = String::from(
             "| scheme | weakest limit (N) | weakest direction(s) | strongest limit (N) | \
              strongest direction(s) | along +x_W (N) | runs |\n|---|---:|---|---:|---|---:|---:|\n",
@@ -319,13 +317,7 @@ impl Study for Envelope {
             let weakest = at(lo);
             let strongest = at(hi);
             for (u, r) in &weakest {
-                let _ = writeln!(
-                    weakest_csv,
-                    "{name},{},{},{}",
-                    opt(r.limit_n),
-                    u.plane.name(),
-                    u.angle_deg
-                );
+                weakest_csv.row(&[&name, &opt(r.limit_n), &u.plane.name(), &u.angle_deg]);
             }
             let list = |v: &[&(&Unit, &DirectionLimit)]| {
                 v.iter()
@@ -463,8 +455,8 @@ impl Study for Envelope {
         );
         md.push_str(&tables);
         let files = [
-            ("envelope.csv", csv),
-            ("weakest.csv", weakest_csv),
+            ("envelope.csv", csv.finish()),
+            ("weakest.csv", weakest_csv.finish()),
             ("envelope.md", md.clone()),
         ];
         let mut written = Vec::new();

@@ -14,7 +14,7 @@ use crate::error::ExperimentError;
 use crate::figures::Figure;
 use crate::output;
 use crate::study::{KeyResult, Section, Topic};
-use crate::tables::{field, reason_field};
+use crate::tables::CsvText;
 
 /// The header of `limits.csv`.
 pub const LIMITS_HEADER: &str = "sample,nominal,scheme,limit_n,first_failure_n,stable_at_fixed,completion_limit_n,completion_first_failure_n,completes_at_fixed,hover_stable,hover_completes,runs";
@@ -129,112 +129,110 @@ pub fn summaries(rows: &[Vec<(bool, &UnitResult)>], verdict: Verdict) -> Vec<Sch
 }
 
 fn limits_csv(rows: &[Vec<(bool, &UnitResult)>]) -> String {
-    let mut out = format!("{LIMITS_HEADER}\n");
+    let mut out = CsvText::new(LIMITS_HEADER);
     // In the units' order: samples outer, schemes inner.
     let n = rows.iter().map(Vec::len).max().unwrap_or(0);
     for i in 0..n {
         for (nominal, r) in rows.iter().filter_map(|rs| rs.get(i)) {
             let (t, c) = (&r.table1, &r.completes);
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{},{},{},{},{},{},{},{}",
-                r.sample,
+            out.row(&[
+                &r.sample,
                 nominal,
-                field(&r.scheme),
-                opt(t.limit.limit),
-                opt(t.limit.scan.first_failure),
-                t.at_fixed,
-                opt(c.limit.limit),
-                opt(c.limit.scan.first_failure),
-                c.at_fixed,
-                r.hover_stable,
-                r.hover_completes,
-                r.runs.len()
-            );
+                &r.scheme,
+                &opt(t.limit.limit),
+                &opt(t.limit.scan.first_failure),
+                &t.at_fixed,
+                &opt(c.limit.limit),
+                &opt(c.limit.scan.first_failure),
+                &c.at_fixed,
+                &r.hover_stable,
+                &r.hover_completes,
+                &r.runs.len(),
+            ]);
         }
     }
-    out
+    out.finish()
 }
 
 fn runs_csv(rows: &[Vec<(bool, &UnitResult)>]) -> String {
-    let mut out = format!("{RUNS_HEADER}\n");
+    let mut out = CsvText::new(RUNS_HEADER);
     let n = rows.iter().map(Vec::len).max().unwrap_or(0);
     for i in 0..n {
         for (_, r) in rows.iter().filter_map(|rs| rs.get(i)) {
             for p in &r.runs {
-                let _ = writeln!(
-                    out,
-                    "{},{},{},{},{},{},{},{},{},{}",
-                    r.sample,
-                    field(&r.scheme),
-                    p.stage.as_str(),
-                    p.amplitude_n,
-                    p.stable,
-                    p.completed,
-                    p.time_s,
-                    sci(p.max_sq_error),
-                    sci(p.final_position_error_m),
-                    reason_field(&p.reason)
-                );
+                out.row(&[
+                    &r.sample,
+                    &r.scheme,
+                    &p.stage.as_str(),
+                    &p.amplitude_n,
+                    &p.stable,
+                    &p.completed,
+                    &p.time_s,
+                    &sci(p.max_sq_error),
+                    &sci(p.final_position_error_m),
+                    &p.reason,
+                ]);
             }
         }
     }
-    out
+    out.finish()
 }
 
 /// `samples.csv`: each sample's plant, one row per sample (the draws, not
 /// results: they follow from the settings alone).
 fn samples_csv(study: &MismatchStudy) -> String {
-    let mut out = String::from("sample,nominal,seed,noise_seed,thrust_coefficient_scale");
+    let mut header = String::from("sample,nominal,seed,noise_seed,thrust_coefficient_scale");
     for b in &study.bodies {
         let _ = write!(
-            out,
+            header,
             ",{b}_mass_scale,{b}_inertia_scale,{b}_com_x_m,{b}_com_y_m,{b}_com_z_m"
         );
     }
-    out.push('\n');
+    let mut out = CsvText::new(&header);
     for s in &study.samples {
         let m = &s.mismatch;
-        let _ = write!(
-            out,
-            "{},{},{},{},{}",
-            s.index, s.nominal, s.seed, s.noise_seed, m.thrust_coefficient_scale
-        );
+        let mut bodies = Vec::new();
         for b in &study.bodies {
             let l = m.links.iter().find(|l| &l.name == b);
             let (ms, is, c) = l.map_or((1.0, 1.0, [0.0; 3]), |l| {
                 (l.mass_scale, l.inertia_scale, l.com_shift)
             });
-            let _ = write!(out, ",{ms},{is},{},{},{}", c[0], c[1], c[2]);
+            bodies.extend([ms, is, c[0], c[1], c[2]]);
         }
-        out.push('\n');
+        let mut row: Vec<&dyn std::fmt::Display> = vec![
+            &s.index,
+            &s.nominal,
+            &s.seed,
+            &s.noise_seed,
+            &m.thrust_coefficient_scale,
+        ];
+        row.extend(bodies.iter().map(|v| v as &dyn std::fmt::Display));
+        out.row(&row);
     }
-    out
+    out.finish()
 }
 
 fn summary_csv(summaries: &[SchemeSummary]) -> String {
-    let mut out = format!("{SUMMARY_HEADER}\n");
+    let mut out = CsvText::new(SUMMARY_HEADER);
     for s in summaries {
         let q = s.quartiles;
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            field(&s.scheme),
-            s.verdict.as_str(),
-            opt(s.nominal),
-            s.samples,
-            opt(q.map(|q| round(q.median))),
-            opt(q.map(|q| round(q.q1))),
-            opt(q.map(|q| round(q.q3))),
-            opt(q.map(|q| q.min)),
-            opt(q.map(|q| q.max)),
-            s.below_nominal,
-            s.hover,
-            s.stable_at_fixed,
-            s.fraction().map(|f| format!("{f:.4}")).unwrap_or_default()
-        );
+        out.row(&[
+            &s.scheme,
+            &s.verdict.as_str(),
+            &opt(s.nominal),
+            &s.samples,
+            &opt(q.map(|q| round(q.median))),
+            &opt(q.map(|q| round(q.q1))),
+            &opt(q.map(|q| round(q.q3))),
+            &opt(q.map(|q| q.min)),
+            &opt(q.map(|q| q.max)),
+            &s.below_nominal,
+            &s.hover,
+            &s.stable_at_fixed,
+            &s.fraction().map(|f| format!("{f:.4}")).unwrap_or_default(),
+        ]);
     }
-    out
+    out.finish()
 }
 
 /// A quartile to 1e-6 N (interpolation leaves rounding digits on limits

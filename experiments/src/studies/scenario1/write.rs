@@ -9,13 +9,13 @@ use std::path::{Path, PathBuf};
 
 use aphri_plot::{Axis, EePath, Panel, PathView, Phase, PlotError, Region, Series, TimeSeries};
 
-use super::run::{PhaseStats, RunOutcome, Signals};
+use super::run::{RunOutcome, Signals};
 use super::{MarginOutcome, RegionShape, Scenario1, Scenario1Result, Unit};
 use crate::error::ExperimentError;
 use crate::figures::Figure;
 use crate::output;
 use crate::study::Section;
-use crate::tables::{amplitude_list, field, reason_field};
+use crate::tables::{CsvText, amplitude_list};
 
 /// The header of `runs.csv`.
 pub const RUNS_HEADER: &str = "scheme,solver,amplitude_n,stable,time_s,final_position_error_m,final_orientation_error_rad,reason";
@@ -119,113 +119,98 @@ pub fn write(
 }
 
 fn runs_csv(s: &Sorted) -> String {
-    let mut out = format!("{RUNS_HEADER}\n");
+    let mut out = CsvText::new(RUNS_HEADER);
     for r in s.runs.iter().flatten() {
         let v = &r.verdict;
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{}",
-            field(&r.scheme),
-            field(&r.solver),
-            r.amplitude_n,
-            v.stable,
-            v.time_s,
-            opt(v.final_position_error_m),
-            opt(v.final_orientation_error_rad),
-            reason_field(&v.reason)
-        );
+        out.row(&[
+            &r.scheme,
+            &r.solver,
+            &r.amplitude_n,
+            &v.stable,
+            &v.time_s,
+            &opt(v.final_position_error_m),
+            &opt(v.final_orientation_error_rad),
+            &v.reason,
+        ]);
     }
-    out
+    out.finish()
 }
 
 fn limits_csv(s: &Sorted) -> String {
-    let mut out = format!("{LIMITS_HEADER}\n");
+    let mut out = CsvText::new(LIMITS_HEADER);
     for m in s.margins.iter().flatten().flatten() {
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{}",
-            field(&m.scheme),
-            field(&m.solver),
-            field(&m.variant),
-            m.limit.limit.map(|l| l.to_string()).unwrap_or_default(),
-            m.limit
+        out.row(&[
+            &m.scheme,
+            &m.solver,
+            &m.variant,
+            &m.limit.limit.map(|l| l.to_string()).unwrap_or_default(),
+            &m.limit
                 .scan
                 .first_failure
                 .map(|l| l.to_string())
                 .unwrap_or_default(),
-            m.limit
+            &m.limit
                 .scan
                 .stable_above_failure
                 .iter()
                 .map(|a| a.to_string())
                 .collect::<Vec<_>>()
-                .join(" ")
-        );
+                .join(" "),
+        ]);
     }
-    out
-}
-
-fn phase_row(p: &PhaseStats) -> String {
-    format!(
-        "{},{},{:.4e},{:.4e},{:.4e},{:.3},{:.3},{:.4},{},{:.3},{:.3}",
-        field(&p.name),
-        p.reached,
-        p.max_position_error_m,
-        p.max_orientation_error_rad,
-        p.max_deviation_m,
-        p.peak_force_n,
-        p.peak_tilt_deg,
-        p.max_outside_m,
-        p.rotors_at_bound,
-        p.any_rotor_at_bound_s,
-        p.longest_rotor_s()
-    )
+    out.finish()
 }
 
 fn phases_csv(s: &Sorted) -> String {
-    let mut out = format!("{PHASES_HEADER}\n");
+    let mut out = CsvText::new(PHASES_HEADER);
     for r in s.runs.iter().flatten() {
         for p in &r.phases {
-            let _ = writeln!(
-                out,
-                "{},{},{}",
-                field(&r.scheme),
-                field(&r.solver),
-                phase_row(p)
-            );
+            out.row(&[
+                &r.scheme,
+                &r.solver,
+                &p.name,
+                &p.reached,
+                &format_args!("{:.4e}", p.max_position_error_m),
+                &format_args!("{:.4e}", p.max_orientation_error_rad),
+                &format_args!("{:.4e}", p.max_deviation_m),
+                &format_args!("{:.3}", p.peak_force_n),
+                &format_args!("{:.3}", p.peak_tilt_deg),
+                &format_args!("{:.4}", p.max_outside_m),
+                &p.rotors_at_bound,
+                &format_args!("{:.3}", p.any_rotor_at_bound_s),
+                &format_args!("{:.3}", p.longest_rotor_s()),
+            ]);
         }
     }
-    out
+    out.finish()
 }
 
 fn margin_csv(s: &Sorted, collision: &str) -> String {
-    let mut out = format!("{MARGIN_HEADER}\n");
+    let mut out = CsvText::new(MARGIN_HEADER);
     for m in s.margins.iter().flatten().flatten() {
         // find_limit runs the whole grid, then the bisection's probes.
         let grid = m.runs.len().saturating_sub(m.limit.probes.len());
         for (k, r) in m.runs.iter().enumerate() {
             let c = r.phases.iter().find(|p| p.name == collision);
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{},{},{},{},{},{},{}",
-                field(&m.scheme),
-                field(&m.solver),
-                field(&m.variant),
-                if k < grid { "grid" } else { "bisection" },
-                r.amplitude_n,
-                r.verdict.stable,
-                c.map(|c| format!("{:.4e}", c.max_position_error_m))
+            out.row(&[
+                &m.scheme,
+                &m.solver,
+                &m.variant,
+                &if k < grid { "grid" } else { "bisection" },
+                &r.amplitude_n,
+                &r.verdict.stable,
+                &c.map(|c| format!("{:.4e}", c.max_position_error_m))
                     .unwrap_or_default(),
-                c.map(|c| format!("{:.3}", c.peak_tilt_deg))
+                &c.map(|c| format!("{:.3}", c.peak_tilt_deg))
                     .unwrap_or_default(),
-                c.map(|c| c.rotors_at_bound.to_string()).unwrap_or_default(),
-                c.map(|c| format!("{:.3}", c.any_rotor_at_bound_s))
+                &c.map(|c| c.rotors_at_bound.to_string()).unwrap_or_default(),
+                &c.map(|c| format!("{:.3}", c.any_rotor_at_bound_s))
                     .unwrap_or_default(),
-                reason_field(&r.verdict.reason)
-            );
+                &r.verdict.reason,
+            ]);
         }
     }
-    out
+    out.finish()
 }
 
 /// The margin as text: `17.5`, `>= 30` (no failure), `< 5` (the first fails).

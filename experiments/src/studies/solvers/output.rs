@@ -13,6 +13,7 @@ use crate::error::ExperimentError;
 use crate::figures::Figure;
 use crate::output::write as write_file;
 use crate::study::Section;
+use crate::tables::CsvText;
 
 /// The header of `solvers.csv`.
 pub const HEADER: &str = "solver,kind,problems,max_kkt,median_kkt,max_primal,mean_iterations,\
@@ -79,50 +80,48 @@ fn same_tolerance(study: &Solvers, r: &SolverResult) -> bool {
 /// `solvers.csv`.
 pub fn solvers_csv(study: &Solvers, results: &[SolverResult]) -> String {
     let sub = suboptimality(results, study.settings().kkt_tolerance);
-    let mut out = format!("{HEADER}\n");
+    let mut out = CsvText::new(HEADER);
     for (r, s) in results.iter().zip(&sub) {
         let statuses: Vec<String> = r.statuses.iter().map(|(k, v)| format!("{k}:{v}")).collect();
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{:e},{},{},{},{:e},{:e},{}",
-            r.name,
-            r.kind,
-            r.problems,
-            opt(r.max_kkt),
-            opt(r.median_kkt),
-            opt(r.max_primal),
-            r.mean_iterations,
-            statuses.join(";"),
-            s.iter().copied().fold(0.0, f64::max),
-            opt(median(s)),
-            same_tolerance(study, r),
-            r.completed,
-            r.max_ee_error_m,
-            r.max_ee_difference_m,
-            r.max_ee_difference_m <= study.settings().closed_loop_tolerance
-        );
+        out.row(&[
+            &r.name,
+            &r.kind,
+            &r.problems,
+            &opt(r.max_kkt),
+            &opt(r.median_kkt),
+            &opt(r.max_primal),
+            &r.mean_iterations,
+            &statuses.join(";"),
+            &format_args!("{:e}", s.iter().copied().fold(0.0, f64::max)),
+            &opt(median(s)),
+            &same_tolerance(study, r),
+            &r.completed,
+            &format_args!("{:e}", r.max_ee_error_m),
+            &format_args!("{:e}", r.max_ee_difference_m),
+            &(r.max_ee_difference_m <= study.settings().closed_loop_tolerance),
+        ]);
     }
-    out
+    out.finish()
 }
 
 /// `suboptimality.csv`: per problem, its time and every solver's gap.
 pub fn suboptimality_csv(study: &Solvers, results: &[SolverResult]) -> String {
     let sub = suboptimality(results, study.settings().kkt_tolerance);
-    let mut out = String::from("problem,t_s");
+    let mut header = String::from("problem,t_s");
     for r in results {
-        let _ = write!(out, ",{}", r.name);
+        let _ = write!(header, ",{}", r.name);
     }
-    out.push('\n');
+    let mut out = CsvText::new(&header);
     let n = sub.first().map_or(0, Vec::len);
     let times = results.first().map(|r| r.times.as_slice()).unwrap_or(&[]);
     for k in 0..n {
-        let _ = write!(out, "{k},{}", times.get(k).copied().unwrap_or(0.0));
-        for s in &sub {
-            let _ = write!(out, ",{:e}", s[k]);
-        }
-        out.push('\n');
+        let t = times.get(k).copied().unwrap_or(0.0);
+        let gaps: Vec<String> = sub.iter().map(|s| format!("{:e}", s[k])).collect();
+        let mut row: Vec<&dyn std::fmt::Display> = vec![&k, &t];
+        row.extend(gaps.iter().map(|g| g as &dyn std::fmt::Display));
+        out.row(&row);
     }
-    out
+    out.finish()
 }
 
 /// The sorted solve times of a result.
@@ -134,20 +133,18 @@ fn sorted(r: &SolverResult) -> Vec<u64> {
 
 /// `timings.csv` (a measurement).
 pub fn timings_csv(results: &[SolverResult]) -> String {
-    let mut out = format!("{TIMINGS_HEADER}\n");
+    let mut out = CsvText::new(TIMINGS_HEADER);
     for r in results {
         let v = sorted(r);
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{}",
-            r.name,
-            v.len(),
-            rank(&v, 0.5),
-            rank(&v, 0.99),
-            v.last().copied().unwrap_or(0)
-        );
+        out.row(&[
+            &r.name,
+            &v.len(),
+            &rank(&v, 0.5),
+            &rank(&v, 0.99),
+            &v.last().copied().unwrap_or(0),
+        ]);
     }
-    out
+    out.finish()
 }
 
 fn sci(v: Option<f64>) -> String {

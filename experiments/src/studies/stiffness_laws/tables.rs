@@ -8,6 +8,7 @@ use super::{RunResult, StiffnessLaws};
 use crate::error::ExperimentError;
 use crate::figures::Figure;
 use crate::output::write;
+use crate::tables::CsvText;
 
 /// The header of `stiffness_laws.csv`.
 pub const HEADER: &str = "law,anchor,region,path,completed,peak_hand_force_n,max_distance_m,\
@@ -22,67 +23,58 @@ fn opt(v: Option<f64>) -> String {
     v.map(|v| format!("{v:e}")).unwrap_or_default()
 }
 
-/// A free text as a CSV field without commas or quotes.
-fn text(s: &str) -> String {
-    s.replace([',', '"', '\n', '\r'], ";")
-}
-
 /// `stiffness_laws.csv`: one row per run, in the units' order.
 pub fn runs_csv(results: &[RunResult]) -> String {
-    let mut out = format!("{HEADER}\n");
+    let mut out = CsvText::new(HEADER);
     for r in results {
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{:e},{:e},{},{},{},{},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{}",
-            text(&r.law),
-            r.anchor,
-            text(&r.region),
-            text(&r.path),
-            r.completed,
-            r.peak_hand_force_n,
-            r.max_distance_m,
-            opt(r.release_distance_m),
-            opt(r.release_force_n),
-            opt(r.return_time_s),
-            opt(r.overshoot_m),
-            opt(r.final_distance_m),
-            r.energy_j,
-            r.final_reference_distance_m,
-            r.stored_j,
-            r.cycle_energy_j,
-            r.energy_positive_j,
-            r.energy_abs_j,
-            r.tolerance_j,
-            r.injects,
-            text(&r.reason)
-        );
+        out.row(&[
+            &r.law,
+            &r.anchor,
+            &r.region,
+            &r.path,
+            &r.completed,
+            &format_args!("{:e}", r.peak_hand_force_n),
+            &format_args!("{:e}", r.max_distance_m),
+            &opt(r.release_distance_m),
+            &opt(r.release_force_n),
+            &opt(r.return_time_s),
+            &opt(r.overshoot_m),
+            &opt(r.final_distance_m),
+            &format_args!("{:e}", r.energy_j),
+            &format_args!("{:e}", r.final_reference_distance_m),
+            &format_args!("{:e}", r.stored_j),
+            &format_args!("{:e}", r.cycle_energy_j),
+            &format_args!("{:e}", r.energy_positive_j),
+            &format_args!("{:e}", r.energy_abs_j),
+            &format_args!("{:e}", r.tolerance_j),
+            &r.injects,
+            &r.reason,
+        ]);
     }
-    out
+    out.finish()
 }
 
 /// `traces.csv`: every run's thinned trace, long format.
 pub fn traces_csv(results: &[RunResult]) -> String {
-    let mut out = format!("{TRACES_HEADER}\n");
+    let mut out = CsvText::new(TRACES_HEADER);
     for r in results {
         let tr = &r.trace;
         for k in 0..tr.t.len() {
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{},{:e},{:e},{:e},{:e},{:e}",
-                text(&r.law),
-                r.anchor,
-                text(&r.region),
-                text(&r.path),
-                tr.t[k],
-                tr.ee_distance[k],
-                tr.reference_distance[k],
-                tr.spring_force[k],
-                tr.hand_force[k],
-                tr.energy[k]
-            );
+            out.row(&[
+                &r.law,
+                &r.anchor,
+                &r.region,
+                &r.path,
+                &tr.t[k],
+                &format_args!("{:e}", tr.ee_distance[k]),
+                &format_args!("{:e}", tr.reference_distance[k]),
+                &format_args!("{:e}", tr.spring_force[k]),
+                &format_args!("{:e}", tr.hand_force[k]),
+                &format_args!("{:e}", tr.energy[k]),
+            ]);
         }
     }
-    out
+    out.finish()
 }
 
 fn cell(v: Option<f64>, digits: usize) -> String {
