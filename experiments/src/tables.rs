@@ -4,8 +4,6 @@
 
 use std::fmt::Write;
 
-use aphri_sim::record::{CSV_BUFFER, csv_writer};
-
 use crate::campaign::{ColumnResult, Table1Results};
 use crate::run::RunRow;
 
@@ -15,10 +13,11 @@ pub const RUNS_HEADER: &str = "scheme,solver,force_n,max_sq_error,stable,reason"
 pub const LIMITS_HEADER: &str = "scheme,solver,limit_n,first_failure_n";
 
 /// A CSV text being written, in the one dialect of every CSV the project
-/// writes ([`csv_writer`]: comma-separated, a field quoted only when it
-/// holds a comma, a quote or a line break, `\n` line ends). Each field is
-/// formatted by its `Display` into a reused buffer, exactly as `format!`
-/// would, and handed to the `csv` crate as bytes.
+/// writes (that of `log.csv`): comma-separated, a field quoted only when it
+/// holds a comma, a quote or a line break ([`csv::QuoteStyle::Necessary`]),
+/// `\n` line ends. Each field is formatted by its `Display` into a reused
+/// buffer, exactly as `format!` would, and handed to the `csv` crate as
+/// bytes.
 pub struct CsvText {
     out: csv::Writer<Vec<u8>>,
     field: String,
@@ -29,7 +28,12 @@ impl CsvText {
     /// A text that starts with `header`, column names joined by commas
     /// (as the `*_HEADER` constants are).
     pub fn new(header: &str) -> Self {
-        let out = csv_writer(Vec::new(), CSV_BUFFER);
+        let out = csv::WriterBuilder::new()
+            .quote_style(csv::QuoteStyle::Necessary)
+            .terminator(csv::Terminator::Any(b'\n'))
+            // Each row is checked against the header's width (below).
+            .flexible(true)
+            .from_writer(Vec::new());
         let mut text = Self {
             out,
             field: String::new(),

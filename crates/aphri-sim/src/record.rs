@@ -1,10 +1,9 @@
 //! Recording of a run, one row per recorded control step: in memory
 //! ([`Recording`], allocated once and bounded whatever the duration) and
 //! streamed as CSV ([`CsvLog`]) with a header naming every column with its
-//! unit, `name[unit]`. Every CSV of the project is written in one dialect
-//! ([`csv_writer`]).
+//! unit, `name[unit]`.
 
-use std::io::Write;
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -259,62 +258,34 @@ impl Recording {
     }
 
     /// Writes CSV: the header, then every row kept (as [`CsvLog`] does).
-    pub fn write_csv(&self, out: impl Write) -> std::io::Result<()> {
-        let mut out = csv_writer(out, CSV_BUFFER);
-        let mut number = Vec::with_capacity(NUMBER);
-        out.write_record(&self.names).map_err(io_error)?;
+    pub fn write_csv(&self, mut out: impl Write) -> std::io::Result<()> {
+        writeln!(out, "{}", self.names.join(","))?;
         for i in 0..self.len() {
-            write_row(&mut out, &mut number, self.row(i), self.names.len()).map_err(io_error)?;
+            write_row(&mut out, self.row(i), self.names.len())?;
         }
         out.flush()
     }
 }
 
-/// A CSV writer of the project's one dialect, into `out` through a buffer
-/// of `capacity` bytes: comma-separated, a field quoted only when it holds
-/// a comma, a quote or a line break ([`csv::QuoteStyle::Necessary`]), `\n`
-/// line ends, rows of any width (each writer keeps its rows as wide as
-/// its header).
-pub fn csv_writer<W: Write>(out: W, capacity: usize) -> csv::Writer<W> {
-    csv::WriterBuilder::new()
-        .quote_style(csv::QuoteStyle::Necessary)
-        .terminator(csv::Terminator::Any(b'\n'))
-        .flexible(true)
-        .buffer_capacity(capacity)
-        .from_writer(out)
-}
-
-/// The operating system's error inside a CSV error (a writer of numbers
-/// meets no other).
-fn io_error(e: csv::Error) -> std::io::Error {
-    match e.into_kind() {
-        csv::ErrorKind::Io(e) => e,
-        other => std::io::Error::other(format!("{other:?}")),
-    }
-}
-
-/// Room for one number in its shortest round-trip form (at most 24 bytes,
-/// `-2.2250738585072014e-308`).
-const NUMBER: usize = 32;
-
-/// Writes one CSV row of `width` numbers (`row`'s; missing ones left
-/// empty), each in its shortest round-trip form, formatted into `number`
-/// (a reused buffer) and handed to the writer as bytes. Allocates nothing.
-fn write_row<W: Write>(
-    out: &mut csv::Writer<W>,
-    number: &mut Vec<u8>,
-    row: &[f64],
-    width: usize,
-) -> csv::Result<()> {
+/// Writes one CSV line of `width` numbers (`row`'s; missing ones left
+/// empty), each in its shortest round-trip form. Allocates nothing.
+///
+/// Its own writer, not the `csv` crate's that writes every other CSV of the
+/// project: the same dialect (comma, `\n`; a number never needs quoting),
+/// but the crate, fed each number formatted into a reused buffer (no
+/// allocation either), cost `aphri simulate` of a 30 s hover (30 000 rows
+/// of 119 columns) 10 % more user time and 8 % more CPU time (medians of
+/// the ratios of 8 interleaved pairs; 0.681 s of user time against 0.616 s).
+fn write_row(out: &mut impl Write, row: &[f64], width: usize) -> std::io::Result<()> {
     for k in 0..width {
-        number.clear();
-        if let Some(v) = row.get(k) {
-            // Into memory: cannot fail.
-            let _ = write!(number, "{v:?}");
+        if k > 0 {
+            out.write_all(b",")?;
         }
-        out.write_field(&number[..])?;
+        if let Some(v) = row.get(k) {
+            write!(out, "{v:?}")?;
+        }
     }
-    out.write_record(None::<&[u8]>)
+    out.write_all(b"\n")
 }
 
 /// Size of the buffer between a [`CsvLog`] and its file, bytes.
@@ -326,8 +297,7 @@ pub const CSV_BUFFER: usize = 1 << 16;
 /// allocates nothing. The first write error is kept (and nothing more is
 /// written) until [`CsvLog::finish`] returns it.
 pub struct CsvLog {
-    out: csv::Writer<Box<dyn Write + Send>>,
-    number: Vec<u8>,
+    out: BufWriter<Box<dyn Write + Send>>,
     path: PathBuf,
     width: usize,
     rows: usize,
@@ -352,14 +322,13 @@ impl CsvLog {
         names: &[String],
     ) -> Result<Self, SimError> {
         let mut log = Self {
-            out: csv_writer(out, CSV_BUFFER),
-            number: Vec::with_capacity(NUMBER),
+            out: BufWriter::with_capacity(CSV_BUFFER, out),
             path,
             width: names.len(),
             rows: 0,
             error: None,
         };
-        let header = log.out.write_record(names).map_err(io_error);
+        let header = writeln!(log.out, "{}", names.join(","));
         header.map_err(|e| log.io(e))?;
         Ok(log)
     }
@@ -386,9 +355,9 @@ impl CsvLog {
         if self.error.is_some() {
             return;
         }
-        match write_row(&mut self.out, &mut self.number, row, self.width) {
+        match write_row(&mut self.out, row, self.width) {
             Ok(()) => self.rows += 1,
-            Err(e) => self.error = Some(io_error(e)),
+            Err(e) => self.error = Some(e),
         }
     }
 
