@@ -269,6 +269,13 @@ impl Recording {
 
 /// Writes one CSV line of `width` numbers (`row`'s; missing ones left
 /// empty), each in its shortest round-trip form. Allocates nothing.
+///
+/// Its own writer, not the `csv` crate's that writes every other CSV of the
+/// project: the same dialect (comma, `\n`; a number never needs quoting),
+/// but the crate, fed each number formatted into a reused buffer (no
+/// allocation either), cost `aphri simulate` of a 30 s hover (30 000 rows
+/// of 119 columns) 10 % more user time and 8 % more CPU time (medians of
+/// the ratios of 8 interleaved pairs; 0.681 s of user time against 0.616 s).
 fn write_row(out: &mut impl Write, row: &[f64], width: usize) -> std::io::Result<()> {
     for k in 0..width {
         if k > 0 {

@@ -19,7 +19,8 @@
 //! # }
 //! ```
 //!
-//! [`svg`] reads the figures aphri-plot writes, as the tests check them.
+//! [`svg`] reads the figures aphri-plot writes, as the tests check them;
+//! [`csv::Table`] reads the CSVs the project writes.
 //! [`plant`] (feature `plant`, on by default) is the test plant of the
 //! controller's tests and benches.
 //!
@@ -32,6 +33,8 @@
 pub mod plant;
 #[allow(clippy::unwrap_used)]
 pub mod svg;
+
+pub mod csv;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

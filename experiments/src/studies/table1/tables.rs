@@ -4,7 +4,7 @@
 
 use std::fmt::Write;
 
-use crate::shared::tables::{self, amplitude_list, field};
+use crate::shared::tables::{self, CsvText, amplitude_list};
 use crate::studies::table1::campaign::{ColumnResult, Table1Results};
 use crate::studies::table1::run::RunRow;
 
@@ -14,20 +14,18 @@ pub const RUNS_HEADER: &str = "scheme,solver,force_n,max_sq_error,stable,reason"
 pub const LIMITS_HEADER: &str = "scheme,solver,limit_n,first_failure_n";
 
 fn runs_csv<'a>(rows: impl Iterator<Item = &'a RunRow>) -> String {
-    let mut out = format!("{RUNS_HEADER}\n");
+    let mut out = CsvText::new(RUNS_HEADER);
     for r in rows {
-        let _ = writeln!(
-            out,
-            "{},{},{},{:e},{},{}",
-            field(&r.scheme),
-            field(&r.solver),
-            r.force_n,
-            r.max_sq_error,
-            r.stable,
-            field(&r.reason)
-        );
+        out.row(&[
+            &r.scheme,
+            &r.solver,
+            &r.force_n,
+            &format_args!("{:e}", r.max_sq_error),
+            &r.stable,
+            &r.reason,
+        ]);
     }
-    out
+    out.finish()
 }
 
 /// `table1.csv`: every grid run, columns in the table's order, amplitudes increasing.
@@ -47,18 +45,16 @@ fn opt(v: Option<f64>) -> String {
 /// `limits.csv`: one row per column; `limit_n` empty when the first
 /// amplitude fails, `first_failure_n` empty when none does.
 pub fn limits_csv(results: &Table1Results) -> String {
-    let mut out = format!("{LIMITS_HEADER}\n");
+    let mut out = CsvText::new(LIMITS_HEADER);
     for c in &results.columns {
-        let _ = writeln!(
-            out,
-            "{},{},{},{}",
-            field(&c.scheme),
-            field(&c.solver),
-            opt(c.limit.limit),
-            opt(c.limit.scan.first_failure)
-        );
+        out.row(&[
+            &c.scheme,
+            &c.solver,
+            &opt(c.limit.limit),
+            &opt(c.limit.scan.first_failure),
+        ]);
     }
-    out
+    out.finish()
 }
 
 /// A table cell: max `e_E' e_E` in scientific notation, or `unstable`.
@@ -181,12 +177,24 @@ pub fn table1_md(results: &Table1Results, heading: &str) -> String {
 
 #[cfg(test)]
 mod tests {
+    use aphri_testkit::csv::Table;
+
     use super::*;
 
     #[test]
-    fn a_field_with_a_comma_is_quoted() {
-        assert_eq!(field("a,b"), "\"a,b\"");
-        assert_eq!(field("say \"x\""), "\"say \"\"x\"\"\"");
-        assert_eq!(field("plain"), "plain");
+    fn a_reason_with_a_comma_and_a_quote_reads_back_as_written() {
+        let reason = "tilt 31.2 deg > 30 deg at t = 1.5 s, \"base\" unstable";
+        let mut t = CsvText::new(RUNS_HEADER);
+        t.row(&[
+            &"psfl",
+            &"own",
+            &10.0,
+            &format_args!("{:e}", 0.5),
+            &false,
+            &reason,
+        ]);
+        let read = Table::parse(&t.finish(), "table1.csv");
+        assert_eq!(read.header.join(","), RUNS_HEADER);
+        assert_eq!(read.rows, [["psfl", "own", "10", "5e-1", "false", reason]]);
     }
 }

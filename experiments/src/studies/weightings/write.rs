@@ -10,7 +10,7 @@ use super::{Outcome, PairLimit, RunMetrics, Unit, Weightings};
 use crate::framework::error::ExperimentError;
 use crate::framework::section::Figure;
 use crate::framework::section::Section;
-use crate::shared::tables::{self, reason_field};
+use crate::shared::tables::{self, CsvText};
 
 fn opt(v: Option<f64>) -> String {
     v.map(|v| v.to_string()).unwrap_or_default()
@@ -43,8 +43,8 @@ pub fn write(
     out: &Path,
 ) -> Result<Section, ExperimentError> {
     let from = w.search.from;
-    let mut runs_csv = format!("{RUNS_HEADER}\n");
-    let mut limits_csv = format!("{LIMITS_HEADER}\n");
+    let mut runs_csv = CsvText::new(RUNS_HEADER);
+    let mut limits_csv = CsvText::new(LIMITS_HEADER);
     let n_f = w.settings.formulations.len();
     let n_w = w.settings.weightings.len();
     let mut limits: Vec<Option<&PairLimit>> = vec![None; n_f * n_w];
@@ -53,30 +53,30 @@ pub fn write(
         let (f, w) = w.pair(u.column());
         match r {
             Outcome::Run(m) => {
-                let _ = writeln!(
-                    runs_csv,
-                    "{f},{w},{},{},{},{},{},{},{},{},{}",
-                    m.force_n,
-                    m.stable,
-                    opt(m.rms_position_error_m),
-                    opt(m.base_displacement_m),
-                    opt(m.arm_excursion_rad),
-                    opt(m.saturation_time_s),
-                    opt(m.peak_tilt_deg),
-                    m.time_s,
-                    reason_field(&m.reason)
-                );
+                runs_csv.row(&[
+                    &f,
+                    &w,
+                    &m.force_n,
+                    &m.stable,
+                    &opt(m.rms_position_error_m),
+                    &opt(m.base_displacement_m),
+                    &opt(m.arm_excursion_rad),
+                    &opt(m.saturation_time_s),
+                    &opt(m.peak_tilt_deg),
+                    &m.time_s,
+                    &m.reason,
+                ]);
                 runs.push((u.column(), m));
             }
             Outcome::Limit(l) => {
-                let _ = writeln!(
-                    limits_csv,
-                    "{f},{w},{},{},{},{}",
-                    opt(l.limit_n),
-                    opt(l.failure_n),
-                    l.runs,
-                    reason_field(&l.failure_reason)
-                );
+                limits_csv.row(&[
+                    &f,
+                    &w,
+                    &opt(l.limit_n),
+                    &opt(l.failure_n),
+                    &l.runs,
+                    &l.failure_reason,
+                ]);
                 if let Some(slot) = limits.get_mut(u.column()) {
                     *slot = Some(l);
                 }
@@ -196,8 +196,8 @@ pub fn write(
         md.push('\n');
     }
     let files = [
-        ("runs.csv", runs_csv),
-        ("limits.csv", limits_csv),
+        ("runs.csv", runs_csv.finish()),
+        ("limits.csv", limits_csv.finish()),
         ("weightings.md", md.clone()),
     ];
     let mut written = Vec::new();
