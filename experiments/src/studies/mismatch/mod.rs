@@ -9,6 +9,7 @@
 //! `table1.toml`), its verdicts at one fixed amplitude and without a push.
 
 pub mod draw;
+mod run;
 pub mod settings;
 pub mod write;
 
@@ -20,10 +21,10 @@ use serde::{Deserialize, Serialize};
 use crate::framework::error::ExperimentError;
 use crate::framework::section::Section;
 use crate::framework::study::Study;
-use crate::shared::bisect::{Limit, limit_from_grid};
+use crate::shared::bisect::Limit;
 use crate::studies::table1::columns::{Column, columns, load_base};
 use crate::studies::table1::reference::Table1Ref;
-use crate::studies::table1::run::{RunRow, run};
+use crate::studies::table1::run::RunRow;
 use crate::studies::table1::settings::{BaseScenario, Criteria, Plan};
 
 use draw::Sample;
@@ -215,58 +216,6 @@ impl MismatchStudy {
         }
         column
     }
-
-    /// The verdict at `amplitude`: from the run already made there, or a
-    /// new run (recorded in `runs` with `stage`).
-    fn verdict(
-        &self,
-        column: &Column,
-        amplitude: f64,
-        stage: Stage,
-        verdict: Verdict,
-        runs: &mut Vec<Probe>,
-    ) -> Result<bool, ExperimentError> {
-        if let Some(p) = runs.iter().find(|p| p.amplitude_n == amplitude) {
-            return Ok(verdict.of(p));
-        }
-        let (row, _) = run(column, &self.plan.pulses, amplitude, &self.criteria)?;
-        let probe = Probe::new(stage, &row);
-        let v = verdict.of(&probe);
-        runs.push(probe);
-        Ok(v)
-    }
-
-    /// The limit under `verdict`: the grid walked upward to its first
-    /// failure (the amplitudes above it are not run), then Table I's
-    /// bisection between the last stable grid amplitude (or the floor) and
-    /// that failure, which assumes one change of verdict in that interval;
-    /// then the verdict at the fixed amplitude. Runs made before are reused.
-    fn limit(
-        &self,
-        column: &Column,
-        verdict: Verdict,
-        runs: &mut Vec<Probe>,
-    ) -> Result<VerdictLimit, ExperimentError> {
-        let mut grid = Vec::new();
-        for &a in &self.plan.amplitudes {
-            let ok = self.verdict(column, a, Stage::Grid, verdict, runs)?;
-            grid.push((a, ok));
-            if !ok {
-                break;
-            }
-        }
-        let limit = limit_from_grid(&grid, self.plan.resolution, self.plan.floor, |a| {
-            self.verdict(column, a, Stage::Bisection, verdict, runs)
-        })?;
-        let at_fixed = self.verdict(
-            column,
-            self.settings.fixed_amplitude,
-            Stage::Fixed,
-            verdict,
-            runs,
-        )?;
-        Ok(VerdictLimit { limit, at_fixed })
-    }
 }
 
 impl Study for MismatchStudy {
@@ -371,26 +320,8 @@ impl Study for MismatchStudy {
             .collect()
     }
 
-    /// Table I's limit, then the limit of completing (which reuses the
-    /// runs of the first: a run that meets Table I's verdict completes),
-    /// then a run without a push (whether the floor's assumption holds).
     fn run_unit(&self, unit: &Unit) -> Result<UnitResult, ExperimentError> {
-        let column = self.column(unit.sample, unit.scheme);
-        let mut runs = Vec::new();
-        let table1 = self.limit(&column, Verdict::Table1, &mut runs)?;
-        let completes = self.limit(&column, Verdict::Completes, &mut runs)?;
-        let hover_stable = self.verdict(&column, 0.0, Stage::Hover, Verdict::Table1, &mut runs)?;
-        let hover_completes =
-            self.verdict(&column, 0.0, Stage::Hover, Verdict::Completes, &mut runs)?;
-        Ok(UnitResult {
-            hover_stable,
-            hover_completes,
-            sample: self.samples[unit.sample].index,
-            scheme: self.columns[unit.scheme].base_scheme.clone(),
-            table1,
-            completes,
-            runs,
-        })
+        run::run(self, unit)
     }
 
     fn write(
