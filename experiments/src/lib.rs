@@ -14,7 +14,7 @@ pub mod studies;
 /// The `main` of the binary `name` of a registered study
 /// ([`studies::STUDIES`]): `src/bin/<name>.rs` is this one call.
 pub fn study_binary(name: &str) -> std::process::ExitCode {
-    framework::cli::binary_main(name, studies::STUDIES)
+    framework::registry::binary_main(name, studies::STUDIES)
 }
 
 pub use framework::error::ExperimentError;

@@ -2,12 +2,10 @@
 //! `--quick`, `--shard K/N` and the `merge` subcommand.
 
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
 use crate::framework::error::ExperimentError;
-use crate::framework::registry::Registered;
 use crate::framework::section::Section;
 use crate::framework::shard::{Shard, merge, run_shard};
 use crate::framework::study::{Study, run_study};
@@ -87,28 +85,6 @@ pub fn study_main<S: Study>(args: &StudyArgs) -> Result<Outcome, ExperimentError
         }),
         (None, Some(shard)) => Ok(Outcome::Partial(run_shard(&study, shard, &out, true)?)),
         (None, None) => Ok(Outcome::Complete(run_study(&study, &out, true)?)),
-    }
-}
-
-/// The `main` of the binary of study `name` (`src/bin/<name>.rs`, its file
-/// name): parses the command line, runs the study of that name in
-/// `studies` and prints what it did; on an error prints `<name>: <error>`
-/// and exits with failure.
-pub fn binary_main(name: &str, studies: &[Registered]) -> ExitCode {
-    let Some(study) = studies.iter().find(|s| s.name == name) else {
-        eprintln!("{name}: no study of this name is registered");
-        return ExitCode::FAILURE;
-    };
-    let args = StudyArgs::parse();
-    match (study.main)(&args) {
-        Ok(outcome) => {
-            print_outcome(name, &outcome, &args.out_or_default(name));
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("{name}: {e}");
-            ExitCode::FAILURE
-        }
     }
 }
 

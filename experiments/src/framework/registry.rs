@@ -1,12 +1,16 @@
 //! What registering a study gives the framework: its name and, as plain
-//! functions, its binary's run and its part of `reproduce` (a study's unit
+//! functions, its binary's run and its part of `reproduce`, and the `main`
+//! of a registered study's binary (a study's unit
 //! and result types stay its own). The list itself is
 //! [`crate::studies::STUDIES`].
 
 use std::path::Path;
+use std::process::ExitCode;
 use std::time::Instant;
 
-use crate::framework::cli::{Outcome, StudyArgs, study_main};
+use clap::Parser;
+
+use crate::framework::cli::{Outcome, StudyArgs, print_outcome, study_main};
 use crate::framework::error::ExperimentError;
 use crate::framework::report::StudyReport;
 use crate::framework::study::{Study, run_study};
@@ -56,4 +60,26 @@ pub fn run_timed<S: Study>(study: &S, out_root: &Path) -> Result<StudyReport, Ex
         wall_time_s,
         units,
     })
+}
+
+/// The `main` of the binary of study `name` (`src/bin/<name>.rs`, its file
+/// name): parses the command line, runs the study of that name in
+/// `studies` and prints what it did; on an error prints `<name>: <error>`
+/// and exits with failure.
+pub fn binary_main(name: &str, studies: &[Registered]) -> ExitCode {
+    let Some(study) = studies.iter().find(|s| s.name == name) else {
+        eprintln!("{name}: no study of this name is registered");
+        return ExitCode::FAILURE;
+    };
+    let args = StudyArgs::parse();
+    match (study.main)(&args) {
+        Ok(outcome) => {
+            print_outcome(name, &outcome, &args.out_or_default(name));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("{name}: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }
