@@ -1,6 +1,7 @@
 //! What a study wrote: its report section, its figures, its lines of the
 //! report's "Key results" box and its glossary.
 
+use std::fmt::Write;
 use std::path::PathBuf;
 
 /// A figure a study wrote.
@@ -10,6 +11,15 @@ pub struct Figure {
     pub path: PathBuf,
     /// One line on what it shows.
     pub caption: String,
+}
+
+/// Appends the markdown list of `figures` to `md`, a line each:
+/// `- [path](path): caption`.
+pub fn figure_list(md: &mut String, figures: &[Figure]) {
+    for f in figures {
+        let path = f.path.display();
+        let _ = writeln!(md, "- [{path}]({path}): {}", f.caption);
+    }
 }
 
 /// What a study wrote: its report section and its figures (paths relative

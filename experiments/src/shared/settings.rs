@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use aphri_model::place::{key_line, parse_toml};
+use aphri_sim::Scenario;
 
 use crate::framework::error::ExperimentError;
 
@@ -56,4 +57,18 @@ pub fn non_negative(key: &str, v: f64) -> Result<(), (String, String)> {
     } else {
         Err((key.to_owned(), format!("must be finite and >= 0, got {v}")))
     }
+}
+
+/// The scenario `file` of study `study`'s settings `config`, read relative
+/// to the folder of `config` (the settings' `scenario = "..."`).
+pub fn scenario_beside(
+    config: &Path,
+    file: &Path,
+    study: &str,
+) -> Result<Scenario, ExperimentError> {
+    let dir = config.parent().unwrap_or_else(|| Path::new("."));
+    Scenario::from_file(&dir.join(file)).map_err(|source| ExperimentError::Scenario {
+        scheme: study.into(),
+        source,
+    })
 }

@@ -10,7 +10,7 @@ pub mod settings;
 mod write;
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use aphri_sim::Scenario;
 use serde::{Deserialize, Serialize};
@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 use crate::framework::error::ExperimentError;
 use crate::framework::section::Section;
 use crate::framework::study::Study;
+use crate::shared::settings::scenario_beside;
 pub use settings::{Settings, SolverEntry};
 
 /// The study's name (binary, output folder).
@@ -132,16 +133,7 @@ impl Study for Solvers {
     /// Reads the settings and the base scenario.
     fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
         let (settings, text) = Settings::from_file(config)?;
-        let dir = config
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
-        let base = Scenario::from_file(&dir.join(&settings.scenario)).map_err(|source| {
-            ExperimentError::Scenario {
-                scheme: NAME.into(),
-                source,
-            }
-        })?;
+        let base = scenario_beside(config, &settings.scenario, NAME)?;
         let mut available = Vec::new();
         let mut notes = Vec::new();
         for (i, s) in settings.solvers.iter().enumerate() {

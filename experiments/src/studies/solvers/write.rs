@@ -10,8 +10,8 @@ use aphri_plot::{Axis, Figure as _, Histogram, Panel, Samples, Series, TimeSerie
 
 use super::{SolverResult, Solvers, median};
 use crate::framework::error::ExperimentError;
-use crate::framework::section::Figure;
 use crate::framework::section::Section;
+use crate::framework::section::{Figure, figure_list};
 use crate::shared::files::write as write_file;
 use crate::shared::tables::CsvText;
 
@@ -379,15 +379,7 @@ pub fn write(
         }
         md.push('\n');
     }
-    for f in &figures {
-        let _ = writeln!(
-            md,
-            "- [{}]({}): {}",
-            f.path.display(),
-            f.path.display(),
-            f.caption
-        );
-    }
+    figure_list(&mut md, &figures);
     Ok(Section {
         markdown: md,
         figures,

@@ -11,7 +11,7 @@ mod run;
 pub mod settings;
 mod write;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use aphri_control::Choice;
 use aphri_control::interaction::supervisor::{AnchorMode, SupervisorSettings};
@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::framework::error::ExperimentError;
 use crate::framework::section::Section;
 use crate::framework::study::Study;
+use crate::shared::settings::scenario_beside;
 use crate::shared::verdict::stop_reason;
 pub use run::{Trace, energy_trapezoid};
 pub use settings::{Settings, anchor_name};
@@ -188,16 +189,7 @@ impl Study for StiffnessLaws {
     /// Reads the settings and the base scenario.
     fn load(config: &Path, quick: bool) -> Result<Self, ExperimentError> {
         let (settings, text) = Settings::from_file(config)?;
-        let dir = config
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
-        let base = Scenario::from_file(&dir.join(&settings.scenario)).map_err(|source| {
-            ExperimentError::Scenario {
-                scheme: NAME.into(),
-                source,
-            }
-        })?;
+        let base = scenario_beside(config, &settings.scenario, NAME)?;
         let pick = |names: &[String], all: &[String]| -> Vec<usize> {
             all.iter()
                 .enumerate()

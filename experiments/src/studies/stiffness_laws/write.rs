@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use super::{RunResult, StiffnessLaws};
 use crate::framework::error::ExperimentError;
-use crate::framework::section::Figure;
+use crate::framework::section::{Figure, figure_list};
 use crate::shared::files::write;
 use crate::shared::tables::CsvText;
 
@@ -237,14 +237,6 @@ pub fn section(study: &StiffnessLaws, results: &[RunResult], figures: &[Figure])
         }
         out.push('\n');
     }
-    for f in figures {
-        let _ = writeln!(
-            out,
-            "- [{}]({}): {}",
-            f.path.display(),
-            f.path.display(),
-            f.caption
-        );
-    }
+    figure_list(&mut out, figures);
     out
 }

@@ -4,7 +4,7 @@
 
 use std::fmt::Write;
 
-use crate::framework::section::Figure;
+use crate::framework::section::{Figure, figure_list};
 use crate::framework::section::{KeyResult, Topic};
 use crate::shared::tables::amplitude_list;
 use crate::studies::table1::campaign::{Campaign, ColumnResult, Table1Results};
@@ -132,15 +132,7 @@ pub fn table1_section(
     if figures.is_empty() {
         let _ = writeln!(out, "None in the quick campaign.\n");
     }
-    for f in figures {
-        let _ = writeln!(
-            out,
-            "- [{}]({}): {}",
-            f.path.display(),
-            f.path.display(),
-            f.caption
-        );
-    }
+    figure_list(&mut out, figures);
     out
 }
 
