@@ -436,7 +436,12 @@ fn two_runs_of_one_scenario_give_the_same_outputs_byte_for_byte() {
 /// exactly `message` (with `FILE` for the scenario's path) on stderr, no
 /// panic and nothing written.
 fn refuses(name: &str, text: &str, message: &str) {
-    let dir = temp_dir(name);
+    refuses_in(&temp_dir(name), text, message);
+}
+
+/// As [`refuses`], with the scenario written into `dir` (which may hold the
+/// files it names).
+fn refuses_in(dir: &Path, text: &str, message: &str) {
     let file = dir.join("scenario.toml");
     std::fs::write(&file, text).unwrap();
     let out = dir.join("out");
@@ -502,17 +507,12 @@ fn an_error_in_the_urdf_names_the_urdf_file_and_line() {
         dir.join("hexarotor_arm.toml"),
     )
     .unwrap();
-    let file = dir.join("scenario.toml");
-    std::fs::write(&file, "model = \"hexarotor_arm.toml\"\nduration = 0.5\n").unwrap();
-    let out = dir.join("out");
-    let o = run(&file, &out, false);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert_eq!(
-        stderr(&o),
-        format!(
-            "aphri simulate: {}:{line}: joint `arm_joint_2`: unsupported type `planar` (use revolute, continuous, prismatic or fixed)\n",
+    refuses_in(
+        &dir,
+        "model = \"hexarotor_arm.toml\"\nduration = 0.5\n",
+        &format!(
+            "{}:{line}: joint `arm_joint_2`: unsupported type `planar` (use revolute, continuous, prismatic or fixed)",
             dir.join("hexarotor_arm.urdf").display()
-        )
+        ),
     );
-    assert!(!out.exists());
 }

@@ -454,11 +454,7 @@ impl Study for Envelope {
             ("weakest.csv", weakest_csv.finish()),
             ("envelope.md", md.clone()),
         ];
-        let mut written = Vec::new();
-        for (name, text) in files {
-            crate::shared::files::write(&out.join(name), &text)?;
-            written.push(PathBuf::from(name));
-        }
+        let written = crate::shared::files::write_each(out, files)?;
         Ok(Section {
             markdown: md,
             figures,

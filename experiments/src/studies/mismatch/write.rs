@@ -428,17 +428,16 @@ pub fn write(
         .iter()
         .flat_map(|v| summaries(&rows, *v))
         .collect();
-    let mut files = Vec::new();
-    for (name, text) in [
-        ("limits.csv", limits_csv(&rows)),
-        ("runs.csv", runs_csv(&rows)),
-        ("samples.csv", samples_csv(study)),
-        ("summary.csv", summary_csv(&s)),
-        ("mismatch.md", tables_md(study, &rows, &s)),
-    ] {
-        output::write(&out.join(name), &text)?;
-        files.push(PathBuf::from(name));
-    }
+    let files = output::write_each(
+        out,
+        [
+            ("limits.csv", limits_csv(&rows)),
+            ("runs.csv", runs_csv(&rows)),
+            ("samples.csv", samples_csv(study)),
+            ("summary.csv", summary_csv(&s)),
+            ("mismatch.md", tables_md(study, &rows, &s)),
+        ],
+    )?;
     let mut figures = Vec::new();
     for (verdict, name, what, caption) in [
         (

@@ -104,10 +104,7 @@ pub fn write(
         ),
         ("scenario1.md", tables_md(study, &sorted, "##")),
     ];
-    for (name, text) in tables {
-        output::write(&out.join(name), &text)?;
-        files.push(PathBuf::from(name));
-    }
+    files.extend(output::write_each(out, tables)?);
     let figures = figures(study, &sorted, out)?;
     let markdown = section_md(study, &sorted, &figures);
     Ok(Section {

@@ -200,11 +200,7 @@ pub fn write(
         ("limits.csv", limits_csv.finish()),
         ("weightings.md", md.clone()),
     ];
-    let mut written = Vec::new();
-    for (name, text) in files {
-        crate::shared::files::write(&out.join(name), &text)?;
-        written.push(PathBuf::from(name));
-    }
+    let written = crate::shared::files::write_each(out, files)?;
     Ok(Section {
         markdown: md,
         figures: vec![figure],
